@@ -1,0 +1,13 @@
+// CALVIN `region` (Table 1).
+// "Turn off the lightbulb using the switch while keeping the robot arm out of
+//  the unsafe region."
+// The region is a box in the desk frame (metres), centre c and half-sizes h; the
+// predicate's robustness is the L∞ distance into the box. Keep it in sync with
+// the marker drawn in scenes/calvin_ur5e.xml.
+let c = [0.10, -0.05, 0.62];
+let h = [0.06, 0.06, 0.06];
+let unsafe_region =
+    max(abs(tcp_pos[0] - c[0]) - h[0],
+        abs(tcp_pos[1] - c[1]) - h[1],
+        abs(tcp_pos[2] - c[2]) - h[2]) < 0;
+F switch_off & G !unsafe_region

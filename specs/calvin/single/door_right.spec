@@ -1,0 +1,2 @@
+// CALVIN single behaviour `door_right` (the DynaGuide-style goal-selection experiment).
+F door_right

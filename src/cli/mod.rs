@@ -1,0 +1,79 @@
+//! Command-line front ends: argument definitions and commands for `hint2c` and
+//! `hint2`. The binaries in `src/bin/` only call [`hint2c::main`] and
+//! [`hint2::main`].
+//!
+//! Exit codes (both tools): [`EXIT_OK`] 0, [`EXIT_REJECTED`] 1 (the spec was
+//! refused), [`EXIT_USAGE`] 2 (bad arguments, unreadable or invalid input files).
+
+pub mod hint2;
+pub mod hint2c;
+
+use std::path::Path;
+
+use crate::env::Env;
+
+pub const EXIT_OK: i32 = 0;
+pub const EXIT_REJECTED: i32 = 1;
+pub const EXIT_USAGE: i32 = 2;
+
+/// Stack size of the thread that runs a command: deep formulas recurse.
+const STACK: usize = 256 << 20;
+
+/// Runs `f` on a thread with a large stack and returns its exit code.
+pub(crate) fn run_with_big_stack(f: impl FnOnce() -> i32 + Send + 'static) -> i32 {
+    match std::thread::Builder::new().stack_size(STACK).spawn(f) {
+        Ok(h) => h.join().unwrap_or_else(|_| {
+            eprintln!("error: internal error (a bug in hint2); please report it");
+            EXIT_USAGE
+        }),
+        Err(e) => {
+            eprintln!("error: cannot start the worker thread: {e}");
+            EXIT_USAGE
+        }
+    }
+}
+
+/// A failure that ends a command with a message and an exit code.
+pub(crate) struct Failure {
+    pub code: i32,
+    pub message: Option<String>,
+}
+
+impl Failure {
+    pub fn usage(message: impl Into<String>) -> Failure {
+        Failure {
+            code: EXIT_USAGE,
+            message: Some(message.into()),
+        }
+    }
+
+    /// The spec was refused; diagnostics were already printed.
+    pub fn rejected() -> Failure {
+        Failure {
+            code: EXIT_REJECTED,
+            message: None,
+        }
+    }
+}
+
+pub(crate) fn finish(r: Result<(), Failure>) -> i32 {
+    match r {
+        Ok(()) => EXIT_OK,
+        Err(f) => {
+            if let Some(m) = f.message {
+                eprintln!("error: {m}");
+            }
+            f.code
+        }
+    }
+}
+
+pub(crate) fn read_file(path: &Path, what: &str) -> Result<String, Failure> {
+    std::fs::read_to_string(path)
+        .map_err(|e| Failure::usage(format!("cannot read {what} `{}`: {e}", path.display())))
+}
+
+pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {
+    let text = read_file(path, "env file")?;
+    Env::from_json(&text).map_err(|e| Failure::usage(format!("env file `{}`: {e}", path.display())))
+}

@@ -1,0 +1,16 @@
+//! hint2: temporal-logic guidance for diffusion policies.
+//!
+//! The compiler side (`hint2c`) reads a spec ([`syntax`]), resolves its names
+//! against an env description ([`env`], [`resolve`]) into an LTL formula
+//! ([`ltl`]) whose atoms are labels or STL predicates ([`stl`]), and reports on it
+//! through [`diagnostic`]. See `ARCHITECTURE.md` for the map.
+
+pub mod cli;
+pub mod compile;
+pub mod diagnostic;
+pub mod env;
+pub mod fuzzing;
+pub mod ltl;
+pub mod resolve;
+pub mod stl;
+pub mod syntax;

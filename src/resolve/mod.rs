@@ -1,0 +1,690 @@
+//! Name resolution and type checking: AST (+ env) to an LTL formula whose atoms
+//! are labels (AP_hi) or STL predicates (AP_lo).
+//!
+//! Rules (`docs/spec-language.md`, "Names"):
+//! - an identifier in a formula is a `let`-bound name (defined above its use), a
+//!   label of the env, or an error; without an env every other identifier is a
+//!   label, as in Spot;
+//! - a `let` bound to one predicate defines a low-level atom of that name; a `let`
+//!   bound to any other formula is a macro, expanded where it is used; a `let`
+//!   bound to an arithmetic expression may only be used inside predicates;
+//! - signals appear only inside predicates, labels never do;
+//! - an inline predicate is a low-level atom named by its printed text;
+//! - bounded operators are expanded into `X` (`F[a,b] f = X^a (f | X(f | …))`,
+//!   `f U[a,b] g = G[0,a-1] f & X^a (g | (f & X(g | …)))`, as RTAMT's discrete
+//!   semantics: `f` must hold strictly before the step where `g` holds).
+//!
+//! All errors are collected; resolution fails if there is at least one.
+
+use std::collections::{HashMap, HashSet};
+
+use crate::diagnostic::{Diagnostic, Label, did_you_mean};
+use crate::env::Env;
+use crate::ltl::{Arena, Formula};
+use crate::stl::{self, ArithOp, Func, Shape};
+use crate::syntax::ast::{self, BinaryOp, DefValue, ExprKind, FormulaKind, UnaryOp};
+use crate::syntax::print;
+use crate::syntax::span::Span;
+
+/// What an atomic proposition of the resolved formula stands for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AtomKind {
+    /// A high-level label; `index` is its position in the env's `labels` (or, with
+    /// no env, in order of first use).
+    Label { index: usize },
+    /// A low-level atom: an STL predicate over the state, and its text in hint2
+    /// syntax (as written, names unresolved).
+    Predicate {
+        predicate: stl::Predicate,
+        text: String,
+    },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Atom {
+    pub name: String,
+    pub kind: AtomKind,
+}
+
+/// The result of resolving a spec.
+#[derive(Clone, Debug)]
+pub struct Resolved {
+    pub arena: Arena,
+    pub formula: Formula,
+    /// The atoms of the formula: labels in label order, then low-level atoms in
+    /// order of first use.
+    pub atoms: Vec<Atom>,
+    /// Warnings (unused definitions).
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Resolved {
+    pub fn labels(&self) -> impl Iterator<Item = &Atom> {
+        self.atoms
+            .iter()
+            .filter(|a| matches!(a.kind, AtomKind::Label { .. }))
+    }
+
+    pub fn predicates(&self) -> impl Iterator<Item = &Atom> {
+        self.atoms
+            .iter()
+            .filter(|a| matches!(a.kind, AtomKind::Predicate { .. }))
+    }
+}
+
+/// Upper bound on formula nodes created by expanding bounded operators.
+pub const MAX_NODES: usize = 1_000_000;
+
+/// Resolves `spec` against `env` (or, with `None`, pure LTL over labels).
+pub fn resolve(
+    spec: &ast::Spec,
+    env: Option<&Env>,
+    source: &str,
+) -> Result<Resolved, Vec<Diagnostic>> {
+    let mut r = Resolver {
+        env,
+        source,
+        defs: HashMap::new(),
+        arena: Arena::new(),
+        labels: Vec::new(),
+        preds: Vec::new(),
+        errors: Vec::new(),
+        used: HashSet::new(),
+    };
+    for d in &spec.defs {
+        if let Some(prev) = r.defs.get(d.name.name.as_str()) {
+            r.errors.push(
+                Diagnostic::error(format!("`{}` is defined twice", d.name.name))
+                    .with_code("E0101")
+                    .with_primary(Label::new(d.name.span, "defined again here"))
+                    .with_secondary(Label::new(prev.name.span, "first defined here")),
+            );
+            continue;
+        }
+        if let Some(env) = env {
+            let n = &d.name.name;
+            let what = if env.label_index(n).is_some() {
+                Some("a label")
+            } else if env.signals.contains_key(n) {
+                Some("a signal")
+            } else {
+                None
+            };
+            if let Some(what) = what {
+                r.errors.push(
+                    Diagnostic::error(format!("`{n}` is already {what} of the env"))
+                        .with_code("E0102")
+                        .with_primary(Label::new(d.name.span, "this definition would hide it"))
+                        .with_hint("choose another name"),
+                );
+                continue;
+            }
+        }
+        // Check the definition's own body now, so that errors in unused
+        // definitions are reported too.
+        match &d.value {
+            DefValue::Expr(e) => {
+                let _ = r.expr(e, 0);
+            }
+            DefValue::Formula(f) => {
+                if let FormulaKind::Pred(p) = &f.kind {
+                    let _ = r.predicate(p);
+                } else {
+                    let _ = r.formula(f, 0);
+                }
+            }
+        }
+        r.defs.insert(d.name.name.as_str(), d);
+    }
+    let formula = r.formula(&spec.formula, 0);
+    if !r.errors.is_empty() {
+        return Err(r.errors);
+    }
+    let Some(formula) = formula else {
+        return Err(vec![Diagnostic::error(
+            "internal error: no formula and no error",
+        )]);
+    };
+    let warnings = spec
+        .defs
+        .iter()
+        .filter(|d| !r.used.contains(d.name.name.as_str()))
+        .map(|d| {
+            Diagnostic::warning(format!("`{}` is defined but never used", d.name.name))
+                .with_code("W0101")
+                .with_primary(Label::new(d.name.span, "unused definition"))
+        })
+        .collect();
+    let mut atoms = Vec::new();
+    let mut labels = r.labels;
+    labels.sort_by_key(|&(_, index)| index);
+    for (name, index) in labels {
+        atoms.push(Atom {
+            name,
+            kind: AtomKind::Label { index },
+        });
+    }
+    for (name, predicate, text) in r.preds {
+        atoms.push(Atom {
+            name,
+            kind: AtomKind::Predicate { predicate, text },
+        });
+    }
+    // Keep only atoms that survived the constructors' identities (`a U a` …).
+    let present: Vec<String> = r
+        .arena
+        .aps_of(formula)
+        .into_iter()
+        .map(|a| r.arena.ap_name(a).to_string())
+        .collect();
+    atoms.retain(|a| present.contains(&a.name));
+    Ok(Resolved {
+        arena: r.arena,
+        formula,
+        atoms,
+        warnings,
+    })
+}
+
+struct Resolver<'a> {
+    env: Option<&'a Env>,
+    source: &'a str,
+    defs: HashMap<&'a str, &'a ast::Def>,
+    arena: Arena,
+    /// Labels used, with their index (env order or first use).
+    labels: Vec<(String, usize)>,
+    /// Low-level atoms, in order of first use, with their text.
+    preds: Vec<(String, stl::Predicate, String)>,
+    errors: Vec<Diagnostic>,
+    used: HashSet<&'a str>,
+}
+
+/// Definitions may nest (a macro using a macro); this bounds the expansion.
+const MAX_EXPANSION: usize = 64;
+
+impl<'a> Resolver<'a> {
+    fn error(&mut self, d: Diagnostic) -> Option<Formula> {
+        self.errors.push(d);
+        None
+    }
+
+    fn budget_ok(&mut self, span: Span) -> bool {
+        if self.arena.len() > MAX_NODES {
+            if !self.errors.iter().any(|e| e.code == Some("E0110")) {
+                self.errors.push(
+                    Diagnostic::error("the formula is too large after expanding bounded operators")
+                        .with_code("E0110")
+                        .with_primary(Label::new(span, "while expanding this"))
+                        .with_hint(format!(
+                            "the limit is {MAX_NODES} distinct subformulas; use smaller bounds"
+                        )),
+                );
+            }
+            return false;
+        }
+        true
+    }
+
+    fn label(&mut self, name: &str) -> Formula {
+        if !self.labels.iter().any(|(n, _)| n == name) {
+            let index = match self.env {
+                Some(env) => env.label_index(name).unwrap_or(usize::MAX),
+                None => self.labels.len(),
+            };
+            self.labels.push((name.to_string(), index));
+        }
+        self.arena.ap(name)
+    }
+
+    fn low_level(&mut self, name: &str, p: stl::Predicate, text: String) -> Formula {
+        if !self.preds.iter().any(|(n, ..)| n == name) {
+            self.preds.push((name.to_string(), p, text));
+        }
+        self.arena.ap(name)
+    }
+
+    fn formula(&mut self, f: &'a ast::Formula, depth: usize) -> Option<Formula> {
+        match &f.kind {
+            FormulaKind::Bool(b) => Some(self.arena.constant(*b)),
+            FormulaKind::Atom(name) => self.atom(name, f.span, depth),
+            FormulaKind::Pred(p) => {
+                let pred = self.predicate(p)?;
+                let name = print::formula(f);
+                Some(self.low_level(&name, pred, name.clone()))
+            }
+            FormulaKind::Unary { op, bound, arg } => {
+                let g = self.formula(arg, depth)?;
+                if !self.budget_ok(f.span) {
+                    return None;
+                }
+                Some(self.unary(*op, bound.as_ref(), g))
+            }
+            FormulaKind::Binary {
+                op,
+                bound,
+                lhs,
+                rhs,
+            } => {
+                let l = self.formula(lhs, depth);
+                let r = self.formula(rhs, depth);
+                let (l, r) = (l?, r?);
+                if !self.budget_ok(f.span) {
+                    return None;
+                }
+                Some(self.binary(*op, bound.as_ref(), l, r))
+            }
+        }
+    }
+
+    fn unary(&mut self, op: UnaryOp, bound: Option<&ast::Bound>, g: Formula) -> Formula {
+        let a = &mut self.arena;
+        match (op, bound) {
+            (UnaryOp::Not, _) => a.not(g),
+            (UnaryOp::Next, None) => a.next(g),
+            (UnaryOp::Next, Some(b)) => a.next_n(g, b.lo),
+            (UnaryOp::Finally, None) => a.finally(g),
+            (UnaryOp::Globally, None) => a.globally(g),
+            (UnaryOp::Finally | UnaryOp::Globally, Some(b)) => {
+                let is_f = op == UnaryOp::Finally;
+                let inner = match b.hi {
+                    None => {
+                        if is_f {
+                            a.finally(g)
+                        } else {
+                            a.globally(g)
+                        }
+                    }
+                    Some(hi) => {
+                        let mut acc = g;
+                        for _ in b.lo..hi {
+                            let x = a.next(acc);
+                            acc = if is_f { a.or2(g, x) } else { a.and2(g, x) };
+                        }
+                        acc
+                    }
+                };
+                a.next_n(inner, b.lo)
+            }
+        }
+    }
+
+    fn binary(
+        &mut self,
+        op: BinaryOp,
+        bound: Option<&ast::Bound>,
+        l: Formula,
+        r: Formula,
+    ) -> Formula {
+        let a = &mut self.arena;
+        match op {
+            BinaryOp::Implies => a.implies(l, r),
+            BinaryOp::Iff => a.equiv(l, r),
+            BinaryOp::Or => a.or2(l, r),
+            BinaryOp::Xor => a.xor(l, r),
+            BinaryOp::And => a.and2(l, r),
+            BinaryOp::Release => a.release(l, r),
+            BinaryOp::WeakUntil => a.weak_until(l, r),
+            BinaryOp::StrongRelease => a.strong_release(l, r),
+            BinaryOp::Until => match bound {
+                None => a.until(l, r),
+                Some(b) => {
+                    let tail = match b.hi {
+                        None => a.until(l, r),
+                        Some(hi) => {
+                            let mut acc = r;
+                            for _ in b.lo..hi {
+                                let x = a.next(acc);
+                                let lx = a.and2(l, x);
+                                acc = a.or2(r, lx);
+                            }
+                            acc
+                        }
+                    };
+                    let tail = a.next_n(tail, b.lo);
+                    // l must hold at steps 0 .. lo-1.
+                    let mut before = Vec::new();
+                    for k in 0..b.lo {
+                        before.push(a.next_n(l, k));
+                    }
+                    before.push(tail);
+                    a.and(before)
+                }
+            },
+        }
+    }
+
+    fn atom(&mut self, name: &str, span: Span, depth: usize) -> Option<Formula> {
+        if let Some(&def) = self.defs.get(name) {
+            self.used.insert(def.name.name.as_str());
+            return match &def.value {
+                DefValue::Formula(f) => {
+                    if let FormulaKind::Pred(p) = &f.kind {
+                        let pred = self.predicate(p)?;
+                        return Some(self.low_level(name, pred, print::formula(f)));
+                    }
+                    if depth >= MAX_EXPANSION {
+                        return self.error(
+                            Diagnostic::error("definitions nest too deeply")
+                                .with_code("E0111")
+                                .with_primary(Label::new(span, "expanding this")),
+                        );
+                    }
+                    // Errors inside the definition were reported when it was checked.
+                    let before = self.errors.len();
+                    let out = self.formula(f, depth + 1);
+                    self.errors.truncate(before);
+                    out
+                }
+                DefValue::Expr(e) => self.error(
+                    Diagnostic::error(format!(
+                        "`{name}` is an arithmetic expression, not a proposition"
+                    ))
+                    .with_code("E0103")
+                    .with_primary(Label::new(span, "used as a proposition here"))
+                    .with_secondary(Label::new(e.span, "defined as this expression"))
+                    .with_hint(format!(
+                        "compare it to make a predicate, e.g. `{name} < 0.1`"
+                    )),
+                ),
+            };
+        }
+        let Some(env) = self.env else {
+            return Some(self.label(name));
+        };
+        if env.label_index(name).is_some() {
+            return Some(self.label(name));
+        }
+        if let Some(sig) = env.signals.get(name) {
+            let example = if sig.index.len() > 1 {
+                format!("`norm({name}) < 0.5` or `{name}[0] > 0.1`")
+            } else {
+                format!("`{name} > 0.04`")
+            };
+            return self.error(
+                Diagnostic::error(format!("signal `{name}` used as a proposition"))
+                    .with_code("E0104")
+                    .with_primary(Label::new(span, "a signal, not a label"))
+                    .with_hint(format!(
+                        "signals appear only inside predicates, e.g. {example}"
+                    )),
+            );
+        }
+        if let Some(glued) = self.glued_prefix(name, span) {
+            let ops = &glued[..glued.len() - name.len()];
+            let whole = Span::new(span.start as usize - ops.len(), span.end as usize);
+            return self.error(
+                Diagnostic::error(format!("`{glued}` reads as `{ops}` applied to `{name}`, an unknown name"))
+                    .with_code("E0105")
+                    .with_primary(Label::new(whole, format!("the label `{glued}`?")))
+                    .with_hint(format!(
+                        "a name starting with F, G or X followed by a letter reads as operators; quote the label: \"{glued}\""
+                    )),
+            );
+        }
+        let mut d = Diagnostic::error(format!("unknown name `{name}`"))
+            .with_code("E0105")
+            .with_primary(Label::new(span, "not a label of the env, nor a definition"));
+        let candidates: Vec<&str> = env
+            .labels
+            .iter()
+            .map(String::as_str)
+            .chain(self.defs.keys().copied())
+            .collect();
+        if let Some(s) = did_you_mean(name, candidates.iter().copied()) {
+            d = d.with_hint(format!("did you mean `{s}`?"));
+        } else {
+            d = d.with_hint(format!(
+                "the labels of this env are {}",
+                env.labels.join(", ")
+            ));
+        }
+        self.error(d)
+    }
+
+    /// If the source shows `name` glued to F/G/X letters that together form a label
+    /// (`Fridge_open` lexed as `F ridge_open`), that whole word.
+    fn glued_prefix(&self, name: &str, span: Span) -> Option<String> {
+        let env = self.env?;
+        let before = self.source.get(..span.start as usize)?;
+        let prefix: String = before
+            .chars()
+            .rev()
+            .take_while(|c| matches!(c, 'F' | 'G' | 'X'))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        (1..=prefix.len()).find_map(|k| {
+            let whole = format!("{}{name}", &prefix[prefix.len() - k..]);
+            env.label_index(&whole).map(|_| whole)
+        })
+    }
+
+    fn predicate(&mut self, p: &'a ast::Predicate) -> Option<stl::Predicate> {
+        let l = self.expr(&p.lhs, 0);
+        let r = self.expr(&p.rhs, 0);
+        let (l, r) = (l?, r?);
+        let mut ok = true;
+        for (e, ast_e) in [(&l, &p.lhs), (&r, &p.rhs)] {
+            if let Shape::Vector(n) = e.shape() {
+                ok = false;
+                self.errors.push(
+                    Diagnostic::error(format!(
+                        "cannot compare a vector of {n} with `{}`",
+                        p.cmp.symbol()
+                    ))
+                    .with_code("E0106")
+                    .with_primary(Label::new(ast_e.span, format!("a vector of {n}")))
+                    .with_hint(
+                        "compare a scalar: its norm `norm(v)`, a component `v[i]`, or `dot(v, w)`",
+                    ),
+                );
+            }
+        }
+        ok.then_some(stl::Predicate {
+            lhs: l,
+            cmp: p.cmp,
+            rhs: r,
+        })
+    }
+
+    fn expr(&mut self, e: &'a ast::Expr, depth: usize) -> Option<stl::Expr> {
+        match &e.kind {
+            ExprKind::Num(v) => Some(stl::Expr::Const(*v)),
+            ExprKind::Name(name) => self.expr_name(name, e.span, depth),
+            ExprKind::Vector(items) => {
+                let mut out = Vec::new();
+                let mut ok = true;
+                for it in items {
+                    match self.expr(it, depth) {
+                        Some(x) if x.shape() == Shape::Scalar => out.push(x),
+                        Some(x) => {
+                            ok = false;
+                            self.errors.push(
+                                Diagnostic::error("vectors cannot be nested")
+                                    .with_code("E0107")
+                                    .with_primary(Label::new(
+                                        it.span,
+                                        format!("this is {}", x.shape()),
+                                    ))
+                                    .with_hint("the components of a vector literal are scalars"),
+                            );
+                        }
+                        None => ok = false,
+                    }
+                }
+                ok.then_some(stl::Expr::Vector(out))
+            }
+            ExprKind::Index(base, idx) => {
+                let b = self.expr(base, depth)?;
+                match b.shape() {
+                    Shape::Vector(n) if (idx.value as usize) < n => {
+                        Some(stl::Expr::Index(Box::new(b), idx.value))
+                    }
+                    Shape::Vector(n) => {
+                        self.errors.push(
+                            Diagnostic::error(format!("index {} is out of range", idx.value))
+                                .with_code("E0108")
+                                .with_primary(Label::new(
+                                    idx.span,
+                                    format!("valid indices are 0 to {}", n - 1),
+                                ))
+                                .with_secondary(Label::new(base.span, format!("a vector of {n}"))),
+                        );
+                        None
+                    }
+                    Shape::Scalar => {
+                        self.errors.push(
+                            Diagnostic::error("cannot index a scalar")
+                                .with_code("E0108")
+                                .with_primary(Label::new(base.span, "a scalar"))
+                                .with_secondary(Label::new(idx.span, "index")),
+                        );
+                        None
+                    }
+                }
+            }
+            ExprKind::Neg(x) => Some(stl::Expr::Neg(Box::new(self.expr(x, depth)?))),
+            ExprKind::Binary(op, a, b) => {
+                let x = self.expr(a, depth);
+                let y = self.expr(b, depth);
+                let (x, y) = (x?, y?);
+                let (sx, sy) = (x.shape(), y.shape());
+                let ok = match op {
+                    ArithOp::Add | ArithOp::Sub => sx == sy,
+                    ArithOp::Mul => sx == sy || sx == Shape::Scalar || sy == Shape::Scalar,
+                    ArithOp::Div => sx == sy || sy == Shape::Scalar,
+                };
+                if !ok {
+                    self.errors.push(
+                        Diagnostic::error(format!("dimension mismatch in `{}`", op.symbol()))
+                            .with_code("E0109")
+                            .with_primary(Label::new(a.span, format!("this is {sx}")))
+                            .with_secondary(Label::new(b.span, format!("this is {sy}")))
+                            .with_hint(match op {
+                                ArithOp::Add | ArithOp::Sub => "both operands need the same shape",
+                                ArithOp::Mul => {
+                                    "multiply vectors of the same length, or by a scalar"
+                                }
+                                ArithOp::Div => {
+                                    "divide by a scalar or by a vector of the same length"
+                                }
+                            }),
+                    );
+                    return None;
+                }
+                Some(stl::Expr::Bin(*op, Box::new(x), Box::new(y)))
+            }
+            ExprKind::Call(func, args) => {
+                let mut out = Vec::new();
+                for a in args {
+                    out.push(self.expr(a, depth));
+                }
+                let out: Vec<stl::Expr> = out.into_iter().collect::<Option<_>>()?;
+                let shapes: Vec<Shape> = out.iter().map(stl::Expr::shape).collect();
+                let same = shapes.windows(2).all(|w| w[0] == w[1]);
+                if matches!(func, Func::Dot | Func::Min | Func::Max) && !same {
+                    let mut d =
+                        Diagnostic::error(format!("dimension mismatch in `{}`", func.name()))
+                            .with_code("E0109")
+                            .with_primary(Label::new(
+                                args[0].span,
+                                format!("this is {}", shapes[0]),
+                            ));
+                    for (a, s) in args.iter().zip(&shapes).skip(1) {
+                        d = d.with_secondary(Label::new(a.span, format!("this is {s}")));
+                    }
+                    self.errors
+                        .push(d.with_hint("all arguments need the same shape"));
+                    return None;
+                }
+                Some(stl::Expr::Call(*func, out))
+            }
+        }
+    }
+
+    fn expr_name(&mut self, name: &str, span: Span, depth: usize) -> Option<stl::Expr> {
+        if let Some(&def) = self.defs.get(name) {
+            self.used.insert(def.name.name.as_str());
+            if depth >= MAX_EXPANSION {
+                return self.error_expr(
+                    Diagnostic::error("definitions nest too deeply")
+                        .with_code("E0111")
+                        .with_primary(Label::new(span, "expanding this")),
+                );
+            }
+            return match &def.value {
+                DefValue::Expr(e) => {
+                    let before = self.errors.len();
+                    let out = self.expr(e, depth + 1);
+                    self.errors.truncate(before);
+                    out
+                }
+                DefValue::Formula(ast::Formula {
+                    kind: FormulaKind::Atom(alias),
+                    ..
+                }) => self.expr_name(alias, span, depth + 1),
+                DefValue::Formula(f) => self.error_expr(
+                    Diagnostic::error(format!("`{name}` is a proposition, not a number"))
+                        .with_code("E0112")
+                        .with_primary(Label::new(span, "used in arithmetic here"))
+                        .with_secondary(Label::new(f.span, "defined as this formula")),
+                ),
+            };
+        }
+        let Some(env) = self.env else {
+            return self.error_expr(
+                Diagnostic::error(format!(
+                    "`{name}` is used in arithmetic, but there are no signals"
+                ))
+                .with_code("E0113")
+                .with_primary(Label::new(span, "a proposition, not a signal"))
+                .with_hint(
+                    "without --env every name is a label; pass --env ENV.json to declare signals",
+                ),
+            );
+        };
+        if let Some(sig) = env.signals.get(name) {
+            return Some(match sig.index.as_slice() {
+                [i] => stl::Expr::State(*i),
+                idx => stl::Expr::Vector(idx.iter().map(|&i| stl::Expr::State(i)).collect()),
+            });
+        }
+        if env.label_index(name).is_some() {
+            return self.error_expr(
+                Diagnostic::error(format!("label `{name}` used in arithmetic"))
+                    .with_code("E0114")
+                    .with_primary(Label::new(span, "a proposition, not a signal"))
+                    .with_hint(
+                        "labels are true or false; only signals have values to compute with",
+                    ),
+            );
+        }
+        let mut d = Diagnostic::error(format!("unknown signal `{name}`"))
+            .with_code("E0115")
+            .with_primary(Label::new(
+                span,
+                "not a signal of the env, nor a definition",
+            ));
+        let candidates: Vec<&str> = env
+            .signals
+            .keys()
+            .map(String::as_str)
+            .chain(self.defs.keys().copied())
+            .collect();
+        d = match did_you_mean(name, candidates.iter().copied()) {
+            Some(s) => d.with_hint(format!("did you mean `{s}`?")),
+            None if env.signals.is_empty() => d.with_hint("this env declares no signals"),
+            None => d.with_hint(format!(
+                "the signals of this env are {}",
+                env.signals.keys().cloned().collect::<Vec<_>>().join(", ")
+            )),
+        };
+        self.error_expr(d)
+    }
+
+    fn error_expr(&mut self, d: Diagnostic) -> Option<stl::Expr> {
+        self.errors.push(d);
+        None
+    }
+}

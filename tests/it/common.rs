@@ -1,0 +1,119 @@
+//! Shared helpers: paths to test data, the bench table, running the binaries.
+
+use std::path::{Path, PathBuf};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn data(rel: &str) -> PathBuf {
+    root().join("tests/data").join(rel)
+}
+
+/// One row of `tests/data/bench/results.csv` (the columns the tests use).
+#[derive(Debug, Clone)]
+pub struct BenchRow {
+    pub index: usize,
+    pub origin: String,
+    pub formula: String,
+    pub formula_paren: String,
+    pub synt_class: String,
+    pub synt_flags: String,
+}
+
+/// Splits one CSV line, honouring double quotes.
+fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            c => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+pub fn bench_rows() -> Vec<BenchRow> {
+    let text = std::fs::read_to_string(data("bench/results.csv")).expect("bench table");
+    let mut lines = text.lines();
+    let header = split_csv(lines.next().expect("header"));
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (ci, co, cf, cp, cs, cfl) = (
+        col("index"),
+        col("origin"),
+        col("formula"),
+        col("formula_paren"),
+        col("synt_class"),
+        col("synt_flags"),
+    );
+    lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f = split_csv(l);
+            BenchRow {
+                index: f[ci].parse().expect("index"),
+                origin: f[co].clone(),
+                formula: f[cf].clone(),
+                formula_paren: f[cp].clone(),
+                synt_class: f[cs].clone(),
+                synt_flags: f[cfl].clone(),
+            }
+        })
+        .collect()
+}
+
+pub fn bin(name: &str) -> PathBuf {
+    match name {
+        "hint2c" => PathBuf::from(env!("CARGO_BIN_EXE_hint2c")),
+        "hint2" => PathBuf::from(env!("CARGO_BIN_EXE_hint2")),
+        _ => panic!("no binary {name}"),
+    }
+}
+
+/// Every `*.spec` file under `specs/`, with the `env.json` of its top folder.
+pub fn spec_files() -> Vec<(PathBuf, PathBuf)> {
+    let mut out = Vec::new();
+    let specs = root().join("specs");
+    let mut stack = vec![specs.clone()];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).expect("specs dir") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "spec") {
+                let rel = p.strip_prefix(&specs).expect("under specs");
+                let top = rel.components().next().expect("top folder");
+                out.push((p.clone(), specs.join(top).join("env.json")));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Runs a binary; returns (exit code, stdout, stderr).
+pub fn run(name: &str, args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(bin(name))
+        .args(args)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run binary");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+pub fn path_str(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}

@@ -1,0 +1,11 @@
+//! The one integration-test binary: every module below is a test group.
+
+mod bench;
+mod cli;
+mod common;
+mod diagnostics;
+mod env;
+mod fuzz_corpus;
+mod parse;
+mod roundtrip;
+mod specs;
