@@ -5,6 +5,10 @@
 //! ([`ltl`]) whose atoms are labels or STL predicates ([`stl`]), and reports on it
 //! through [`diagnostic`]. See `ARCHITECTURE.md` for the map.
 
+// Automata code indexes several parallel tables by state; index loops are clearer there.
+#![allow(clippy::needless_range_loop)]
+
+pub mod automata;
 pub mod cli;
 pub mod compile;
 pub mod diagnostic;

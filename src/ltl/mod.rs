@@ -18,6 +18,8 @@
 //! Cost: creating a node is one hash lookup plus O(k log k) for a k-ary `And`/`Or`.
 
 pub mod class;
+pub mod eval;
+pub mod normalize;
 pub mod print;
 
 use std::collections::HashMap;

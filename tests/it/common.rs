@@ -19,6 +19,9 @@ pub struct BenchRow {
     pub formula_paren: String,
     pub synt_class: String,
     pub synt_flags: String,
+    pub sem_class: String,
+    pub ref_deterministic: bool,
+    pub ref_states: usize,
 }
 
 /// Splits one CSV line, honouring double quotes.
@@ -47,13 +50,16 @@ pub fn bench_rows() -> Vec<BenchRow> {
     let mut lines = text.lines();
     let header = split_csv(lines.next().expect("header"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    let (ci, co, cf, cp, cs, cfl) = (
+    let (ci, co, cf, cp, cs, cfl, cse, crd, crs) = (
         col("index"),
         col("origin"),
         col("formula"),
         col("formula_paren"),
         col("synt_class"),
         col("synt_flags"),
+        col("sem_class"),
+        col("ref_deterministic"),
+        col("ref_states"),
     );
     lines
         .filter(|l| !l.trim().is_empty())
@@ -66,6 +72,9 @@ pub fn bench_rows() -> Vec<BenchRow> {
                 formula_paren: f[cp].clone(),
                 synt_class: f[cs].clone(),
                 synt_flags: f[cfl].clone(),
+                sem_class: f[cse].clone(),
+                ref_deterministic: f[crd] == "1",
+                ref_states: f[crs].parse().expect("ref_states"),
             }
         })
         .collect()

@@ -1,5 +1,6 @@
 //! The one integration-test binary: every module below is a test group.
 
+mod automata;
 mod bench;
 mod cli;
 mod common;

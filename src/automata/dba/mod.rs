@@ -1,0 +1,253 @@
+//! Deterministic Büchi automata (DBA), the compiler's output: complete,
+//! deterministic, with state-based acceptance (the paper's F ⊆ Q).
+//!
+//! The transition function is a table: `next[q * letters.len() + i]` is the
+//! successor of q on `letters[i]`. `letters` is the alphabet in use, ascending
+//! (all 2^k valuations, or a restriction such as Σ_M).
+//!
+//! Invariants of a [`Dba`]: every entry of `next` is a state (complete); `init`
+//! is a state; `accepting.len()` is the number of states. A run on an infinite
+//! word is accepting iff it visits accepting states infinitely often.
+//!
+//! Files: [`wdba`] builds the minimal weak DBA of an obligation (Dax, Eisinger
+//! and Klaedtke; Löding); [`minimize`] merges language-equivalent states; this
+//! file has the transition-based form ([`Dtba`]) and its conversion to
+//! state-based acceptance, and runs on lasso words.
+
+pub mod minimize;
+pub mod wdba;
+
+use std::collections::HashMap;
+
+use super::letters::Letter;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dba {
+    pub aps: Vec<String>,
+    pub letters: Vec<Letter>,
+    pub init: u32,
+    pub next: Vec<u32>,
+    pub accepting: Vec<bool>,
+}
+
+impl Dba {
+    pub fn num_states(&self) -> usize {
+        self.accepting.len()
+    }
+
+    pub fn num_letters(&self) -> usize {
+        self.letters.len()
+    }
+
+    pub fn succ(&self, q: u32, i: usize) -> u32 {
+        self.next[q as usize * self.letters.len() + i]
+    }
+
+    /// The index of `letter` in the alphabet, if it is in it.
+    pub fn letter_index(&self, letter: Letter) -> Option<usize> {
+        self.letters.binary_search(&letter).ok()
+    }
+
+    pub fn step(&self, q: u32, letter: Letter) -> Option<u32> {
+        self.letter_index(letter).map(|i| self.succ(q, i))
+    }
+
+    /// Does the DBA accept `prefix · cycle^ω`? `None` if a letter is not in the
+    /// alphabet.
+    pub fn accepts_lasso(&self, prefix: &[Letter], cycle: &[Letter]) -> Option<bool> {
+        let mut q = self.init;
+        for &l in prefix {
+            q = self.step(q, l)?;
+        }
+        // Iterate the cycle until the state at its start repeats.
+        let mut seen: HashMap<u32, usize> = HashMap::new();
+        let mut visits: Vec<bool> = Vec::new();
+        let mut round = 0usize;
+        loop {
+            if let Some(&r) = seen.get(&q) {
+                return Some(visits[r..].iter().any(|&b| b));
+            }
+            seen.insert(q, round);
+            let mut acc = false;
+            for &l in cycle {
+                q = self.step(q, l)?;
+                acc |= self.accepting[q as usize];
+            }
+            visits.push(acc);
+            round += 1;
+        }
+    }
+
+    /// States reachable from the initial state.
+    pub fn reachable(&self) -> Vec<bool> {
+        let l = self.num_letters();
+        super::graph::reachable(self.num_states(), [self.init], |q| {
+            (0..l)
+                .map(move |i| self.next[q as usize * l + i])
+                .collect::<Vec<_>>()
+        })
+    }
+
+    /// Keeps the states with `keep[q]`, which must be closed under successors and
+    /// contain the initial state.
+    fn retain(&mut self, keep: &[bool]) {
+        let l = self.num_letters();
+        let mut map = vec![u32::MAX; self.num_states()];
+        let mut n = 0u32;
+        for (q, &k) in keep.iter().enumerate() {
+            if k {
+                map[q] = n;
+                n += 1;
+            }
+        }
+        let mut next = Vec::with_capacity(n as usize * l);
+        let mut accepting = Vec::with_capacity(n as usize);
+        for q in 0..self.num_states() {
+            if keep[q] {
+                next.extend(
+                    self.next[q * l..(q + 1) * l]
+                        .iter()
+                        .map(|&d| map[d as usize]),
+                );
+                accepting.push(self.accepting[q]);
+            }
+        }
+        self.next = next;
+        self.accepting = accepting;
+        self.init = map[self.init as usize];
+    }
+
+    /// Removes unreachable states.
+    pub fn trim(&mut self) {
+        let keep = self.reachable();
+        self.retain(&keep);
+    }
+
+    /// Renumbers states in breadth-first order from the initial state (letters in
+    /// order), so that equal automata print equally.
+    pub fn canonicalize(&mut self) {
+        let l = self.num_letters();
+        let n = self.num_states();
+        let mut order: Vec<u32> = vec![self.init];
+        let mut map = vec![u32::MAX; n];
+        map[self.init as usize] = 0;
+        let mut head = 0;
+        while head < order.len() {
+            let q = order[head] as usize;
+            head += 1;
+            for i in 0..l {
+                let d = self.next[q * l + i];
+                if map[d as usize] == u32::MAX {
+                    map[d as usize] = order.len() as u32;
+                    order.push(d);
+                }
+            }
+        }
+        let mut next = Vec::with_capacity(order.len() * l);
+        let mut accepting = Vec::with_capacity(order.len());
+        for &q in &order {
+            let q = q as usize;
+            next.extend(
+                self.next[q * l..(q + 1) * l]
+                    .iter()
+                    .map(|&d| map[d as usize]),
+            );
+            accepting.push(self.accepting[q]);
+        }
+        self.next = next;
+        self.accepting = accepting;
+        self.init = 0;
+    }
+
+    /// The states from which an accepting cycle is reachable ("live" states).
+    pub fn live(&self) -> Vec<bool> {
+        let l = self.num_letters();
+        let n = self.num_states();
+        let (comp, comps) = super::graph::sccs(n, |q| {
+            (0..l)
+                .map(move |i| self.next[q as usize * l + i])
+                .collect::<Vec<_>>()
+        });
+        let mut live_comp = vec![false; comps.len()];
+        for (c, states) in comps.iter().enumerate() {
+            let nontrivial = states.len() > 1
+                || (0..l).any(|i| self.next[states[0] as usize * l + i] == states[0]);
+            let mut live = nontrivial && states.iter().any(|&q| self.accepting[q as usize]);
+            if !live {
+                live = states.iter().any(|&q| {
+                    (0..l).any(|i| {
+                        let d = self.next[q as usize * l + i];
+                        comp[d as usize] as usize != c && live_comp[comp[d as usize] as usize]
+                    })
+                });
+            }
+            live_comp[c] = live;
+        }
+        (0..n).map(|q| live_comp[comp[q] as usize]).collect()
+    }
+}
+
+/// A deterministic automaton with transition-based Büchi acceptance, possibly
+/// incomplete (`u32::MAX` is "no successor": the run is rejected).
+#[derive(Clone, Debug)]
+pub struct Dtba {
+    pub letters: Vec<Letter>,
+    pub init: u32,
+    pub next: Vec<u32>,
+    /// Acceptance of each transition, indexed like `next`.
+    pub acc: Vec<bool>,
+}
+
+pub const NONE: u32 = u32::MAX;
+
+impl Dtba {
+    pub fn num_states(&self) -> usize {
+        self.next.len() / self.letters.len().max(1)
+    }
+
+    /// The state-based equivalent: states (q, b) where b says the edge entering q
+    /// was accepting; (q, true) is accepting. Missing transitions go to a
+    /// rejecting sink. Only reachable pairs are built.
+    pub fn to_state_based(&self, aps: Vec<String>) -> Dba {
+        let l = self.letters.len();
+        let mut index: HashMap<(u32, bool), u32> = HashMap::new();
+        let mut pairs: Vec<(u32, bool)> = Vec::new();
+        let mut intern = |p: (u32, bool), pairs: &mut Vec<(u32, bool)>| -> u32 {
+            *index.entry(p).or_insert_with(|| {
+                pairs.push(p);
+                (pairs.len() - 1) as u32
+            })
+        };
+        let init = intern((self.init, false), &mut pairs);
+        let mut next: Vec<u32> = Vec::new();
+        let mut head = 0;
+        let mut sink: Option<u32> = None;
+        while head < pairs.len() {
+            let (q, _) = pairs[head];
+            let me = head as u32;
+            head += 1;
+            for i in 0..l {
+                if q == NONE {
+                    // The rejecting sink (or an empty automaton's only state).
+                    next.push(me);
+                    continue;
+                }
+                let d = self.next[q as usize * l + i];
+                if d == NONE {
+                    let s = *sink.get_or_insert_with(|| intern((NONE, false), &mut pairs));
+                    next.push(s);
+                } else {
+                    let a = self.acc[q as usize * l + i];
+                    next.push(intern((d, a), &mut pairs));
+                }
+            }
+        }
+        Dba {
+            aps,
+            letters: self.letters.clone(),
+            init,
+            next,
+            accepting: pairs.iter().map(|&(q, b)| q != NONE && b).collect(),
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! The minimal weak DBA of an obligation property: the powerset construction of
+//! Dax, Eisinger & Klaedtke ("Mechanizing the powerset construction for
+//! restricted classes of ω-automata", ATVA 2007) and the minimization of weak
+//! DBAs by Löding ("Efficient minimization of deterministic weak ω-automata",
+//! IPL 79, 2001).
+//!
+//! 1. D = the subset construction of the TGBA, ignoring acceptance (∅ is a dead
+//!    state).
+//! 2. An SCC of D is accepting iff the product TGBA × D has an SCC that carries
+//!    every acceptance set and whose D-part lies in it.
+//! 3. Löding's coloring, successors first: K even > #SCCs; l = the least color
+//!    of a successor SCC (K+1 if none); a trivial SCC gets l, an accepting SCC
+//!    the largest even ≤ l, a rejecting one the largest odd ≤ l. SCCs from which
+//!    no accepting SCC is reachable become one rejecting sink.
+//! 4. Moore minimization with even colors final; final states are the Büchi
+//!    states of the result.
+//!
+//! The result always accepts a superset of the TGBA's language, and exactly its
+//! language when that language is an obligation; the caller decides (see
+//! `automata::translate`).
+//!
+//! Cost: the powerset is exponential in the TGBA in the worst case, bounded by
+//! `max_states`; the rest is linear in D × TGBA.
+
+use std::collections::HashMap;
+
+use super::minimize::minimize;
+use super::{Dba, Dtba};
+use crate::automata::graph::sccs;
+use crate::automata::letters::Letter;
+use crate::automata::tgba::Tgba;
+
+/// The powerset of a TGBA is larger than `max_states`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TooLarge {
+    pub states: usize,
+}
+
+/// The minimal WDBA candidate for the TGBA's language (see the module docs).
+pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<Dba, TooLarge> {
+    let l = tgba.num_letters();
+    let letters: Vec<Letter> = (0..l as Letter).collect();
+    // 1. Powerset.
+    let mut index: HashMap<Vec<u32>, u32> = HashMap::new();
+    let mut sets: Vec<Vec<u32>> = Vec::new();
+    let mut start = tgba.init.clone();
+    start.sort_unstable();
+    index.insert(start.clone(), 0);
+    sets.push(start);
+    let mut next: Vec<u32> = Vec::new();
+    let mut head = 0;
+    let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); l];
+    while head < sets.len() {
+        for b in buckets.iter_mut() {
+            b.clear();
+        }
+        for &s in &sets[head] {
+            for e in &tgba.edges[s as usize] {
+                for a in e.letters.iter() {
+                    buckets[a as usize].push(e.dst);
+                }
+            }
+        }
+        head += 1;
+        for b in buckets.iter_mut() {
+            b.sort_unstable();
+            b.dedup();
+            let id = match index.get(b.as_slice()) {
+                Some(&id) => id,
+                None => {
+                    if sets.len() >= max_states {
+                        return Err(TooLarge {
+                            states: sets.len() + 1,
+                        });
+                    }
+                    let id = sets.len() as u32;
+                    index.insert(b.clone(), id);
+                    sets.push(b.clone());
+                    id
+                }
+            };
+            next.push(id);
+        }
+    }
+    let n = sets.len();
+    // 2. Accepting SCCs of D, through the product TGBA × D.
+    let nx = &next;
+    let (dcomp, dcomps) = sccs(n, |d| {
+        (0..l)
+            .map(move |i| nx[d as usize * l + i])
+            .collect::<Vec<_>>()
+    });
+    let mut pindex: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for (d, set) in sets.iter().enumerate() {
+        for &t in set {
+            pindex.insert((t, d as u32), pairs.len() as u32);
+            pairs.push((t, d as u32));
+        }
+    }
+    let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.len()];
+    for (p, &(t, d)) in pairs.iter().enumerate() {
+        // Group letters by D-successor, once per D-state would be faster; the
+        // product is small for the automata this is used on.
+        for e in &tgba.edges[t as usize] {
+            let mut seen: Vec<u32> = Vec::new();
+            for a in e.letters.iter() {
+                let dn = next[d as usize * l + a as usize];
+                if !seen.contains(&dn) {
+                    seen.push(dn);
+                    padj[p].push((pindex[&(e.dst, dn)], e.marks));
+                }
+            }
+        }
+    }
+    let (pcomp, pcomps) = sccs(pairs.len(), |p| {
+        padj[p as usize].iter().map(|x| x.0).collect::<Vec<_>>()
+    });
+    let all = tgba.all_marks();
+    let mut pmarks = vec![0u64; pcomps.len()];
+    let mut pinternal = vec![false; pcomps.len()];
+    for (p, es) in padj.iter().enumerate() {
+        for &(q, m) in es {
+            if pcomp[p] == pcomp[q as usize] {
+                pinternal[pcomp[p] as usize] = true;
+                pmarks[pcomp[p] as usize] |= m;
+            }
+        }
+    }
+    let mut dacc = vec![false; dcomps.len()];
+    for (c, states) in pcomps.iter().enumerate() {
+        if pinternal[c] && pmarks[c] & all == all {
+            let d = pairs[states[0] as usize].1;
+            dacc[dcomp[d as usize] as usize] = true;
+        }
+    }
+    // 3. Löding's coloring (dcomps is successors first).
+    let k = 2 * (dcomps.len() as u32 + 1);
+    let mut color = vec![0u32; dcomps.len()];
+    let mut useful = vec![false; dcomps.len()];
+    for (c, states) in dcomps.iter().enumerate() {
+        let mut low = k + 1;
+        let mut any_useful_succ = false;
+        let mut trivial = states.len() == 1;
+        for &d in states {
+            for i in 0..l {
+                let dn = next[d as usize * l + i];
+                let cn = dcomp[dn as usize] as usize;
+                if cn == c {
+                    trivial = false;
+                } else {
+                    low = low.min(color[cn]);
+                    any_useful_succ |= useful[cn];
+                }
+            }
+        }
+        useful[c] = dacc[c] || any_useful_succ;
+        color[c] = if trivial {
+            low
+        } else if dacc[c] {
+            if low % 2 == 0 { low } else { low - 1 }
+        } else if low % 2 == 1 {
+            low
+        } else {
+            low - 1
+        };
+    }
+    // 4. Useless states into one sink, then Moore minimization.
+    let sink = n as u32;
+    let mut table: Vec<u32> = Vec::with_capacity((n + 1) * l);
+    let mut accepting = Vec::with_capacity(n + 1);
+    for d in 0..n {
+        let c = dcomp[d] as usize;
+        if !useful[c] {
+            table.extend(std::iter::repeat_n(sink, l));
+            accepting.push(false);
+            continue;
+        }
+        for i in 0..l {
+            let dn = next[d * l + i];
+            table.push(if useful[dcomp[dn as usize] as usize] {
+                dn
+            } else {
+                sink
+            });
+        }
+        accepting.push(color[c] % 2 == 0);
+    }
+    table.extend(std::iter::repeat_n(sink, l));
+    accepting.push(false);
+    let init = if useful[dcomp[0] as usize] { 0 } else { sink };
+    let raw = Dba {
+        aps,
+        letters,
+        init,
+        next: table,
+        accepting,
+    };
+    Ok(minimize(&raw))
+}
+
+/// A complete deterministic TGBA as a [`Dtba`] after degeneralization, for the
+/// deterministic route. `tgba` must be deterministic.
+pub fn deterministic_tgba_to_dtba(tgba: &Tgba) -> Dtba {
+    let tba = tgba.degeneralize();
+    let l = tba.num_letters();
+    let n = tba.num_states();
+    let mut next = vec![super::NONE; n.max(1) * l];
+    let mut acc = vec![false; n.max(1) * l];
+    for (q, es) in tba.edges.iter().enumerate() {
+        for e in es {
+            for a in e.letters.iter() {
+                next[q * l + a as usize] = e.dst;
+                acc[q * l + a as usize] = e.marks & 1 == 1;
+            }
+        }
+    }
+    Dtba {
+        letters: (0..l as Letter).collect(),
+        init: tba.init.first().copied().unwrap_or(super::NONE),
+        next,
+        acc,
+    }
+}

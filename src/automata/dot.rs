@@ -1,0 +1,55 @@
+//! Graphviz DOT output in Spot's style: left to right, an invisible initial
+//! arrow, accepting states with a double circle, one edge per destination
+//! labelled with a readable Boolean formula over the proposition names.
+
+use std::fmt::Write;
+
+use super::dba::Dba;
+use super::labels::letters_to_formula;
+use super::letters::LetterSet;
+
+fn escape(s: &str) -> String {
+    s.replace('\\', "\\\\").replace('"', "\\\"")
+}
+
+/// Writes `dba` as DOT; `title` labels the graph, `state_names` (if given)
+/// label the states under their numbers.
+pub fn write(dba: &Dba, title: Option<&str>, state_names: Option<&[String]>) -> String {
+    let k = dba.aps.len();
+    let n_letters = 1usize << k;
+    let mut out = String::from("digraph \"\" {\n  rankdir=LR\n");
+    if let Some(t) = title {
+        let _ = writeln!(out, "  label=\"{}\"\n  labelloc=\"t\"", escape(t));
+    }
+    out.push_str("  node [shape=\"circle\"]\n  I [label=\"\", style=invis, width=0]\n");
+    let _ = writeln!(out, "  I -> {}", dba.init);
+    let l = dba.num_letters();
+    for q in 0..dba.num_states() {
+        let label = match state_names.and_then(|n| n.get(q)) {
+            Some(name) => format!("{q}\\n{}", escape(name)),
+            None => q.to_string(),
+        };
+        let _ = write!(out, "  {q} [label=\"{label}\"");
+        if dba.accepting[q] {
+            out.push_str(", peripheries=2");
+        }
+        out.push_str("]\n");
+        let mut groups: Vec<(u32, LetterSet)> = Vec::new();
+        for i in 0..l {
+            let d = dba.next[q * l + i];
+            match groups.iter_mut().find(|(x, _)| *x == d) {
+                Some((_, s)) => s.insert(dba.letters[i]),
+                None => groups.push((d, LetterSet::single(n_letters, dba.letters[i]))),
+            }
+        }
+        for (d, set) in groups {
+            let _ = writeln!(
+                out,
+                "  {q} -> {d} [label=\"{}\"]",
+                escape(&letters_to_formula(&set, &dba.aps))
+            );
+        }
+    }
+    out.push_str("}\n");
+    out
+}

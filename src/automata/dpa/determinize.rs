@@ -1,0 +1,225 @@
+//! Büchi to deterministic parity: Safra trees in Piterman's compact form
+//! ("From nondeterministic Büchi and Streett automata to deterministic parity
+//! automata", LMCS 2007), in Redziejowski's brace formulation ("An improved
+//! construction of deterministic omega-automaton using derivatives", Fundam.
+//! Inform. 2012), for transition-based acceptance.
+//!
+//! A macrostate places each present NBA state at its innermost brace, or at top
+//! level. Braces are numbered in creation order (older is smaller); a brace's
+//! parent is older than it. The successor on a letter:
+//!
+//! 1. Branch and step: for each placed state q (brace b), its successors by
+//!    non-accepting edges go to b; its successors by accepting edges go to one
+//!    new brace, child of b, numbered after all existing braces.
+//! 2. Horizontal merge: a state placed several times keeps one place: comparing
+//!    the brace chains from the top, at the first difference the older brace
+//!    wins; if one chain extends the other, the deeper place wins.
+//! 3. Remove empty braces; an old brace removed is *red* at its number i.
+//! 4. Vertical merge: an old brace holding no state directly (all its states are
+//!    in sub-braces) is *green* at i: its descendants' states move up to it and
+//!    the descendants are removed.
+//! 5. Renumber the braces 0.. keeping their order.
+//!
+//! The transition's color is the least of 2i (red at i) and 2i+1 (green at i),
+//! or 2K (K = NBA states + 1) with no event: min-parity, odd accepting. A run
+//! accepts iff some brace is eventually never removed and green infinitely often.
+//!
+//! Cost: at most n^O(n) macrostates for n NBA states (Piterman's bound),
+//! bounded by `max_states`.
+
+use std::collections::HashMap;
+
+use super::Dpa;
+use crate::automata::letters::Letter;
+use crate::automata::tgba::Tgba;
+
+/// The determinization exceeded `max_states` macrostates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TooLarge {
+    pub states: usize,
+}
+
+const TOP: u32 = u32::MAX;
+
+/// A macrostate: `place[k] = (nba state, brace or TOP)`, sorted by state;
+/// `parent[b]` is the parent brace of brace b (or TOP).
+#[derive(Clone, PartialEq, Eq, Hash, Debug)]
+struct Macro {
+    place: Vec<(u32, u32)>,
+    parent: Vec<u32>,
+}
+
+/// Determinizes a transition-based Büchi automaton (acceptance = mark bit 0).
+pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
+    let l = tba.num_letters();
+    let k = tba.num_states() as u32 + 1;
+    let no_event = 2 * k;
+    let mut start: Vec<(u32, u32)> = tba.init.iter().map(|&q| (q, TOP)).collect();
+    start.sort_unstable();
+    start.dedup();
+    let start = Macro {
+        place: start,
+        parent: Vec::new(),
+    };
+    let mut index: HashMap<Macro, u32> = HashMap::new();
+    let mut states: Vec<Macro> = Vec::new();
+    index.insert(start.clone(), 0);
+    states.push(start);
+    let mut next = Vec::new();
+    let mut color = Vec::new();
+    let mut head = 0;
+    while head < states.len() {
+        let m = states[head].clone();
+        head += 1;
+        for a in 0..l as Letter {
+            let (succ, c) = step(tba, &m, a, no_event);
+            let id = match index.get(&succ) {
+                Some(&id) => id,
+                None => {
+                    if states.len() >= max_states {
+                        return Err(TooLarge {
+                            states: states.len() + 1,
+                        });
+                    }
+                    let id = states.len() as u32;
+                    index.insert(succ.clone(), id);
+                    states.push(succ);
+                    id
+                }
+            };
+            next.push(id);
+            color.push(c);
+        }
+    }
+    Ok(Dpa {
+        letters: (0..l as Letter).collect(),
+        init: 0,
+        next,
+        color,
+    })
+}
+
+/// The chain of braces from the top down to `b` (empty for TOP).
+fn chain(parent: &[u32], mut b: u32) -> Vec<u32> {
+    let mut c = Vec::new();
+    while b != TOP {
+        c.push(b);
+        b = parent[b as usize];
+    }
+    c.reverse();
+    c
+}
+
+/// Does placement at brace `a` win over placement at brace `b`?
+fn wins(parent: &[u32], a: u32, b: u32) -> bool {
+    let (ca, cb) = (chain(parent, a), chain(parent, b));
+    for (x, y) in ca.iter().zip(&cb) {
+        if x != y {
+            return x < y;
+        }
+    }
+    ca.len() > cb.len()
+}
+
+fn step(tba: &Tgba, m: &Macro, a: Letter, no_event: u32) -> (Macro, u32) {
+    let old = m.parent.len() as u32;
+    let mut parent = m.parent.clone();
+    // 1. Branch and step. `placed[q] = brace`.
+    let mut placed: HashMap<u32, u32> = HashMap::new();
+    let mut put = |q: u32, b: u32, parent: &[u32]| match placed.get(&q) {
+        Some(&cur) if !wins(parent, b, cur) => {}
+        _ => {
+            placed.insert(q, b);
+        }
+    };
+    for &(q, b) in &m.place {
+        let mut fresh: Option<u32> = None;
+        for e in &tba.edges[q as usize] {
+            if !e.letters.contains(a) {
+                continue;
+            }
+            if e.marks & 1 == 1 {
+                let nb = *fresh.get_or_insert_with(|| {
+                    parent.push(b);
+                    (parent.len() - 1) as u32
+                });
+                put(e.dst, nb, &parent);
+            } else {
+                put(e.dst, b, &parent);
+            }
+        }
+    }
+    // 2. (Horizontal merge happened in `put`.) Count states at or below braces.
+    let nb = parent.len();
+    let mut direct = vec![0usize; nb];
+    let mut below = vec![0usize; nb];
+    for &b in placed.values() {
+        if b != TOP {
+            direct[b as usize] += 1;
+            let mut x = b;
+            while x != TOP {
+                below[x as usize] += 1;
+                x = parent[x as usize];
+            }
+        }
+    }
+    let mut event = no_event;
+    // 3. Remove empty braces: an old one removed is red.
+    let alive: Vec<bool> = (0..nb).map(|b| below[b] > 0).collect();
+    for b in 0..old as usize {
+        if !alive[b] {
+            event = event.min(2 * b as u32);
+        }
+    }
+    // 4. Vertical merge, parents first (a parent is older, so numbered lower):
+    // an old brace with no state directly at it is green and absorbs its
+    // descendants.
+    let mut green = vec![false; nb];
+    let mut absorbed_by = vec![TOP; nb];
+    for b in 0..nb {
+        if !alive[b] {
+            continue;
+        }
+        let p = parent[b];
+        if p != TOP && (green[p as usize] || absorbed_by[p as usize] != TOP) {
+            absorbed_by[b] = if green[p as usize] {
+                p
+            } else {
+                absorbed_by[p as usize]
+            };
+            continue;
+        }
+        if (b as u32) < old && direct[b] == 0 {
+            green[b] = true;
+            event = event.min(2 * b as u32 + 1);
+        }
+    }
+    // 5. Renumber the remaining braces in order.
+    let mut renum = vec![TOP; nb];
+    let mut new_parent = Vec::new();
+    for b in 0..nb {
+        if alive[b] && absorbed_by[b] == TOP {
+            renum[b] = new_parent.len() as u32;
+            let p = parent[b];
+            new_parent.push(if p == TOP { TOP } else { renum[p as usize] });
+        }
+    }
+    let home = |b: u32| -> u32 {
+        if b == TOP {
+            TOP
+        } else if absorbed_by[b as usize] != TOP {
+            renum[absorbed_by[b as usize] as usize]
+        } else {
+            renum[b as usize]
+        }
+    };
+    let mut place: Vec<(u32, u32)> = placed.into_iter().map(|(q, b)| (q, home(b))).collect();
+    place.sort_unstable();
+    (
+        Macro {
+            place,
+            parent: new_parent,
+        },
+        event,
+    )
+}

@@ -1,0 +1,100 @@
+//! Deterministic parity automata (DPA) with colors on transitions, min-parity
+//! with odd colors accepting (Spot's `parity min odd`): a run accepts iff the
+//! least color it sees infinitely often is odd.
+//!
+//! Invariants: complete (every state has a successor on every letter); every
+//! transition has an explicit color.
+//!
+//! Files: [`determinize`] builds one from a transition-based Büchi automaton
+//! (Safra–Piterman trees, Redziejowski's variant); [`buchi_type`] decides whether
+//! its language is DBA-recognizable (Krishnan, Puri & Brayton) and extracts the
+//! DBA or a witness that none exists. This file has bisimulation reduction.
+
+pub mod buchi_type;
+pub mod determinize;
+
+use std::collections::HashMap;
+
+use super::letters::Letter;
+
+#[derive(Clone, Debug)]
+pub struct Dpa {
+    pub letters: Vec<Letter>,
+    pub init: u32,
+    pub next: Vec<u32>,
+    pub color: Vec<u32>,
+}
+
+impl Dpa {
+    pub fn num_letters(&self) -> usize {
+        self.letters.len()
+    }
+
+    pub fn num_states(&self) -> usize {
+        self.next.len() / self.letters.len().max(1)
+    }
+
+    /// The same automaton with every color shifted by one: it accepts the
+    /// complement language.
+    pub fn complement(&self) -> Dpa {
+        Dpa {
+            color: self.color.iter().map(|c| c + 1).collect(),
+            ..self.clone()
+        }
+    }
+
+    /// The quotient by the coarsest bisimulation that respects colors (merges
+    /// states with the same colored behaviour); unreachable states removed.
+    pub fn reduce(&self) -> Dpa {
+        let l = self.num_letters();
+        let n = self.num_states();
+        let reach = super::graph::reachable(n, [self.init], |q| {
+            (0..l)
+                .map(move |i| self.next[q as usize * l + i])
+                .collect::<Vec<_>>()
+        });
+        // Refine: signature = (class, [(color, class of successor)]).
+        let mut class: Vec<u32> = vec![0; n];
+        let mut count = 1usize;
+        loop {
+            let mut ids: HashMap<Vec<u32>, u32> = HashMap::new();
+            let mut next_class = vec![0u32; n];
+            for q in 0..n {
+                if !reach[q] {
+                    continue;
+                }
+                let mut sig = vec![class[q]];
+                for i in 0..l {
+                    sig.push(self.color[q * l + i]);
+                    sig.push(class[self.next[q * l + i] as usize]);
+                }
+                let k = ids.len() as u32;
+                next_class[q] = *ids.entry(sig).or_insert(k);
+            }
+            let new_count = ids.len();
+            class = next_class;
+            if new_count == count {
+                break;
+            }
+            count = new_count;
+        }
+        let mut next = vec![0u32; count * l];
+        let mut color = vec![0u32; count * l];
+        for q in 0..n {
+            if !reach[q] {
+                continue;
+            }
+            let c = class[q] as usize;
+            for i in 0..l {
+                next[c * l + i] = class[self.next[q * l + i] as usize];
+                color[c * l + i] = self.color[q * l + i];
+            }
+        }
+        Dpa {
+            letters: self.letters.clone(),
+            init: class[self.init as usize],
+            next,
+            color,
+        }
+    }
+}

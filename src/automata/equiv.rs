@@ -1,0 +1,183 @@
+//! Language equivalence of two deterministic Büchi automata, with a
+//! counterexample: the oracle that compares the compiler's DBAs with reference
+//! automata (Spot's).
+//!
+//! The product of two deterministic automata over the union of their
+//! propositions: a reachable cycle that visits accepting states of exactly one
+//! of them is a lasso word accepted by one and rejected by the other. Missing
+//! transitions of the reference go to a rejecting sink.
+//!
+//! Cost: linear in the product (states × letters).
+
+use std::collections::HashMap;
+
+use super::dba::Dba;
+use super::graph::sccs;
+use super::hoa::Hoa;
+use super::letters::Letter;
+
+/// A word on which the two automata disagree: `prefix · cycle^ω` over the
+/// union of the propositions (bit i = `aps[i]`), accepted by `ours` iff
+/// `ours_accepts`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Counterexample {
+    pub aps: Vec<String>,
+    pub prefix: Vec<Letter>,
+    pub cycle: Vec<Letter>,
+    pub ours_accepts: bool,
+}
+
+const SINK: u32 = u32::MAX;
+
+/// `None` if `ours` and `reference` accept the same language; else a word on
+/// which they differ. `reference` must be deterministic (at most one edge per
+/// letter); its acceptance may be on states or edges.
+pub fn compare(ours: &Dba, reference: &Hoa) -> Option<Counterexample> {
+    let mut aps: Vec<String> = ours.aps.clone();
+    for a in &reference.aps {
+        if !aps.contains(a) {
+            aps.push(a.clone());
+        }
+    }
+    let k = aps.len();
+    let proj = |letter: Letter, names: &[String]| -> Letter {
+        names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| {
+                let i = aps.iter().position(|a| a == *n).expect("in the union");
+                letter >> i & 1 == 1
+            })
+            .fold(0, |acc, (j, _)| acc | 1 << j)
+    };
+    let letters: Vec<Letter> = (0..1u64 << k).collect();
+    let ours_l: Vec<Letter> = letters.iter().map(|&l| proj(l, &ours.aps)).collect();
+    let ref_l: Vec<Letter> = letters.iter().map(|&l| proj(l, &reference.aps)).collect();
+    // Product states: (our state, reference state or SINK, reference edge acc).
+    type P = (u32, u32, bool);
+    let mut index: HashMap<P, u32> = HashMap::new();
+    let mut states: Vec<P> = Vec::new();
+    let mut adj: Vec<Vec<(u32, usize)>> = Vec::new();
+    let start: P = (
+        ours.init,
+        reference.start.first().copied().unwrap_or(SINK),
+        false,
+    );
+    index.insert(start, 0);
+    states.push(start);
+    adj.push(Vec::new());
+    let mut head = 0;
+    while head < states.len() {
+        let (q, r, _) = states[head];
+        for (i, _) in letters.iter().enumerate() {
+            let q2 = ours
+                .step(q, ours_l[i])
+                .expect("a complete DBA over its propositions");
+            let (r2, acc) = if r == SINK {
+                (SINK, false)
+            } else {
+                reference.succ(r, ref_l[i]).unwrap_or((SINK, false))
+            };
+            let p: P = (q2, r2, acc);
+            let id = match index.get(&p) {
+                Some(&id) => id,
+                None => {
+                    let id = states.len() as u32;
+                    index.insert(p, id);
+                    states.push(p);
+                    adj.push(Vec::new());
+                    id
+                }
+            };
+            adj[head].push((id, i));
+        }
+        head += 1;
+    }
+    let ours_acc = |p: &P| ours.accepting[p.0 as usize];
+    let ref_acc = |p: &P| p.1 != SINK && (reference.accepting_state[p.1 as usize] || p.2);
+    // A cycle accepted by one side only lies, for some side X, in an SCC of the
+    // product restricted to states where the other side is not accepting, and
+    // visits an X-accepting state.
+    for ours_side in [true, false] {
+        let allowed: Vec<bool> = states
+            .iter()
+            .map(|p| if ours_side { !ref_acc(p) } else { !ours_acc(p) })
+            .collect();
+        let (comp, comps) = sccs(states.len(), |v| {
+            if !allowed[v as usize] {
+                return Vec::new();
+            }
+            adj[v as usize]
+                .iter()
+                .map(|x| x.0)
+                .filter(|&d| allowed[d as usize])
+                .collect::<Vec<_>>()
+        });
+        for (c, members) in comps.iter().enumerate() {
+            if !allowed[members[0] as usize] {
+                continue;
+            }
+            let nontrivial = members.len() > 1
+                || adj[members[0] as usize]
+                    .iter()
+                    .any(|&(d, _)| d == members[0]);
+            if !nontrivial {
+                continue;
+            }
+            let Some(&hit) = members.iter().find(|&&v| {
+                if ours_side {
+                    ours_acc(&states[v as usize])
+                } else {
+                    ref_acc(&states[v as usize])
+                }
+            }) else {
+                continue;
+            };
+            let prefix = bfs(&adj, 0, hit, |_| true);
+            let in_c = |v: u32| comp[v as usize] as usize == c;
+            // Close the cycle at `hit` inside the SCC.
+            let mut cycle = Vec::new();
+            let (d, i) = adj[hit as usize]
+                .iter()
+                .copied()
+                .find(|&(d, _)| in_c(d))
+                .expect("nontrivial");
+            cycle.push(letters[i]);
+            cycle.extend(bfs(&adj, d, hit, in_c));
+            return Some(Counterexample {
+                aps: aps.clone(),
+                prefix: prefix.into_iter().collect(),
+                cycle,
+                ours_accepts: ours_side,
+            });
+        }
+    }
+    None
+}
+
+/// Letters along a shortest path from `from` to `to` through states allowed by `ok`.
+fn bfs(adj: &[Vec<(u32, usize)>], from: u32, to: u32, ok: impl Fn(u32) -> bool) -> Vec<Letter> {
+    let mut prev: HashMap<u32, (u32, usize)> = HashMap::new();
+    let mut queue = std::collections::VecDeque::from([from]);
+    let mut seen = std::collections::HashSet::from([from]);
+    while let Some(v) = queue.pop_front() {
+        if v == to {
+            break;
+        }
+        for &(d, i) in &adj[v as usize] {
+            if ok(d) && seen.insert(d) {
+                prev.insert(d, (v, i));
+                queue.push_back(d);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    let mut x = to;
+    while x != from {
+        let Some(&(p, i)) = prev.get(&x) else { break };
+        out.push(i as Letter);
+        x = p;
+    }
+    out.reverse();
+    out
+}

@@ -1,0 +1,148 @@
+//! Letters and sets of letters over an explicit alphabet.
+//!
+//! A [`Letter`] is a valuation of the atomic propositions: bit `i` is AP `i`.
+//! With k propositions there are 2^k letters, numbered by their bit pattern, and a
+//! [`LetterSet`] is a bit set over those numbers (a `bitvec`). The compiler caps
+//! k at [`MAX_APS`], so a letter set has at most 2^16 bits.
+
+use bitvec::prelude::*;
+
+/// A valuation of the atomic propositions (bit `i` = AP `i`).
+pub type Letter = u64;
+
+/// Largest number of atomic propositions of an explicit alphabet.
+pub const MAX_APS: usize = 16;
+
+/// A set of letters of an alphabet with `len` letters.
+#[derive(Clone, PartialEq, Eq, Hash, Debug)]
+pub struct LetterSet {
+    bits: BitVec<u64, Lsb0>,
+}
+
+impl LetterSet {
+    pub fn empty(len: usize) -> LetterSet {
+        LetterSet {
+            bits: bitvec![u64, Lsb0; 0; len],
+        }
+    }
+
+    pub fn full(len: usize) -> LetterSet {
+        LetterSet {
+            bits: bitvec![u64, Lsb0; 1; len],
+        }
+    }
+
+    /// The letters of `len` where `pred` holds.
+    pub fn from_fn(len: usize, pred: impl Fn(Letter) -> bool) -> LetterSet {
+        let mut s = LetterSet::empty(len);
+        for l in 0..len {
+            if pred(l as Letter) {
+                s.bits.set(l, true);
+            }
+        }
+        s
+    }
+
+    /// The letters where AP `ap` is `positive`.
+    pub fn literal(len: usize, ap: u32, positive: bool) -> LetterSet {
+        LetterSet::from_fn(len, |l| (l >> ap & 1 == 1) == positive)
+    }
+
+    pub fn single(len: usize, letter: Letter) -> LetterSet {
+        let mut s = LetterSet::empty(len);
+        s.insert(letter);
+        s
+    }
+
+    pub fn len_alphabet(&self) -> usize {
+        self.bits.len()
+    }
+
+    pub fn insert(&mut self, l: Letter) {
+        self.bits.set(l as usize, true);
+    }
+
+    pub fn contains(&self, l: Letter) -> bool {
+        self.bits.get(l as usize).is_some_and(|b| *b)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.bits.not_any()
+    }
+
+    pub fn is_full(&self) -> bool {
+        self.bits.all()
+    }
+
+    pub fn count(&self) -> usize {
+        self.bits.count_ones()
+    }
+
+    pub fn and(&self, o: &LetterSet) -> LetterSet {
+        let mut r = self.clone();
+        r.bits &= &o.bits;
+        r
+    }
+
+    pub fn or(&self, o: &LetterSet) -> LetterSet {
+        let mut r = self.clone();
+        r.bits |= &o.bits;
+        r
+    }
+
+    pub fn minus(&self, o: &LetterSet) -> LetterSet {
+        let mut r = self.clone();
+        let mut n = o.bits.clone();
+        n = !n;
+        r.bits &= &n;
+        r
+    }
+
+    pub fn or_assign(&mut self, o: &LetterSet) {
+        self.bits |= &o.bits;
+    }
+
+    pub fn intersects(&self, o: &LetterSet) -> bool {
+        self.bits
+            .as_raw_slice()
+            .iter()
+            .zip(o.bits.as_raw_slice())
+            .any(|(a, b)| a & b != 0)
+    }
+
+    pub fn is_subset(&self, o: &LetterSet) -> bool {
+        self.bits
+            .as_raw_slice()
+            .iter()
+            .zip(o.bits.as_raw_slice())
+            .all(|(a, b)| a & !b == 0)
+    }
+
+    /// The letters in the set, increasing.
+    pub fn iter(&self) -> impl Iterator<Item = Letter> + '_ {
+        self.bits.iter_ones().map(|i| i as Letter)
+    }
+
+    pub fn first(&self) -> Option<Letter> {
+        self.bits.first_one().map(|i| i as Letter)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_algebra() {
+        let a = LetterSet::literal(8, 0, true);
+        let b = LetterSet::literal(8, 1, true);
+        let ab = a.and(&b);
+        assert_eq!(ab.iter().collect::<Vec<_>>(), vec![3, 7]);
+        assert!(ab.is_subset(&a));
+        assert!(!a.is_subset(&ab));
+        assert_eq!(a.or(&b).count(), 6);
+        assert_eq!(a.minus(&b).iter().collect::<Vec<_>>(), vec![1, 5]);
+        assert!(LetterSet::full(8).is_full());
+        assert!(!a.intersects(&LetterSet::literal(8, 0, false)));
+    }
+}

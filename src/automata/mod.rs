@@ -1,0 +1,24 @@
+//! Automata over explicit alphabets: from LTL to deterministic Büchi automata.
+//!
+//! One folder per automaton kind, one file per algorithm (each names the paper
+//! it implements):
+//! - [`tgba`]: transition-based generalized Büchi automata; `gastin_oddoux`
+//!   translates LTL to them;
+//! - [`dba`]: deterministic Büchi automata (the output); `wdba` the minimal
+//!   weak DBA of obligations, `minimize` state merging;
+//! - [`dpa`]: deterministic parity automata; `determinize` (Safra–Piterman),
+//!   `buchi_type` (Krishnan–Puri–Brayton);
+//! - [`translate`]: the facade, formula → DBA or refusal;
+//! - [`hoa`], [`dot`], [`labels`]: output (and HOA input for tests);
+//!   [`equiv`]: language equivalence with a counterexample.
+
+pub mod dba;
+pub mod dot;
+pub mod dpa;
+pub mod equiv;
+pub mod graph;
+pub mod hoa;
+pub mod labels;
+pub mod letters;
+pub mod tgba;
+pub mod translate;
