@@ -25,9 +25,9 @@ use super::dpa::determinize::determinize;
 use super::graph::sccs;
 use super::letters::MAX_APS;
 use super::tgba::Tgba;
-use super::tgba::gastin_oddoux;
+use super::tgba::couvreur;
 use crate::ltl::normalize::normalize;
-use crate::ltl::{Ap, Arena, Class, Formula};
+use crate::ltl::{Ap, Arena, Class, Formula, Node};
 
 /// Limits of a translation.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +55,11 @@ pub enum Route {
     DeterministicTgba,
     /// Determinization to parity, then Büchi-typeness.
     Parity,
+    /// `G F ψ` with ψ a guarantee: the terminal WDBA of `F ψ`, restarted after
+    /// each success (Esparza, Křetínský & Sickert, LICS 2018).
+    GfGuarantee,
+    /// Products of the DBAs of the operands of a top-level `&`, `|` or `X`.
+    Composition,
 }
 
 impl Route {
@@ -63,6 +68,8 @@ impl Route {
             Route::Wdba => "minimal weak DBA",
             Route::DeterministicTgba => "deterministic TGBA, degeneralized",
             Route::Parity => "parity determinization, Büchi-type",
+            Route::GfGuarantee => "G F guarantee, restarted terminal WDBA",
+            Route::Composition => "product of the operands' DBAs",
         }
     }
 }
@@ -132,8 +139,9 @@ pub fn translate(
     let flags = arena.flags(f);
     let g = normalize(arena, f);
     let mut tgba =
-        gastin_oddoux::translate(arena, g, aps, limit).map_err(|e| too_large("TGBA")(e.states))?;
+        couvreur::translate(arena, g, aps, limit).map_err(|e| too_large("TGBA")(e.states))?;
     tgba.reduce();
+    tgba.simulation_reduce();
     let tgba_states = tgba.num_states();
 
     // Obligations: the minimal weak DBA.
@@ -141,7 +149,7 @@ pub fn translate(
         let sound = flags.obligation || {
             let nf = arena.not(f);
             let ng = normalize(arena, nf);
-            let mut neg = gastin_oddoux::translate(arena, ng, aps, limit)
+            let mut neg = couvreur::translate(arena, ng, aps, limit)
                 .map_err(|e| too_large("TGBA")(e.states))?;
             neg.reduce();
             intersection_is_empty(&w, &neg)
@@ -162,13 +170,40 @@ pub fn translate(
         }
     }
 
+    // Recurrence candidates that need no determinization; the smallest wins.
+    let mut best: Option<(Dba, Route)> = None;
+    let offer = |d: Dba, r: Route, best: &mut Option<(Dba, Route)>| {
+        if best
+            .as_ref()
+            .is_none_or(|(b, _)| d.num_states() < b.num_states())
+        {
+            *best = Some((d, r));
+        }
+    };
     if tgba.is_deterministic() {
         let dtba = deterministic_tgba_to_dtba(&tgba);
-        let dba = minimize(&dtba.to_state_based(names));
+        offer(
+            minimize(&dtba.to_state_based(names.clone())),
+            Route::DeterministicTgba,
+            &mut best,
+        );
+        offer(
+            minimize(&tgba.degeneralize_to_dba(names.clone())),
+            Route::DeterministicTgba,
+            &mut best,
+        );
+    }
+    if let Some(d) = gf_guarantee(arena, g, aps, opts)? {
+        offer(d, Route::GfGuarantee, &mut best);
+    }
+    if let Some(d) = compose(arena, g, aps, opts)? {
+        offer(d, Route::Composition, &mut best);
+    }
+    if let Some((dba, route)) = best {
         check_size(&dba, limit)?;
         return Ok(Translation {
             semantic_class: Class::Recurrence,
-            route: Route::DeterministicTgba,
+            route,
             result: Ok(dba),
             tgba_states,
             dpa_states: None,
@@ -177,6 +212,7 @@ pub fn translate(
 
     let mut tba = tgba.degeneralize();
     tba.reduce();
+    tba.simulation_reduce();
     let dpa = determinize(&tba, limit)
         .map_err(|e| too_large("parity automaton")(e.states))?
         .reduce();
@@ -208,6 +244,110 @@ pub fn translate(
             })
         }
     }
+}
+
+/// `G F ψ` with ψ a syntactic guarantee: take the minimal WDBA of `F ψ`, whose
+/// accepting states form one sink (it is terminal); redirect every edge into
+/// the sink to the initial state and make it accepting. After each success the
+/// automaton starts a fresh attempt, so it accepts iff ψ holds infinitely often.
+fn gf_guarantee(
+    arena: &mut Arena,
+    g: Formula,
+    aps: &[Ap],
+    opts: Options,
+) -> Result<Option<Dba>, Error> {
+    let psi = match arena.node(g) {
+        Node::Globally(x) => match arena.node(*x) {
+            Node::Finally(y) => *y,
+            _ => return Ok(None),
+        },
+        _ => return Ok(None),
+    };
+    if !arena.flags(psi).guarantee {
+        return Ok(None);
+    }
+    let fpsi = arena.finally(psi);
+    let t = translate(arena, fpsi, aps, opts)?;
+    let Ok(w) = t.result else { return Ok(None) };
+    let l = w.num_letters();
+    // Terminal: every successor of an accepting state is accepting.
+    if !(0..w.num_states())
+        .all(|q| !w.accepting[q] || (0..l).all(|i| w.accepting[w.next[q * l + i] as usize]))
+    {
+        return Ok(None);
+    }
+    let names = w.aps.clone();
+    if w.accepting[w.init as usize] {
+        // F ψ is valid, so G F ψ is too.
+        return Ok(Some(Dba {
+            aps: names,
+            letters: w.letters.clone(),
+            init: 0,
+            next: vec![0; l],
+            accepting: vec![true],
+        }));
+    }
+    let mut next = w.next.clone();
+    let mut acc = vec![false; next.len()];
+    for q in 0..w.num_states() {
+        for i in 0..l {
+            if w.accepting[w.next[q * l + i] as usize] {
+                next[q * l + i] = w.init;
+                acc[q * l + i] = true;
+            }
+        }
+    }
+    let dtba = super::dba::Dtba {
+        letters: w.letters.clone(),
+        init: w.init,
+        next,
+        acc,
+    };
+    Ok(Some(minimize(&dtba.to_state_based(names))))
+}
+
+/// The DBA of a top-level `&`, `|` or `X` (and of `G(a & b)` as `G a & G b`)
+/// from its operands' DBAs, when every operand has one.
+fn compose(arena: &mut Arena, g: Formula, aps: &[Ap], opts: Options) -> Result<Option<Dba>, Error> {
+    let (parts, is_and): (Vec<Formula>, bool) = match arena.node(g).clone() {
+        Node::And(ch) => (ch.to_vec(), true),
+        Node::Or(ch) => (ch.to_vec(), false),
+        Node::Next(x) => {
+            let t = translate(arena, x, aps, opts)?;
+            return Ok(t
+                .result
+                .ok()
+                .map(|d| minimize(&super::dba::product::next(&d))));
+        }
+        Node::Globally(x) => match arena.node(x).clone() {
+            Node::And(ch) => (ch.iter().map(|&c| arena.globally(c)).collect(), true),
+            _ => return Ok(None),
+        },
+        _ => return Ok(None),
+    };
+    let mut acc: Option<Dba> = None;
+    for p in parts {
+        let t = translate(arena, p, aps, opts)?;
+        let Ok(d) = t.result else { return Ok(None) };
+        acc = Some(match acc {
+            None => d,
+            Some(x) if is_and => {
+                minimize(&super::dba::product::intersection(&x, &d).to_state_based(x.aps.clone()))
+            }
+            Some(x) => minimize(&super::dba::product::union(&x, &d)),
+        });
+        if acc
+            .as_ref()
+            .is_some_and(|d| d.num_states() > opts.max_states)
+        {
+            return Err(Error::TooLarge {
+                stage: "DBA product",
+                states: acc.map_or(0, |d| d.num_states()),
+                limit: opts.max_states,
+            });
+        }
+    }
+    Ok(acc)
 }
 
 fn check_size(dba: &Dba, limit: usize) -> Result<(), Error> {

@@ -19,6 +19,7 @@
 
 pub mod class;
 pub mod eval;
+pub mod implies;
 pub mod normalize;
 pub mod print;
 

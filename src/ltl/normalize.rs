@@ -4,7 +4,8 @@
 //! [`nnf`] pushes negations down to atomic propositions and expands `->`, `<->`
 //! and `xor`, so the result uses only `true false a !a & | X F G U R W M`.
 //! [`simplify`] rewrites an NNF formula bottom-up with the rules below until
-//! nothing changes. Every rule is an equivalence of LTL on infinite words; the
+//! nothing changes; operands of `&` and `|` implied by (or implying) a sibling
+//! are dropped using [`super::implies`]. Every rule is an equivalence of LTL on infinite words; the
 //! lasso property test checks the whole pipeline against the semantics.
 //!
 //! Invariant: the output of both is in NNF (negation only on atoms).
@@ -12,6 +13,7 @@
 
 use std::collections::HashMap;
 
+use super::implies::Implications;
 use super::{Arena, Formula, Node};
 
 /// The negation normal form of `f` (or of `!f` when `negate`).
@@ -134,7 +136,7 @@ pub fn is_boolean(a: &Arena, f: Formula) -> bool {
 
 /// Is `f` an eventuality (`F g`-like: `f` holds on a word iff it holds on every
 /// suffix-preserving prefix extension, i.e. `F f ≡ f`)? Syntactic check.
-fn is_eventual(a: &Arena, f: Formula) -> bool {
+pub fn is_eventual(a: &Arena, f: Formula) -> bool {
     match a.node(f) {
         Node::Finally(_) => true,
         Node::Until(l, r) => matches!(a.node(*l), Node::True) || is_eventual(a, *r),
@@ -146,7 +148,7 @@ fn is_eventual(a: &Arena, f: Formula) -> bool {
 }
 
 /// Is `f` universal (`G f ≡ f`)? Syntactic check.
-fn is_universal(a: &Arena, f: Formula) -> bool {
+pub fn is_universal(a: &Arena, f: Formula) -> bool {
     match a.node(f) {
         Node::Globally(_) => true,
         Node::Release(l, r) => matches!(a.node(*l), Node::False) || is_universal(a, *r),
@@ -157,12 +159,55 @@ fn is_universal(a: &Arena, f: Formula) -> bool {
     }
 }
 
+/// Is `f` suspendable: both eventual and universal (`G F b`, `F G b`, and
+/// Boolean combinations of them)? Such a formula's truth does not depend on any
+/// finite prefix, so it can be moved across `X`, `F` and `G`.
+pub fn is_suspendable(a: &Arena, f: Formula) -> bool {
+    is_eventual(a, f) && is_universal(a, f)
+}
+
 /// Simplifies an NNF formula to a fixpoint of the rules (at most 8 passes).
 pub fn simplify(a: &mut Arena, f: Formula) -> Formula {
+    simplify_with(a, f, true)
+}
+
+/// [`simplify`] for the states of a tableau with promises
+/// (`automata::tgba::couvreur`): no operand is dropped because a *different*
+/// operand implies it. Such a drop can be circular there — in
+/// `F(p & F q) & F q`, dropping `F q` hands its promise to `F(p & F q)`, whose
+/// next fulfilment owes a new `F q` that is dropped again, so q is never
+/// required. Only exact absorption (`a & (a | b) = a`) and `F b & G F b =
+/// G F b` (both promise b) remain.
+pub fn simplify_state(a: &mut Arena, f: Formula) -> Formula {
+    simplify_with(a, f, false)
+}
+
+/// The drops allowed in tableau states: `c` is an operand of `d` (absorption),
+/// or, in a conjunction, `c = F b` and `d = G F b`.
+fn state_safe_drop(a: &Arena, strong: Formula, weak: Formula, is_and: bool) -> bool {
+    let (outer, inner) = if is_and {
+        (weak, strong)
+    } else {
+        (strong, weak)
+    };
+    let absorbed = match a.node(outer) {
+        Node::Or(x) if is_and => x.contains(&inner),
+        Node::And(x) if !is_and => x.contains(&inner),
+        _ => false,
+    };
+    absorbed
+        || (is_and
+            && matches!((a.node(weak), a.node(strong)), (Node::Finally(b), Node::Globally(g))
+                if matches!(a.node(*g), Node::Finally(b2) if b2 == b)))
+}
+
+fn simplify_with(a: &mut Arena, f: Formula, implications: bool) -> Formula {
     let mut cur = f;
     for _ in 0..8 {
         let mut s = Simplifier {
             memo: HashMap::new(),
+            imp: Implications::new(),
+            implications,
         };
         let next = s.run(a, cur);
         if next == cur {
@@ -181,6 +226,9 @@ pub fn normalize(a: &mut Arena, f: Formula) -> Formula {
 
 struct Simplifier {
     memo: HashMap<Formula, Formula>,
+    imp: Implications,
+    /// Drop operands implied by other operands (off for tableau states).
+    implications: bool,
 }
 
 impl Simplifier {
@@ -195,6 +243,8 @@ impl Simplifier {
                 match a.node(g) {
                     // X true = true, X false = false (infinite words).
                     Node::True | Node::False => g,
+                    // X s = s for a suspendable s (G F b, F G b).
+                    _ if is_suspendable(a, g) => g,
                     _ => a.next(g),
                 }
             }
@@ -283,11 +333,6 @@ impl Simplifier {
         match a.node(g).clone() {
             // F of an eventuality is itself: F F g = F g, F(l U r) … see below.
             _ if is_eventual(a, g) => g,
-            // F(a | b) = F a | F b
-            Node::Or(ch) => {
-                let parts: Vec<Formula> = ch.iter().map(|&c| self.finally(a, c)).collect();
-                a.or(parts)
-            }
             // F X g = X F g
             Node::Next(x) => {
                 let fx = self.finally(a, x);
@@ -299,6 +344,42 @@ impl Simplifier {
                 let c = a.and2(l, r);
                 self.finally(a, c)
             }
+            // F(a | F b) = F(a | b); F(a | s) = F a | s and F(a & s) = F a & s for
+            // a suspendable s (eventual and universal: G F b, F G b), as Babiak et
+            // al. (SPIN 2013) suspend them.
+            Node::Or(ch) => {
+                let (susp, rest): (Vec<Formula>, Vec<Formula>) =
+                    ch.iter().partition(|&&c| is_suspendable(a, c));
+                let rest: Vec<Formula> = rest
+                    .into_iter()
+                    .map(|c| match a.node(c) {
+                        Node::Finally(x) => *x,
+                        _ => c,
+                    })
+                    .collect();
+                if susp.is_empty()
+                    && rest.len() == ch.len()
+                    && rest.iter().zip(ch.iter()).all(|(x, y)| x == y)
+                {
+                    return a.finally(g);
+                }
+                let inner = a.or(rest);
+                let inner = self.run(a, inner);
+                let mut parts = susp;
+                parts.push(self.finally(a, inner));
+                self.junction(a, parts, false)
+            }
+            Node::And(ch) => {
+                let (susp, rest): (Vec<Formula>, Vec<Formula>) =
+                    ch.iter().partition(|&&c| is_suspendable(a, c));
+                if susp.is_empty() {
+                    return a.finally(g);
+                }
+                let inner = a.and(rest);
+                let mut parts = susp;
+                parts.push(self.finally(a, inner));
+                self.junction(a, parts, true)
+            }
             // F G F g = G F g (G F g is eventual and universal)
             Node::Globally(x) if is_eventual(a, x) => g,
             _ => a.finally(g),
@@ -309,11 +390,6 @@ impl Simplifier {
     fn globally(&mut self, a: &mut Arena, g: Formula) -> Formula {
         match a.node(g).clone() {
             _ if is_universal(a, g) => g,
-            // G(a & b) = G a & G b
-            Node::And(ch) => {
-                let parts: Vec<Formula> = ch.iter().map(|&c| self.globally(a, c)).collect();
-                a.and(parts)
-            }
             // G X g = X G g
             Node::Next(x) => {
                 let gx = self.globally(a, x);
@@ -325,10 +401,111 @@ impl Simplifier {
                 let c = a.or2(l, r);
                 self.globally(a, c)
             }
+            // G(a & G b) = G(a & b); operands whose G is suspendable (F b, X F b:
+            // G F b) come out: G(a & c) = G a & G c; G(a | s) = G a | s.
+            Node::And(ch) => {
+                let mut out_parts: Vec<Formula> = Vec::new();
+                let mut rest: Vec<Formula> = Vec::new();
+                for &c in ch.iter() {
+                    let gc = a.globally(c);
+                    let gc = self.run(a, gc);
+                    if is_suspendable(a, gc) {
+                        out_parts.push(gc);
+                    } else {
+                        rest.push(match a.node(c) {
+                            Node::Globally(x) => *x,
+                            _ => c,
+                        });
+                    }
+                }
+                if out_parts.is_empty() && rest.iter().zip(ch.iter()).all(|(x, y)| x == y) {
+                    return a.globally(g);
+                }
+                if !rest.is_empty() {
+                    let inner = a.and(rest);
+                    let inner = self.run(a, inner);
+                    out_parts.push(self.globally(a, inner));
+                }
+                self.junction(a, out_parts, true)
+            }
+            Node::Or(ch) => {
+                let (susp, rest): (Vec<Formula>, Vec<Formula>) =
+                    ch.iter().partition(|&&c| is_suspendable(a, c));
+                if susp.is_empty() {
+                    return a.globally(g);
+                }
+                let inner = a.or(rest);
+                let mut parts = susp;
+                parts.push(self.globally(a, inner));
+                self.junction(a, parts, false)
+            }
             // G F G g = F G g
             Node::Finally(x) if is_universal(a, x) => g,
             _ => a.globally(g),
         }
+    }
+
+    /// Merges the operands `F x` (in a disjunction) or `G x` (in a conjunction)
+    /// into one, and likewise `G F x` (disjunction) or `F G x` (conjunction).
+    fn merge_unary(&mut self, a: &mut Arena, ops: Vec<Formula>, is_and: bool) -> Vec<Formula> {
+        let mut simple: Vec<Formula> = Vec::new();
+        let mut nested: Vec<Formula> = Vec::new();
+        let mut rest: Vec<Formula> = Vec::new();
+        for c in ops {
+            match (a.node(c).clone(), is_and) {
+                (Node::Globally(x), true) => match a.node(x).clone() {
+                    Node::Finally(_) => rest.push(c),
+                    _ => simple.push(x),
+                },
+                (Node::Finally(x), true) => match a.node(x).clone() {
+                    Node::Globally(y) => nested.push(y),
+                    _ => rest.push(c),
+                },
+                (Node::Finally(x), false) => match a.node(x).clone() {
+                    Node::Globally(_) => rest.push(c),
+                    _ => simple.push(x),
+                },
+                (Node::Globally(x), false) => match a.node(x).clone() {
+                    Node::Finally(y) => nested.push(y),
+                    _ => rest.push(c),
+                },
+                _ => rest.push(c),
+            }
+        }
+        let join = |a: &mut Arena, xs: Vec<Formula>| if is_and { a.and(xs) } else { a.or(xs) };
+        if simple.len() >= 2 {
+            let j = join(a, simple);
+            let j = self.run(a, j);
+            rest.push(if is_and {
+                self.globally(a, j)
+            } else {
+                self.finally(a, j)
+            });
+        } else if let Some(&x) = simple.first() {
+            rest.push(if is_and { a.globally(x) } else { a.finally(x) });
+        }
+        if nested.len() >= 2 {
+            let j = join(a, nested);
+            let j = self.run(a, j);
+            let inner = if is_and {
+                self.globally(a, j)
+            } else {
+                self.finally(a, j)
+            };
+            rest.push(if is_and {
+                self.finally(a, inner)
+            } else {
+                self.globally(a, inner)
+            });
+        } else if let Some(&y) = nested.first() {
+            let inner = if is_and { a.globally(y) } else { a.finally(y) };
+            rest.push(if is_and {
+                a.finally(inner)
+            } else {
+                a.globally(inner)
+            });
+        }
+        rest
     }
 
     /// n-ary `&` (`is_and`) or `|` of simplified parts: complementary operands,
@@ -347,19 +524,33 @@ impl Simplifier {
                 return a.constant(!is_and);
             }
         }
-        // Absorption: a & (a | b) = a ; a | (a & b) = a.
-        let kept: Vec<Formula> = ch
-            .iter()
-            .copied()
-            .filter(|&c| {
-                let inner = match a.node(c) {
-                    Node::Or(x) if is_and => x,
-                    Node::And(x) if !is_and => x,
-                    _ => return true,
-                };
-                !inner.iter().any(|i| ch.contains(i))
-            })
-            .collect();
+        // Implied operands (this subsumes absorption, a & (a | b) = a): in a
+        // conjunction drop c when another operand implies it; in a disjunction
+        // drop c when it implies another operand. Of two equivalent operands the
+        // later one goes. For tableau states only the safe special cases apply
+        // (see `simplify_state`).
+        let mut kept: Vec<Formula> = Vec::with_capacity(ch.len());
+        for (i, &c) in ch.iter().enumerate() {
+            let redundant = ch.iter().enumerate().any(|(j, &d)| {
+                if i == j {
+                    return false;
+                }
+                let (strong, weak) = if is_and { (d, c) } else { (c, d) };
+                if !self.implications {
+                    return state_safe_drop(a, strong, weak, is_and);
+                }
+                if !self.imp.implies(a, strong, weak) {
+                    return false;
+                }
+                // Equivalent: keep the first of the two.
+                let back = self.imp.implies(a, weak, strong);
+                !back || j < i
+            });
+            if !redundant {
+                kept.push(c);
+            }
+        }
+        let kept = self.merge_unary(a, kept, is_and);
         // X a & X b = X(a & b) ; X a | X b = X(a | b).
         let (nexts, rest): (Vec<Formula>, Vec<Formula>) = kept
             .into_iter()

@@ -15,7 +15,7 @@ fn class_letter(c: Class) -> String {
 }
 
 #[test]
-#[ignore = "work in progress: sizes and four determinization blow-ups"]
+
 fn bench_formulas_match_spot() {
     let rows = bench_rows();
     let mut failures = Vec::new();

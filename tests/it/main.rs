@@ -7,6 +7,7 @@ mod common;
 mod diagnostics;
 mod env;
 mod fuzz_corpus;
+mod lasso;
 mod parse;
 mod roundtrip;
 mod specs;

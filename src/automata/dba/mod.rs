@@ -15,6 +15,7 @@
 //! state-based acceptance, and runs on lasso words.
 
 pub mod minimize;
+pub mod product;
 pub mod wdba;
 
 use std::collections::HashMap;
@@ -206,10 +207,40 @@ impl Dtba {
     }
 
     /// The state-based equivalent: states (q, b) where b says the edge entering q
-    /// was accepting; (q, true) is accepting. Missing transitions go to a
-    /// rejecting sink. Only reachable pairs are built.
+    /// was accepting; (q, true) is accepting. A state whose entering edges from
+    /// inside its SCC are all accepting (or all not) is not split: one copy, with
+    /// that acceptance (edges from other SCCs are taken at most once, so their
+    /// acceptance does not matter). Missing transitions go to a rejecting sink.
+    /// Only reachable pairs are built.
     pub fn to_state_based(&self, aps: Vec<String>) -> Dba {
         let l = self.letters.len();
+        let n = self.num_states();
+        let (comp, _) = super::graph::sccs(n, |q| {
+            (0..l)
+                .map(move |i| self.next[q as usize * l + i])
+                .filter(|&d| d != NONE)
+                .collect::<Vec<_>>()
+        });
+        // 0: no in-SCC entering edge seen; 1: all accepting; 2: none accepting; 3: mixed.
+        let mut kind = vec![0u8; n];
+        for q in 0..n {
+            for i in 0..l {
+                let d = self.next[q * l + i];
+                if d == NONE || comp[d as usize] != comp[q] {
+                    continue;
+                }
+                let k = if self.acc[q * l + i] { 1 } else { 2 };
+                let cur = &mut kind[d as usize];
+                *cur = if *cur == 0 || *cur == k { k } else { 3 };
+            }
+        }
+        let copy = |d: u32, a: bool| -> (u32, bool) {
+            match kind[d as usize] {
+                3 => (d, a),
+                1 => (d, true),
+                _ => (d, false),
+            }
+        };
         let mut index: HashMap<(u32, bool), u32> = HashMap::new();
         let mut pairs: Vec<(u32, bool)> = Vec::new();
         let mut intern = |p: (u32, bool), pairs: &mut Vec<(u32, bool)>| -> u32 {
@@ -218,7 +249,11 @@ impl Dtba {
                 (pairs.len() - 1) as u32
             })
         };
-        let init = intern((self.init, false), &mut pairs);
+        let init = if self.init == NONE {
+            intern((NONE, false), &mut pairs)
+        } else {
+            intern(copy(self.init, false), &mut pairs)
+        };
         let mut next: Vec<u32> = Vec::new();
         let mut head = 0;
         let mut sink: Option<u32> = None;
@@ -238,7 +273,7 @@ impl Dtba {
                     next.push(s);
                 } else {
                     let a = self.acc[q as usize * l + i];
-                    next.push(intern((d, a), &mut pairs));
+                    next.push(intern(copy(d, a), &mut pairs));
                 }
             }
         }

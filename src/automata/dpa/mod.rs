@@ -98,3 +98,34 @@ impl Dpa {
         }
     }
 }
+
+impl Dpa {
+    /// Does the DPA accept `prefix · cycle^ω`? (A test oracle.)
+    pub fn accepts_lasso(&self, prefix: &[Letter], cycle: &[Letter]) -> bool {
+        let l = self.num_letters();
+        let idx = |a: Letter| {
+            self.letters
+                .binary_search(&a)
+                .expect("letter of the alphabet")
+        };
+        let mut q = self.init as usize;
+        for &a in prefix {
+            q = self.next[q * l + idx(a)] as usize;
+        }
+        let mut seen: HashMap<usize, usize> = HashMap::new();
+        let mut mins: Vec<u32> = Vec::new();
+        loop {
+            if let Some(&r) = seen.get(&q) {
+                return mins[r..].iter().min().is_some_and(|c| c % 2 == 1);
+            }
+            seen.insert(q, mins.len());
+            let mut m = u32::MAX;
+            for &a in cycle {
+                let t = q * l + idx(a);
+                m = m.min(self.color[t]);
+                q = self.next[t] as usize;
+            }
+            mins.push(m);
+        }
+    }
+}

@@ -12,7 +12,9 @@
 //! language-preserving reductions (SCC filtering, merging of identical states
 //! and parallel edges), the determinism check and degeneralization.
 
+pub mod couvreur;
 pub mod gastin_oddoux;
+pub mod simulation;
 
 use std::collections::HashMap;
 
@@ -167,9 +169,15 @@ impl Tgba {
         let keep: Vec<bool> = (0..n)
             .map(|s| reach[s] && useful_comp[comp[s] as usize])
             .collect();
+        // Marks only matter on cycles: an edge between SCCs is taken at most once,
+        // so it gets every mark (which helps simulation); inside a non-accepting
+        // SCC no cycle can accept, so its edges get none.
+        let all = self.all_marks();
         for (s, es) in self.edges.iter_mut().enumerate() {
             for e in es.iter_mut() {
-                if !(comp[s] == comp[e.dst as usize] && acc[comp[s] as usize]) {
+                if comp[s] != comp[e.dst as usize] {
+                    e.marks = all;
+                } else if !acc[comp[s] as usize] {
                     e.marks = 0;
                 }
             }
@@ -353,5 +361,131 @@ impl Tgba {
             }
         }
         s
+    }
+}
+
+impl Tgba {
+    /// Does the automaton accept `prefix · cycle^ω`? (A test oracle: the product
+    /// of the automaton with the lasso has a reachable cycle through positions of
+    /// the loop covering every acceptance set.)
+    pub fn accepts_lasso(&self, prefix: &[Letter], cycle: &[Letter]) -> bool {
+        let word: Vec<Letter> = prefix.iter().chain(cycle).copied().collect();
+        let len = word.len();
+        let next_pos = |i: usize| if i + 1 == len { prefix.len() } else { i + 1 };
+        let n = self.num_states();
+        let id = |q: u32, i: usize| q as usize * len + i;
+        let reach = reachable(n * len, self.init.iter().map(|&q| id(q, 0) as u32), |v| {
+            let (q, i) = (v as usize / len, v as usize % len);
+            self.edges[q]
+                .iter()
+                .filter(|e| e.letters.contains(word[i]))
+                .map(|e| id(e.dst, next_pos(i)) as u32)
+                .collect::<Vec<_>>()
+        });
+        let succ = |v: u32| -> Vec<(u32, u64)> {
+            let (q, i) = (v as usize / len, v as usize % len);
+            if !reach[v as usize] {
+                return Vec::new();
+            }
+            self.edges[q]
+                .iter()
+                .filter(|e| e.letters.contains(word[i]))
+                .map(|e| (id(e.dst, next_pos(i)) as u32, e.marks))
+                .collect()
+        };
+        let (comp, comps) = sccs(n * len, |v| {
+            succ(v).into_iter().map(|x| x.0).collect::<Vec<_>>()
+        });
+        let mut marks = vec![0u64; comps.len()];
+        let mut internal = vec![false; comps.len()];
+        for v in 0..(n * len) as u32 {
+            for (d, m) in succ(v) {
+                if comp[v as usize] == comp[d as usize] {
+                    internal[comp[v as usize] as usize] = true;
+                    marks[comp[v as usize] as usize] |= m;
+                }
+            }
+        }
+        let all = self.all_marks();
+        (0..comps.len()).any(|c| internal[c] && marks[c] & all == all)
+    }
+}
+
+impl Tgba {
+    /// State-based degeneralization of a *deterministic* TGBA into a complete
+    /// DBA: states (q, j) with j in 0..=k the number of sets seen in order since
+    /// the last acceptance; (q, k) is accepting. The level advances past every
+    /// consecutive set an edge carries, restarts at 0 after k, and is reset to 0
+    /// on edges between SCCs and in non-accepting SCCs, where it cannot matter
+    /// (Babiak et al., SPIN 2013). Missing transitions go to a rejecting sink.
+    pub fn degeneralize_to_dba(&self, aps: Vec<String>) -> super::dba::Dba {
+        let l = self.num_letters();
+        let k = self.num_sets;
+        let (comp, _, acc) = self.accepting_sccs();
+        let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut states: Vec<(u32, u32)> = Vec::new();
+        const SINK: u32 = u32::MAX;
+        let mut intern = |p: (u32, u32), states: &mut Vec<(u32, u32)>| -> u32 {
+            *index.entry(p).or_insert_with(|| {
+                states.push(p);
+                (states.len() - 1) as u32
+            })
+        };
+        let init = match self.init.first() {
+            Some(&i) => intern((i, 0), &mut states),
+            None => intern((SINK, 0), &mut states),
+        };
+        let mut next: Vec<u32> = Vec::new();
+        let mut head = 0;
+        while head < states.len() {
+            let (q, j) = states[head];
+            let me = head as u32;
+            head += 1;
+            let mut row = vec![u32::MAX; l];
+            if q != SINK {
+                for e in &self.edges[q as usize] {
+                    let same = comp[q as usize] == comp[e.dst as usize];
+                    let level = if !same || !acc[comp[e.dst as usize] as usize] {
+                        0
+                    } else {
+                        let mut lv = if j == k { 0 } else { j };
+                        while lv < k && e.marks >> lv & 1 == 1 {
+                            lv += 1;
+                        }
+                        lv
+                    };
+                    let level = if k == 0 && same && acc[comp[e.dst as usize] as usize] {
+                        0
+                    } else {
+                        level
+                    };
+                    let d = intern((e.dst, level), &mut states);
+                    for a in e.letters.iter() {
+                        row[a as usize] = d;
+                    }
+                }
+            }
+            for x in row.iter_mut() {
+                if *x == u32::MAX {
+                    *x = if q == SINK {
+                        me
+                    } else {
+                        intern((SINK, 0), &mut states)
+                    };
+                }
+            }
+            next.extend(row);
+        }
+        let accepting = states
+            .iter()
+            .map(|&(q, j)| q != SINK && acc[comp[q as usize] as usize] && (j == k))
+            .collect();
+        super::dba::Dba {
+            aps,
+            letters: (0..l as Letter).collect(),
+            init,
+            next,
+            accepting,
+        }
     }
 }

@@ -1,0 +1,328 @@
+//! LTL to TGBA by tableau expansion with promises: Couvreur, "On-the-fly
+//! verification of linear temporal logic", FM 1999, with the state
+//! simplification of Duret-Lutz's "LTL translation improvements in Spot 1.0"
+//! (IJCCBS 2014) — states are formulas, simplified, so that equivalent
+//! obligations (`F p ∧ G F p` and `G F p`) are one state.
+//!
+//! Each state is an NNF formula. Its one-step expansion is a set of terms
+//! (letters, next formula, promises), built by
+//!
+//! ```text
+//! exp(ℓ) = {(ℓ, 1, ∅)}       exp(X g) = {(Σ, g, ∅)}
+//! exp(f ∧ g) = exp(f) ⊗ exp(g)      exp(f ∨ g) = exp(f) ∪ exp(g)
+//! exp(a U b) = exp(b) ∪ exp(a) ⊗ {(Σ, a U b, {b})}     exp(F b) = exp(b) ∪ {(Σ, F b, {b})}
+//! exp(a W b) = exp(b) ∪ exp(a) ⊗ {(Σ, a W b, ∅)}
+//! exp(a R b) = exp(b) ⊗ (exp(a) ∪ {(Σ, a R b, ∅)})      exp(G b) = exp(b) ⊗ {(Σ, G b, ∅)}
+//! exp(a M b) = exp(b) ⊗ (exp(a) ∪ {(Σ, a M b, {a})})
+//! ```
+//!
+//! where ⊗ intersects letters, conjoins next formulas and unites promises. A
+//! promise {b} says "b is still owed". There is one acceptance set per promised
+//! formula b; an edge is in it iff it does not promise b. The next formula is
+//! simplified (`ltl::normalize::simplify_state`, which never drops an obligation
+//! because another one implies it: that can lose an eventuality) before it
+//! becomes a state.
+//!
+//! Terms with equal next formula and promises are merged (acceptance depends on
+//! promises only); a term is dropped when another has more letters, the same
+//! next formula and fewer promises.
+//!
+//! Cost: exponential in the formula in the worst case, bounded by `max_states`.
+
+use std::collections::HashMap;
+
+use super::gastin_oddoux::TooLarge;
+use super::{Edge, Tgba};
+use crate::automata::letters::LetterSet;
+use crate::ltl::normalize::{simplify, simplify_state};
+use crate::ltl::{Ap, Arena, Formula, Node};
+
+/// A term: letters, conjunction of next obligations, promises (bit set).
+#[derive(Clone)]
+struct Term {
+    letters: LetterSet,
+    next: Vec<Formula>,
+    promises: u64,
+}
+
+/// Builds the TGBA of the NNF formula `f`, letter bit `i` = `aps[i]`.
+pub fn translate(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    max_states: usize,
+) -> Result<Tgba, TooLarge> {
+    let mut fm = Fm {
+        bit: aps
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| (a, i as u32))
+            .collect(),
+        n: 1 << aps.len(),
+        memo: HashMap::new(),
+        promise_of: HashMap::new(),
+    };
+    fm.build(arena, f, max_states)
+}
+
+struct Fm {
+    bit: HashMap<Ap, u32>,
+    n: usize,
+    memo: HashMap<Formula, Vec<Term>>,
+    /// Promised formula → acceptance set.
+    promise_of: HashMap<Formula, u32>,
+}
+
+fn union_sorted(a: &[Formula], b: &[Formula]) -> Vec<Formula> {
+    let mut u: Vec<Formula> = a.iter().chain(b).copied().collect();
+    u.sort_unstable();
+    u.dedup();
+    u
+}
+
+fn tidy(ts: Vec<Term>) -> Vec<Term> {
+    let mut merged: Vec<Term> = Vec::with_capacity(ts.len());
+    for t in ts {
+        if t.letters.is_empty() {
+            continue;
+        }
+        if let Some(m) = merged
+            .iter_mut()
+            .find(|m| m.next == t.next && m.promises == t.promises)
+        {
+            m.letters.or_assign(&t.letters);
+        } else {
+            merged.push(t);
+        }
+    }
+    let keep: Vec<bool> = (0..merged.len())
+        .map(|i| {
+            let t = &merged[i];
+            !merged.iter().enumerate().any(|(j, o)| {
+                j != i
+                    && o.next == t.next
+                    && o.promises & t.promises == o.promises
+                    && t.letters.is_subset(&o.letters)
+                    && (o.promises != t.promises || o.letters != t.letters || j < i)
+            })
+        })
+        .collect();
+    merged
+        .into_iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|(t, _)| t)
+        .collect()
+}
+
+fn product(a: &[Term], b: &[Term]) -> Vec<Term> {
+    let mut out = Vec::with_capacity(a.len() * b.len());
+    for x in a {
+        for y in b {
+            let letters = x.letters.and(&y.letters);
+            if !letters.is_empty() {
+                out.push(Term {
+                    letters,
+                    next: union_sorted(&x.next, &y.next),
+                    promises: x.promises | y.promises,
+                });
+            }
+        }
+    }
+    tidy(out)
+}
+
+impl Fm {
+    fn full(&self) -> LetterSet {
+        LetterSet::full(self.n)
+    }
+
+    fn promise(&mut self, b: Formula) -> u64 {
+        let k = self.promise_of.len() as u32;
+        let id = *self.promise_of.entry(b).or_insert(k);
+        if id >= 64 { 0 } else { 1 << id }
+    }
+
+    fn stay(&self, f: Formula, promises: u64) -> Vec<Term> {
+        vec![Term {
+            letters: self.full(),
+            next: vec![f],
+            promises,
+        }]
+    }
+
+    fn expand(&mut self, a: &mut Arena, f: Formula) -> Vec<Term> {
+        if let Some(t) = self.memo.get(&f) {
+            return t.clone();
+        }
+        let out = match a.node(f).clone() {
+            Node::True => vec![Term {
+                letters: self.full(),
+                next: Vec::new(),
+                promises: 0,
+            }],
+            Node::False => Vec::new(),
+            Node::Ap(p) => vec![Term {
+                letters: LetterSet::literal(self.n, self.bit[&p], true),
+                next: Vec::new(),
+                promises: 0,
+            }],
+            Node::Not(g) => match a.node(g) {
+                Node::Ap(p) => vec![Term {
+                    letters: LetterSet::literal(self.n, self.bit[p], false),
+                    next: Vec::new(),
+                    promises: 0,
+                }],
+                _ => panic!("translate needs a formula in negation normal form"),
+            },
+            Node::And(ch) => {
+                let mut acc = vec![Term {
+                    letters: self.full(),
+                    next: Vec::new(),
+                    promises: 0,
+                }];
+                for c in ch.iter() {
+                    let e = self.expand(a, *c);
+                    acc = product(&acc, &e);
+                    if acc.is_empty() {
+                        break;
+                    }
+                }
+                acc
+            }
+            Node::Or(ch) => {
+                let mut acc = Vec::new();
+                for c in ch.iter() {
+                    acc.extend(self.expand(a, *c));
+                }
+                tidy(acc)
+            }
+            Node::Next(g) => vec![Term {
+                letters: self.full(),
+                next: vec![g],
+                promises: 0,
+            }],
+            Node::Until(x, b) => {
+                let p = self.promise(b);
+                let mut out = self.expand(a, b);
+                let ex = self.expand(a, x);
+                out.extend(product(&ex, &self.stay(f, p)));
+                tidy(out)
+            }
+            Node::Finally(b) => {
+                let p = self.promise(b);
+                let mut out = self.expand(a, b);
+                out.extend(self.stay(f, p));
+                tidy(out)
+            }
+            Node::WeakUntil(x, b) => {
+                let mut out = self.expand(a, b);
+                let ex = self.expand(a, x);
+                out.extend(product(&ex, &self.stay(f, 0)));
+                tidy(out)
+            }
+            Node::Release(x, b) => {
+                let eb = self.expand(a, b);
+                let mut alt = self.expand(a, x);
+                alt.extend(self.stay(f, 0));
+                product(&eb, &tidy(alt))
+            }
+            Node::Globally(b) => {
+                let eb = self.expand(a, b);
+                product(&eb, &self.stay(f, 0))
+            }
+            Node::StrongRelease(x, b) => {
+                let p = self.promise(x);
+                let eb = self.expand(a, b);
+                let mut alt = self.expand(a, x);
+                alt.extend(self.stay(f, p));
+                product(&eb, &tidy(alt))
+            }
+            Node::Xor(..) | Node::Equiv(..) | Node::Implies(..) => {
+                panic!("translate needs a formula in negation normal form")
+            }
+        };
+        self.memo.insert(f, out.clone());
+        out
+    }
+
+    fn build(&mut self, a: &mut Arena, f: Formula, max_states: usize) -> Result<Tgba, TooLarge> {
+        let mut index: HashMap<Formula, u32> = HashMap::new();
+        let mut states: Vec<Formula> = Vec::new();
+        let init = simplify(a, f);
+        index.insert(init, 0);
+        states.push(init);
+        let mut raw: Vec<Vec<(LetterSet, u32, u64)>> = Vec::new();
+        let mut next_memo: HashMap<Vec<Formula>, Formula> = HashMap::new();
+        let mut head = 0;
+        while head < states.len() {
+            let s = states[head];
+            head += 1;
+            let terms = self.expand(a, s);
+            let mut es = Vec::with_capacity(terms.len());
+            for t in terms {
+                let nf = match next_memo.get(&t.next) {
+                    Some(&x) => x,
+                    None => {
+                        let conj = a.and(t.next.iter().copied());
+                        let x = simplify_state(a, conj);
+                        next_memo.insert(t.next.clone(), x);
+                        x
+                    }
+                };
+                if matches!(a.node(nf), Node::False) {
+                    continue;
+                }
+                let id = match index.get(&nf) {
+                    Some(&id) => id,
+                    None => {
+                        if states.len() >= max_states {
+                            return Err(TooLarge {
+                                states: states.len() + 1,
+                            });
+                        }
+                        let id = states.len() as u32;
+                        index.insert(nf, id);
+                        states.push(nf);
+                        id
+                    }
+                };
+                es.push((t.letters, id, t.promises));
+            }
+            raw.push(es);
+        }
+        let num_sets = self.promise_of.len().min(64) as u32;
+        if self.promise_of.len() > 64 {
+            return Err(TooLarge {
+                states: states.len(),
+            });
+        }
+        let all = if num_sets == 64 {
+            u64::MAX
+        } else {
+            (1u64 << num_sets) - 1
+        };
+        let edges: Vec<Vec<Edge>> = raw
+            .into_iter()
+            .map(|es| {
+                es.into_iter()
+                    .map(|(letters, dst, promises)| Edge {
+                        letters,
+                        dst,
+                        marks: all & !promises,
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(Tgba {
+            num_aps: self.bit.len(),
+            num_sets,
+            init: vec![0],
+            edges,
+            names: states
+                .iter()
+                .map(|&s| crate::ltl::print::readable(a, s))
+                .collect(),
+        })
+    }
+}
