@@ -36,7 +36,7 @@ fn random_formula(a: &mut Arena, rng: &mut Rng, aps: &[Formula], depth: u32) -> 
             _ => aps[rng.below(aps.len() as u64) as usize],
         };
     }
-    let mut sub = |a: &mut Arena, rng: &mut Rng| random_formula(a, rng, aps, depth - 1);
+    let sub = |a: &mut Arena, rng: &mut Rng| random_formula(a, rng, aps, depth - 1);
     match rng.below(16) {
         0 => {
             let x = sub(a, rng);
@@ -114,14 +114,11 @@ fn dba_acceptance_equals_the_semantics_on_random_lassos() {
                 truth,
                 "TGBA of {text} on {prefix:?}·{cycle:?}^ω"
             );
-            match &t.result {
-                Ok(dba) => {
-                    let acc = dba
-                        .accepts_lasso(&prefix, &cycle)
-                        .expect("letters of the alphabet");
-                    assert_eq!(acc, truth, "DBA of {text} on {prefix:?}·{cycle:?}^ω");
-                }
-                Err(_) => {}
+            if let Ok(dba) = &t.result {
+                let acc = dba
+                    .accepts_lasso(&prefix, &cycle)
+                    .expect("letters of the alphabet");
+                assert_eq!(acc, truth, "DBA of {text} on {prefix:?}·{cycle:?}^ω");
             }
             checks += 1;
         }
