@@ -181,3 +181,55 @@ fn bfs(adj: &[Vec<(u32, usize)>], from: u32, to: u32, ok: impl Fn(u32) -> bool) 
     out.reverse();
     out
 }
+
+/// Do two complete DBAs over the same propositions and letters accept the same
+/// language? (The product has no reachable cycle accepted by exactly one.)
+pub fn same_language(a: &Dba, b: &Dba) -> bool {
+    debug_assert_eq!(a.letters, b.letters);
+    let l = a.num_letters();
+    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut states: Vec<(u32, u32)> = vec![(a.init, b.init)];
+    index.insert((a.init, b.init), 0);
+    let mut adj: Vec<Vec<u32>> = Vec::new();
+    let mut head = 0;
+    while head < states.len() {
+        let (p, q) = states[head];
+        head += 1;
+        let mut row = Vec::with_capacity(l);
+        for i in 0..l {
+            let key = (a.succ(p, i), b.succ(q, i));
+            let id = *index.entry(key).or_insert_with(|| {
+                states.push(key);
+                (states.len() - 1) as u32
+            });
+            row.push(id);
+        }
+        adj.push(row);
+    }
+    for a_side in [true, false] {
+        let other_acc = |v: usize| {
+            let (p, q) = states[v];
+            if a_side { b.accepting[q as usize] } else { a.accepting[p as usize] }
+        };
+        let own_acc = |v: usize| {
+            let (p, q) = states[v];
+            if a_side { a.accepting[p as usize] } else { b.accepting[q as usize] }
+        };
+        let (_, comps) = sccs(states.len(), |v| {
+            if other_acc(v as usize) {
+                return Vec::new();
+            }
+            adj[v as usize].iter().copied().filter(|&d| !other_acc(d as usize)).collect::<Vec<_>>()
+        });
+        for c in comps {
+            if other_acc(c[0] as usize) {
+                continue;
+            }
+            let nontrivial = c.len() > 1 || adj[c[0] as usize].contains(&c[0]);
+            if nontrivial && c.iter().any(|&v| own_acc(v as usize)) {
+                return false;
+            }
+        }
+    }
+    true
+}

@@ -200,6 +200,7 @@ pub fn translate(
         offer(d, Route::Composition, &mut best);
     }
     if let Some((dba, route)) = best {
+        let dba = super::dba::merge::reduce(&dba);
         check_size(&dba, limit)?;
         return Ok(Translation {
             semantic_class: Class::Recurrence,
@@ -219,7 +220,7 @@ pub fn translate(
     let dpa_states = Some(dpa.num_states());
     match buchi_type::to_dtba(&dpa) {
         Ok(dtba) => {
-            let dba = minimize(&dtba.to_state_based(names));
+            let dba = super::dba::merge::reduce(&dtba.to_state_based(names));
             check_size(&dba, limit)?;
             Ok(Translation {
                 semantic_class: Class::Recurrence,

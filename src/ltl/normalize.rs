@@ -173,11 +173,12 @@ pub fn simplify(a: &mut Arena, f: Formula) -> Formula {
 
 /// [`simplify`] for the states of a tableau with promises
 /// (`automata::tgba::couvreur`): no operand is dropped because a *different*
-/// operand implies it. Such a drop can be circular there — in
+/// operand implies it, unless the dropped conjunct is a syntactic safety
+/// formula (it owes no promise). Such a drop can be circular otherwise — in
 /// `F(p & F q) & F q`, dropping `F q` hands its promise to `F(p & F q)`, whose
 /// next fulfilment owes a new `F q` that is dropped again, so q is never
-/// required. Only exact absorption (`a & (a | b) = a`) and `F b & G F b =
-/// G F b` (both promise b) remain.
+/// required. Apart from safety conjuncts, only exact absorption (`a & (a | b) =
+/// a`) and `F b & G F b = G F b` (both promise b) remain.
 pub fn simplify_state(a: &mut Arena, f: Formula) -> Formula {
     simplify_with(a, f, false)
 }
@@ -536,7 +537,7 @@ impl Simplifier {
                     return false;
                 }
                 let (strong, weak) = if is_and { (d, c) } else { (c, d) };
-                if !self.implications {
+                if !self.implications && !(is_and && a.flags(weak).safety) {
                     return state_safe_drop(a, strong, weak, is_and);
                 }
                 if !self.imp.implies(a, strong, weak) {

@@ -14,6 +14,7 @@
 //! file has the transition-based form ([`Dtba`]) and its conversion to
 //! state-based acceptance, and runs on lasso words.
 
+pub mod merge;
 pub mod minimize;
 pub mod product;
 pub mod wdba;
@@ -221,19 +222,63 @@ impl Dtba {
                 .filter(|&d| d != NONE)
                 .collect::<Vec<_>>()
         });
-        // 0: no in-SCC entering edge seen; 1: all accepting; 2: none accepting; 3: mixed.
-        let mut kind = vec![0u8; n];
+        // A state on no rejecting cycle (a cycle of its SCC avoiding accepting
+        // edges) can be accepting outright: every cycle through it accepts. A
+        // state on a rejecting cycle needs two copies if an accepting edge of its
+        // SCC enters it, else one non-accepting copy.
+        let comp_ref = &comp;
+        let (rcomp, rcomps) = super::graph::sccs(n, |q| {
+            (0..l)
+                .filter(move |&i| {
+                    let d = self.next[q as usize * l + i];
+                    d != NONE && comp_ref[d as usize] == comp_ref[q as usize] && !self.acc[q as usize * l + i]
+                })
+                .map(move |i| self.next[q as usize * l + i])
+                .collect::<Vec<_>>()
+        });
+        let on_rejecting: Vec<bool> = (0..n)
+            .map(|q| {
+                let c = &rcomps[rcomp[q] as usize];
+                c.len() > 1
+                    || (0..l).any(|i| {
+                        self.next[q * l + i] == q as u32 && !self.acc[q * l + i]
+                    })
+            })
+            .collect();
+        let in_cycle: Vec<bool> = {
+            let (_, comps) = super::graph::sccs(n, |q| {
+                (0..l).map(move |i| self.next[q as usize * l + i]).filter(|&d| d != NONE).collect::<Vec<_>>()
+            });
+            let mut v = vec![false; n];
+            for c in comps {
+                let nontrivial = c.len() > 1 || (0..l).any(|i| self.next[c[0] as usize * l + i] == c[0]);
+                for &q in &c {
+                    v[q as usize] = nontrivial;
+                }
+            }
+            v
+        };
+        let mut entered_acc = vec![false; n];
         for q in 0..n {
             for i in 0..l {
                 let d = self.next[q * l + i];
-                if d == NONE || comp[d as usize] != comp[q] {
-                    continue;
+                if d != NONE && comp[d as usize] == comp[q] && self.acc[q * l + i] {
+                    entered_acc[d as usize] = true;
                 }
-                let k = if self.acc[q * l + i] { 1 } else { 2 };
-                let cur = &mut kind[d as usize];
-                *cur = if *cur == 0 || *cur == k { k } else { 3 };
             }
         }
+        // 1: always accepting; 2: never; 3: two copies.
+        let kind: Vec<u8> = (0..n)
+            .map(|q| {
+                if in_cycle[q] && !on_rejecting[q] {
+                    1
+                } else if on_rejecting[q] && entered_acc[q] {
+                    3
+                } else {
+                    2
+                }
+            })
+            .collect();
         let copy = |d: u32, a: bool| -> (u32, bool) {
             match kind[d as usize] {
                 3 => (d, a),

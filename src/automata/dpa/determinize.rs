@@ -24,6 +24,10 @@
 //! or 2K (K = NBA states + 1) with no event: min-parity, odd accepting. A run
 //! accepts iff some brace is eventually never removed and green infinitely often.
 //!
+//! SCC-aware (as Spot's `tgba_determinize`): a successor across an SCC boundary
+//! of the input starts afresh, at top level, or in a new top-level brace when its
+//! SCC can accept, since the nesting built in the old SCC cannot matter to it.
+//!
 //! Cost: at most n^O(n) macrostates for n NBA states (Piterman's bound),
 //! bounded by `max_states`.
 
@@ -65,6 +69,8 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     let mut states: Vec<Macro> = Vec::new();
     index.insert(start.clone(), 0);
     states.push(start);
+    let (comp, _, accepting) = tba.accepting_sccs();
+    let sccs = Sccs { comp, accepting };
     let mut next = Vec::new();
     let mut color = Vec::new();
     let mut head = 0;
@@ -72,7 +78,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
         let m = states[head].clone();
         head += 1;
         for a in 0..l as Letter {
-            let (succ, c) = step(tba, &m, a, no_event);
+            let (succ, c) = step(tba, &sccs, &m, a, no_event);
             let id = match index.get(&succ) {
                 Some(&id) => id,
                 None => {
@@ -121,7 +127,13 @@ fn wins(parent: &[u32], a: u32, b: u32) -> bool {
     ca.len() > cb.len()
 }
 
-fn step(tba: &Tgba, m: &Macro, a: Letter, no_event: u32) -> (Macro, u32) {
+/// SCC information of the input automaton.
+struct Sccs {
+    comp: Vec<u32>,
+    accepting: Vec<bool>,
+}
+
+fn step(tba: &Tgba, sccs: &Sccs, m: &Macro, a: Letter, no_event: u32) -> (Macro, u32) {
     let old = m.parent.len() as u32;
     let mut parent = m.parent.clone();
     // 1. Branch and step. `placed[q] = brace`.
@@ -134,11 +146,26 @@ fn step(tba: &Tgba, m: &Macro, a: Letter, no_event: u32) -> (Macro, u32) {
     };
     for &(q, b) in &m.place {
         let mut fresh: Option<u32> = None;
+        let mut fresh_top: Option<u32> = None;
         for e in &tba.edges[q as usize] {
             if !e.letters.contains(a) {
                 continue;
             }
-            if e.marks & 1 == 1 {
+            let target_scc = sccs.comp[e.dst as usize];
+            if sccs.comp[q as usize] != target_scc {
+                // Leaving the SCC: the history of q's SCC does not matter for q'.
+                // It starts afresh, at top level, or in a new top-level brace if
+                // its SCC can accept.
+                if sccs.accepting[target_scc as usize] {
+                    let nb = *fresh_top.get_or_insert_with(|| {
+                        parent.push(TOP);
+                        (parent.len() - 1) as u32
+                    });
+                    put(e.dst, nb, &parent);
+                } else {
+                    put(e.dst, TOP, &parent);
+                }
+            } else if e.marks & 1 == 1 {
                 let nb = *fresh.get_or_insert_with(|| {
                     parent.push(b);
                     (parent.len() - 1) as u32
