@@ -12,5 +12,6 @@ pub mod env;
 pub mod fuzzing;
 pub mod ltl;
 pub mod resolve;
+pub mod sim;
 pub mod stl;
 pub mod syntax;

@@ -1,0 +1,3 @@
+//! Simulated environments: [`calvin`] (calvin-ur5e).
+
+pub mod calvin;
