@@ -25,6 +25,9 @@ fn main() {
             dir.display()
         );
     }
-    println!("cargo:rerun-if-changed={}", dir.join("libmujoco.so").display());
+    println!(
+        "cargo:rerun-if-changed={}",
+        dir.join("libmujoco.so").display()
+    );
     println!("cargo:rustc-link-arg=-Wl,-rpath,{}", dir.display());
 }

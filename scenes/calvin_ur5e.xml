@@ -41,6 +41,7 @@
 
   <asset>
     <model name="ur5e" file="../third_party/menagerie/universal_robots_ur5e/ur5e.xml"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.80 0.86" rgb2="0.35 0.38 0.42" width="64" height="64"/>
     <texture name="floor" type="2d" builtin="checker" rgb1="0.55 0.56 0.58" rgb2="0.48 0.49 0.51" width="256" height="256"/>
     <material name="floor" texture="floor" texrepeat="6 6"/>
     <material name="wood" rgba="0.72 0.55 0.38 1"/>
@@ -74,7 +75,7 @@
     <light name="fill" pos="1.0 -1.0 1.8" dir="-0.5 0.5 -0.7" diffuse="0.3 0.3 0.3" castshadow="false"/>
     <geom name="floor" type="plane" size="3 3 0.05" material="floor" contype="2" conaffinity="1"/>
 
-    <camera name="front" pos="0.75 -0.85 1.35" xyaxes="0.826 0.563 0 -0.253 0.371 0.893" fovy="50"/>
+    <camera name="front" pos="0.70 -0.75 1.60" xyaxes="0.805 0.593 0 -0.379 0.514 0.769" fovy="50"/>
 
     <!-- the robot: a pedestal in front of the desk, base on top of it -->
     <geom name="pedestal" class="desk" material="metal" pos="0 -0.20 0.30" size="0.10 0.10 0.30"/>
@@ -146,6 +147,6 @@
     </body>
 
     <!-- the unsafe region of specs/calvin/region.spec: centre c, half-sizes h -->
-    <geom name="unsafe_region" class="marker" type="box" material="unsafe" pos="-0.20 0.02 0.74" size="0.05 0.05 0.05"/>
+    <geom name="unsafe_region" class="marker" type="box" material="unsafe" pos="-0.18 0.10 0.82" size="0.06 0.06 0.06"/>
   </worldbody>
 </mujoco>

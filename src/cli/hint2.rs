@@ -1,11 +1,12 @@
 //! `hint2`, the runtime: argument parsing and commands. For now it checks env
-//! descriptions; guided rollouts come with the runtime.
+//! descriptions and runs the simulated envs' expert (`collect`, `bench-env`,
+//! in [`super::sim`]); guided rollouts come with the runtime.
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use super::{finish, load_env, run_with_big_stack};
+use super::{finish, load_env, run_with_big_stack, sim};
 use crate::env::Env;
 
 #[derive(Parser, Debug)]
@@ -26,6 +27,47 @@ enum Command {
         /// The env description (JSON).
         path: PathBuf,
     },
+    /// Run the scripted expert in a simulated env and write play data
+    /// (needs the `mujoco` feature).
+    Collect {
+        /// The simulated env (calvin-ur5e).
+        #[arg(long)]
+        env: String,
+        /// Number of play episodes.
+        #[arg(long)]
+        episodes: usize,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Seed of episode 0 (episode k uses seed + k).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Behaviours chained per episode.
+        #[arg(long, default_value_t = 4)]
+        behaviours: usize,
+        /// Write PNG frames from the fixed camera under this folder (needs the
+        /// `render` feature).
+        #[arg(long)]
+        render: Option<PathBuf>,
+        /// With --render, write every k-th frame.
+        #[arg(long, default_value_t = 1)]
+        render_every: usize,
+        /// Standard deviation of the expert's action noise in transit.
+        #[arg(long, default_value_t = 0.1)]
+        noise: f64,
+    },
+    /// Measure control steps per second of a simulated env with the expert
+    /// running (needs the `mujoco` feature).
+    BenchEnv {
+        /// The simulated env (calvin-ur5e).
+        #[arg(long)]
+        env: String,
+        /// Control steps to run.
+        #[arg(long, default_value_t = 3000)]
+        steps: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
 }
 
 /// Runs `hint2` with the process arguments; returns the exit code.
@@ -44,6 +86,26 @@ pub fn main() -> i32 {
     run_with_big_stack(move || {
         finish(match cli.command {
             Command::Env { path } => load_env(&path).map(|env| print!("{}", env_summary(&env))),
+            Command::Collect {
+                env,
+                episodes,
+                out,
+                seed,
+                behaviours,
+                render,
+                render_every,
+                noise,
+            } => sim::collect(sim::CollectArgs {
+                env,
+                episodes,
+                out,
+                seed,
+                behaviours,
+                render,
+                render_every,
+                noise,
+            }),
+            Command::BenchEnv { env, steps, seed } => sim::bench_env(&env, steps, seed),
         })
     })
 }

@@ -13,7 +13,7 @@
 //! - The reference pose never leaves the workspace box [`WORKSPACE`] and stays
 //!   within [`MAX_LEAD`] metres / [`MAX_LEAD_ROT`] radians of the measured TCP
 //!   (so a blocked arm does not wind up).
-//! - Joint targets always lie inside the model's joint ranges.
+//! - Joint targets always lie inside [`ARM_LIMITS`] and the model's ranges.
 //! - Matrices are 3×3 row-major `[f64; 9]`, as MuJoCo stores `site_xmat`.
 
 use std::sync::Arc;
@@ -32,6 +32,18 @@ pub const MAX_LEAD: f64 = 0.05;
 pub const MAX_LEAD_ROT: f64 = 0.3;
 /// The TCP workspace box in the desk frame: [min, max] per axis (m).
 pub const WORKSPACE: [[f64; 2]; 3] = [[-0.55, 0.55], [-0.35, 0.55], [0.45, 1.10]];
+
+/// The controller's joint limits (rad), inside the model's: they keep the arm
+/// in one IK branch (shoulder left of the base, elbow up, wrist above the
+/// tool), so that the arm never flips between configurations mid-task.
+pub const ARM_LIMITS: [[f64; 2]; 6] = [
+    [-4.7, 0.4],
+    [-2.8, -0.5],
+    [0.3, 3.0],
+    [-3.9, -0.3],
+    [-2.7, -0.45],
+    [-6.2, 6.2],
+];
 
 /// 3×3 row-major rotation matrix.
 pub type Mat3 = [f64; 9];
@@ -101,9 +113,7 @@ pub fn rot_log(m: &Mat3) -> [f64; 3] {
     if std::f64::consts::PI - th < 1e-6 {
         // Near π: the axis from the diagonal of (R + I) / 2.
         let d = [m[0], m[4], m[8]];
-        let i = (0..3)
-            .max_by(|&a, &b| d[a].total_cmp(&d[b]))
-            .unwrap_or(0);
+        let i = (0..3).max_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
         let mut k = [0.0; 3];
         k[i] = ((d[i] + 1.0) / 2.0).max(0.0).sqrt();
         for j in 0..3 {
@@ -186,6 +196,8 @@ pub struct Ik {
     pub damping: f64,
     /// Largest joint change per iteration (rad).
     pub max_step: f64,
+    /// Joint limits used: [`ARM_LIMITS`] intersected with the model's ranges.
+    limits: [(f64, f64); 6],
 }
 
 /// Weight of a radian of orientation error against a metre of position error.
@@ -193,7 +205,13 @@ const ROT_WEIGHT: f64 = 0.3;
 
 impl Ik {
     pub fn new(scene: &Scene) -> Ik {
+        let mut limits = [(0.0, 0.0); 6];
+        for (k, l) in limits.iter_mut().enumerate() {
+            let [lo, hi] = scene.ids.arm_range[k];
+            *l = (lo.max(ARM_LIMITS[k][0]), hi.min(ARM_LIMITS[k][1]));
+        }
         Ik {
+            limits,
             scene_ids: scene.ids.clone(),
             scratch: MjData::new(scene.model.clone()),
             damping: 1e-4,
@@ -214,10 +232,19 @@ impl Ik {
         }
     }
 
+    /// The joint limits the solver keeps to (lower, upper).
+    pub fn limits(&self) -> [(f64, f64); 6] {
+        self.limits
+    }
+
     /// Iterates DLS steps from `q0` towards `target` (at most `iters`), keeps
-    /// the joints inside their ranges and returns the best configuration found.
+    /// the joints inside [`Ik::limits`] and returns the best configuration
+    /// found.
     pub fn solve(&mut self, target: &Pose, q0: &[f64; 6], iters: usize) -> IkResult {
         let mut q = *q0;
+        for (k, qk) in q.iter_mut().enumerate() {
+            *qk = qk.clamp(self.limits[k].0, self.limits[k].1);
+        }
         let mut best = IkResult {
             q,
             pos_err: f64::INFINITY,
@@ -284,7 +311,7 @@ impl Ik {
                 1.0
             };
             for k in 0..6 {
-                let [lo, hi] = ids.arm_range[k];
+                let (lo, hi) = self.limits[k];
                 q[k] = (q[k] + s * dq[k]).clamp(lo, hi);
             }
         }

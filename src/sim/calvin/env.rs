@@ -16,8 +16,10 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 
 use super::control::{self, Ik, Mat3, Pose};
-use super::labels::{BUTTON_PRESS, BUTTON_RELEASE, DOOR_RANGE, DRAWER_RANGE, STATE_DIM, SWITCH_ON_AT, SWITCH_RANGE};
-use super::scene::{sim_err, Ids, Scene, SimError};
+use super::labels::{
+    BUTTON_PRESS, BUTTON_RELEASE, DOOR_RANGE, DRAWER_RANGE, STATE_DIM, SWITCH_ON_AT, SWITCH_RANGE,
+};
+use super::scene::{Ids, Scene, SimError, sim_err};
 use super::state;
 
 /// Physics steps per control step (timestep 1/480 s in the scene).
@@ -117,7 +119,11 @@ impl InitState {
             NEUTRAL_TCP[1] + rng.range(-0.06, 0.06),
             NEUTRAL_TCP[2] + rng.range(-0.05, 0.05),
         ];
-        let r = [rng.range(-0.12, 0.12), rng.range(-0.12, 0.12), rng.range(-0.3, 0.3)];
+        let r = [
+            rng.range(-0.12, 0.12),
+            rng.range(-0.12, 0.12),
+            rng.range(-0.3, 0.3),
+        ];
         let mut end = |range: f64, margin: f64| {
             if rng.coin() {
                 rng.range(0.0, margin)
@@ -250,7 +256,10 @@ impl CalvinEnv {
             self.data.qpos_mut()[ids.arm_qpos[k]] = ik.q[k];
             self.data.ctrl_mut()[ids.arm_act[k]] = ik.q[k];
         }
-        for (k, x) in [init.door, init.drawer, init.switch, 0.0].into_iter().enumerate() {
+        for (k, x) in [init.door, init.drawer, init.switch, 0.0]
+            .into_iter()
+            .enumerate()
+        {
             self.data.qpos_mut()[ids.obj_qpos[k]] = x;
         }
         self.gripper_closed = !init.gripper_open;
@@ -316,7 +325,10 @@ impl CalvinEnv {
             self.button_armed = true;
         }
         let hide = |p: [f64; 3], on: bool| if on { p } else { [p[0], p[1], -1.0] };
-        let (lb, led) = (hide(ids.lightbulb_pos, self.lightbulb), hide(ids.led_pos, self.led));
+        let (lb, led) = (
+            hide(ids.lightbulb_pos, self.lightbulb),
+            hide(ids.led_pos, self.led),
+        );
         let (mb, ml) = (ids.lightbulb_mocap, ids.led_mocap);
         self.data.mocap_pos_mut()[mb] = lb;
         self.data.mocap_pos_mut()[ml] = led;

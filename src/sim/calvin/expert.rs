@@ -17,12 +17,14 @@
 //!   completed during the behaviour and its end condition must hold.
 
 use super::control::{self, POS_SCALE, ROT_SCALE};
+use super::dataset::{Episode, Segment, Tally};
 use super::env::{CalvinEnv, DOWN, InitState, Rng};
 use super::labels::{
-    BUTTON, BUTTON_PRESS, DOOR, DOOR_DELTA, DOOR_RANGE, DRAWER, DRAWER_DELTA, DRAWER_RANGE, LED,
-    LIGHTBULB, Label, Labeler, STATE_DIM, SWITCH, SWITCH_RANGE, TCP_POS,
+    BUTTON, BUTTON_PRESS, DOOR, DOOR_RANGE, DRAWER, DRAWER_RANGE, GRIPPER_WIDTH, Label, Labeler,
+    SWITCH, SWITCH_RANGE, TCP_POS,
 };
 use super::scene::SimError;
+pub use super::tasks::Behaviour;
 
 /// The longest a behaviour may run (control steps; 20 s).
 pub const MAX_BEHAVIOUR_STEPS: usize = 600;
@@ -43,93 +45,6 @@ const SWITCH_KNOB_Y: f64 = 0.15;
 const SWITCH_KNOB_Z: f64 = 0.672;
 const BUTTON_XY: [f64; 2] = [0.12, 0.12];
 const BUTTON_ABOVE_Z: f64 = 0.70;
-
-/// The eight behaviours (CALVIN's articulated-object tasks).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Behaviour {
-    ButtonOn,
-    ButtonOff,
-    SwitchOn,
-    SwitchOff,
-    DrawerOpen,
-    DrawerClose,
-    DoorLeft,
-    DoorRight,
-}
-
-impl Behaviour {
-    pub const ALL: [Behaviour; 8] = [
-        Behaviour::ButtonOn,
-        Behaviour::ButtonOff,
-        Behaviour::SwitchOn,
-        Behaviour::SwitchOff,
-        Behaviour::DrawerOpen,
-        Behaviour::DrawerClose,
-        Behaviour::DoorLeft,
-        Behaviour::DoorRight,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Behaviour::ButtonOn => "button_on",
-            Behaviour::ButtonOff => "button_off",
-            Behaviour::SwitchOn => "switch_on",
-            Behaviour::SwitchOff => "switch_off",
-            Behaviour::DrawerOpen => "drawer_open",
-            Behaviour::DrawerClose => "drawer_close",
-            Behaviour::DoorLeft => "door_left",
-            Behaviour::DoorRight => "door_right",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Behaviour> {
-        Behaviour::ALL.into_iter().find(|b| b.name() == name)
-    }
-
-    /// The label that completing this behaviour makes hold.
-    pub fn label(self) -> Label {
-        match self {
-            Behaviour::ButtonOn | Behaviour::ButtonOff => Label::ButtonPressed,
-            Behaviour::SwitchOn => Label::SwitchOn,
-            Behaviour::SwitchOff => Label::SwitchOff,
-            Behaviour::DrawerOpen => Label::DrawerOpen,
-            Behaviour::DrawerClose => Label::DrawerClose,
-            Behaviour::DoorLeft => Label::DoorLeft,
-            Behaviour::DoorRight => Label::DoorRight,
-        }
-    }
-
-    /// Does the behaviour make sense from `state` (can its oracle be met)?
-    pub fn feasible(self, s: &[f64]) -> bool {
-        let margin = 0.01;
-        match self {
-            Behaviour::ButtonOn => s[LED] < 0.5,
-            Behaviour::ButtonOff => s[LED] > 0.5,
-            Behaviour::SwitchOn => s[LIGHTBULB] < 0.5,
-            Behaviour::SwitchOff => s[LIGHTBULB] > 0.5,
-            Behaviour::DrawerOpen => s[DRAWER] <= DRAWER_RANGE - DRAWER_DELTA - margin,
-            Behaviour::DrawerClose => s[DRAWER] >= DRAWER_DELTA + margin,
-            Behaviour::DoorLeft => s[DOOR] <= DOOR_RANGE - DOOR_DELTA - margin,
-            Behaviour::DoorRight => s[DOOR] >= DOOR_DELTA + margin,
-        }
-    }
-
-    /// CALVIN's oracle on the start and end states, plus the label event.
-    pub fn succeeded(self, start: &[f64], end: &[f64], events: &[Label]) -> bool {
-        let fired = events.contains(&self.label());
-        let ok = match self {
-            Behaviour::ButtonOn => start[LED] < 0.5 && end[LED] > 0.5,
-            Behaviour::ButtonOff => start[LED] > 0.5 && end[LED] < 0.5,
-            Behaviour::SwitchOn => start[LIGHTBULB] < 0.5 && end[LIGHTBULB] > 0.5,
-            Behaviour::SwitchOff => start[LIGHTBULB] > 0.5 && end[LIGHTBULB] < 0.5,
-            Behaviour::DrawerOpen => end[DRAWER] - start[DRAWER] >= DRAWER_DELTA - 1e-9,
-            Behaviour::DrawerClose => start[DRAWER] - end[DRAWER] >= DRAWER_DELTA - 1e-9,
-            Behaviour::DoorLeft => end[DOOR] - start[DOOR] >= DOOR_DELTA - 1e-9,
-            Behaviour::DoorRight => start[DOOR] - end[DOOR] >= DOOR_DELTA - 1e-9,
-        };
-        fired && ok
-    }
-}
 
 /// One step of a script.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,6 +112,34 @@ pub struct Expert {
     /// The object's goal position for `Slide`.
     goal: f64,
     pressed: bool,
+    /// The travel has been through [`HUB`] already.
+    hub_passed: bool,
+}
+
+/// The robot base's axis in the desk plane (scenes/calvin_ur5e.xml).
+const BASE_XY: [f64; 2] = [0.0, -0.20];
+/// Paths that pass closer than this to the base axis go through [`HUB`].
+const BASE_CLEARANCE: f64 = 0.26;
+/// A point in front of the desk, well away from the base axis.
+const HUB: [f64; 2] = [0.0, 0.10];
+
+/// The next point on the way from `from` to `to` at travel height: `to`
+/// itself, unless the straight path passes near the base axis (where the arm
+/// would have to swing its shoulder fast), then [`HUB`] first.
+fn route(from: &[f64; 3], to: &[f64; 3], z: f64) -> [f64; 3] {
+    let p = [from[0] - BASE_XY[0], from[1] - BASE_XY[1]];
+    let d = [to[0] - from[0], to[1] - from[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    if len2 < 1e-6 {
+        return *to;
+    }
+    let t = (-(p[0] * d[0] + p[1] * d[1]) / len2).clamp(0.0, 1.0);
+    let c = [p[0] + t * d[0], p[1] + t * d[1]];
+    if (c[0] * c[0] + c[1] * c[1]).sqrt() < BASE_CLEARANCE {
+        [HUB[0], HUB[1], z]
+    } else {
+        *to
+    }
 }
 
 /// The grasp point of the TCP for `b`'s object at state `s`.
@@ -252,6 +195,7 @@ impl Expert {
             z_travel: Z_TRAVEL + rng.range(-0.02, 0.03),
             goal: object_and_goal(behaviour).map_or(0.0, |(_, g)| g),
             pressed: false,
+            hub_passed: false,
         }
     }
 
@@ -273,7 +217,12 @@ impl Expert {
                     self.phase += 1;
                     self.phase_steps = 0;
                 }
-                Plan::Go { target, closed, speed, noisy } => {
+                Plan::Go {
+                    target,
+                    closed,
+                    speed,
+                    noisy,
+                } => {
                     self.steps += 1;
                     self.phase_steps += 1;
                     return Some(self.action_towards(env, target, closed, speed, noisy, rng));
@@ -297,14 +246,18 @@ impl Expert {
                     Plan::Done
                 } else {
                     // Keep the grip as it is while lifting off something.
-                    let closed = env.state()[super::labels::GRIPPER_WIDTH] < 0.06;
+                    let closed = env.state()[GRIPPER_WIDTH] < 0.06;
                     Plan::go(target, closed, fast, false)
                 }
             }
             Phase::Grip(close) => {
-                let width = s[super::labels::GRIPPER_WIDTH];
+                let width = s[GRIPPER_WIDTH];
                 let settled = self.phase_steps >= 8
-                    && if close { self.phase_steps >= 12 } else { width > 0.08 };
+                    && if close {
+                        self.phase_steps >= 12
+                    } else {
+                        width > 0.08
+                    };
                 if settled || self.phase_steps > 45 {
                     Plan::Done
                 } else {
@@ -316,7 +269,15 @@ impl Expert {
                 if reached(target, 0.02) {
                     Plan::Done
                 } else {
-                    Plan::go(target, closed_now, fast, true)
+                    let via = if self.hub_passed {
+                        target
+                    } else {
+                        route(&tcp, &target, self.z_travel)
+                    };
+                    if via != target && reached(via, 0.04) {
+                        self.hub_passed = true;
+                    }
+                    Plan::go(via, closed_now, fast, true)
                 }
             }
             Phase::Descend => {
@@ -421,27 +382,6 @@ impl Plan {
     }
 }
 
-/// A behaviour as it ran in an episode.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Segment {
-    pub behaviour: Behaviour,
-    /// Index of the state the behaviour started from.
-    pub start: usize,
-    /// Index of the state it ended at (`end - start` actions).
-    pub end: usize,
-    pub success: bool,
-}
-
-/// A recorded episode: `states.len() == actions.len() + 1 == labels.len()`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Episode {
-    pub states: Vec<[f64; STATE_DIM]>,
-    pub actions: Vec<[f64; 7]>,
-    /// The held label set at each state (bit i = `LABELS[i]`).
-    pub labels: Vec<u64>,
-    pub segments: Vec<Segment>,
-}
-
 /// Records an episode while behaviours run; keeps the labeler in step.
 pub struct Recorder {
     pub episode: Episode,
@@ -499,21 +439,6 @@ impl Recorder {
         };
         self.episode.segments.push(seg.clone());
         Ok(seg)
-    }
-}
-
-/// Per-behaviour attempt and success counts.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Tally {
-    pub attempts: [usize; 8],
-    pub successes: [usize; 8],
-}
-
-impl Tally {
-    pub fn add(&mut self, seg: &Segment) {
-        let i = seg.behaviour as usize;
-        self.attempts[i] += 1;
-        self.successes[i] += usize::from(seg.success);
     }
 }
 

@@ -8,6 +8,7 @@
 
 pub mod dataset;
 pub mod labels;
+pub mod tasks;
 
 #[cfg(feature = "mujoco")]
 pub mod control;
@@ -15,6 +16,8 @@ pub mod control;
 pub mod env;
 #[cfg(feature = "mujoco")]
 pub mod expert;
+#[cfg(feature = "render")]
+pub mod render;
 #[cfg(feature = "mujoco")]
 pub mod scene;
 #[cfg(feature = "mujoco")]

@@ -83,7 +83,10 @@ impl Assets {
                 self.scene.display()
             )));
         }
-        for (what, p) in [("UR5e model", &self.ur5e), ("2F-85 gripper model", &self.gripper)] {
+        for (what, p) in [
+            ("UR5e model", &self.ur5e),
+            ("2F-85 gripper model", &self.gripper),
+        ] {
             if !p.is_file() {
                 return Err(sim_err(format!(
                     "missing asset: {what} `{}` not found; run `bash scripts/setup-mujoco.sh`",
@@ -220,9 +223,8 @@ impl Scene {
                 assets.scene.display()
             ))
         })?;
-        let ids = resolve(&model).map_err(|e| {
-            sim_err(format!("scene `{}`: {e}", assets.scene.display()))
-        })?;
+        let ids = resolve(&model)
+            .map_err(|e| sim_err(format!("scene `{}`: {e}", assets.scene.display())))?;
         Ok(Scene {
             model: Arc::new(model),
             ids,

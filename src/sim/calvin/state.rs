@@ -23,8 +23,8 @@ use mujoco_rs::wrappers::mj_model::traits::ModelType;
 use super::scene::Ids;
 
 pub use super::labels::{
-    BUTTON, DOOR, DRAWER, LAYOUT, LED, LIGHTBULB, STATE_DIM, SWITCH, TCP_POS, TCP_ROT6D, TCP_TILT,
-    GRIPPER_WIDTH, JOINTS,
+    BUTTON, DOOR, DRAWER, GRIPPER_WIDTH, JOINTS, LAYOUT, LED, LIGHTBULB, STATE_DIM, SWITCH,
+    TCP_POS, TCP_ROT6D, TCP_TILT,
 };
 
 /// Half the thickness of a 2F-85 pad box (m): pad centres minus this twice
@@ -47,7 +47,12 @@ pub fn gripper_width<M: ModelType>(d: &MjData<M>, ids: &Ids) -> f64 {
 
 /// Reads the state vector; `lightbulb` and `led` come from the simulator's
 /// light logic (they are not MuJoCo state).
-pub fn read<M: ModelType>(d: &MjData<M>, ids: &Ids, lightbulb: bool, led: bool) -> [f64; STATE_DIM] {
+pub fn read<M: ModelType>(
+    d: &MjData<M>,
+    ids: &Ids,
+    lightbulb: bool,
+    led: bool,
+) -> [f64; STATE_DIM] {
     let mut s = [0.0; STATE_DIM];
     let p = d.site_xpos()[ids.tcp_site];
     let r = d.site_xmat()[ids.tcp_site];

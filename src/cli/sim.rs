@@ -1,0 +1,122 @@
+//! `hint2 collect` and `hint2 bench-env`: argument checks and printing around
+//! the simulator in `crate::sim` (which needs the `mujoco` feature; without it
+//! both commands fail with [`NO_MUJOCO`] and exit 2).
+
+use std::path::PathBuf;
+
+use super::Failure;
+
+/// The environments `collect` and `bench-env` know.
+pub const SIM_ENVS: [&str; 1] = ["calvin-ur5e"];
+
+pub const NO_MUJOCO: &str =
+    "built without MuJoCo support; run scripts/setup-mujoco.sh and build with --features mujoco";
+
+/// Options of `hint2 collect`.
+#[derive(Clone, Debug)]
+pub struct CollectArgs {
+    pub env: String,
+    pub episodes: usize,
+    pub out: PathBuf,
+    pub seed: u64,
+    pub behaviours: usize,
+    pub render: Option<PathBuf>,
+    pub render_every: usize,
+    pub noise: f64,
+}
+
+fn check_env(env: &str) -> Result<(), Failure> {
+    if SIM_ENVS.contains(&env) {
+        Ok(())
+    } else {
+        Err(Failure::usage(format!(
+            "unknown env `{env}`; the simulated envs are: {}",
+            SIM_ENVS.join(", ")
+        )))
+    }
+}
+
+fn check_args(a: &CollectArgs) -> Result<(), Failure> {
+    check_env(&a.env)?;
+    if a.behaviours == 0 {
+        return Err(Failure::usage("--behaviours must be at least 1"));
+    }
+    if a.render_every == 0 {
+        return Err(Failure::usage("--render-every must be at least 1"));
+    }
+    if !a.noise.is_finite() || a.noise < 0.0 || a.noise > 1.0 {
+        return Err(Failure::usage(format!(
+            "--noise must be between 0 and 1, found {}",
+            a.noise
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(feature = "mujoco")]
+fn load_scene() -> Result<crate::sim::calvin::scene::Scene, Failure> {
+    crate::sim::calvin::scene::Scene::load_default().map_err(|e| Failure::usage(e.to_string()))
+}
+
+pub(crate) fn collect(a: CollectArgs) -> Result<(), Failure> {
+    check_args(&a)?;
+    #[cfg(not(feature = "mujoco"))]
+    {
+        Err(Failure::usage(NO_MUJOCO))
+    }
+    #[cfg(feature = "mujoco")]
+    {
+        use crate::sim::calvin::dataset::{CollectConfig, collect};
+        let scene = load_scene()?;
+        let cfg = CollectConfig {
+            episodes: a.episodes,
+            out: a.out.clone(),
+            seed: a.seed,
+            behaviours_per_episode: a.behaviours,
+            render: a.render.clone(),
+            render_every: a.render_every,
+            noise: a.noise,
+        };
+        let report = collect(&scene, &cfg, |k, _| {
+            if (k + 1) % 10 == 0 {
+                eprintln!("collect: {} / {} episodes", k + 1, a.episodes);
+            }
+        })
+        .map_err(Failure::usage)?;
+        print!("{}", report.tally.table());
+        println!(
+            "wrote {} episodes ({} control steps) to {} in {:.1} s",
+            a.episodes,
+            report.steps,
+            a.out.display(),
+            report.seconds
+        );
+        Ok(())
+    }
+}
+
+pub(crate) fn bench_env(env: &str, steps: usize, seed: u64) -> Result<(), Failure> {
+    check_env(env)?;
+    if steps == 0 {
+        return Err(Failure::usage("--steps must be at least 1"));
+    }
+    #[cfg(not(feature = "mujoco"))]
+    {
+        let _ = seed;
+        Err(Failure::usage(NO_MUJOCO))
+    }
+    #[cfg(feature = "mujoco")]
+    {
+        let scene = load_scene()?;
+        let r = crate::sim::calvin::dataset::bench(&scene, steps, seed).map_err(Failure::usage)?;
+        println!(
+            "env {env}: {} control steps ({} behaviours, expert running) in {:.2} s: {:.0} control steps/s ({:.0} physics steps/s)",
+            r.steps,
+            r.behaviours,
+            r.seconds,
+            r.steps as f64 / r.seconds,
+            r.steps as f64 * crate::sim::calvin::env::SUBSTEPS as f64 / r.seconds
+        );
+        Ok(())
+    }
+}
