@@ -1,6 +1,7 @@
 //! The one integration-test binary: every module below is a test group.
 
 mod bench;
+mod calvin;
 mod cli;
 mod common;
 mod diagnostics;

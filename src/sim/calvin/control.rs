@@ -27,7 +27,7 @@ pub const POS_SCALE: f64 = 0.02;
 /// Radians per unit of the orientation action.
 pub const ROT_SCALE: f64 = 0.05;
 /// How far the reference position may lead the measured TCP (m).
-pub const MAX_LEAD: f64 = 0.05;
+pub const MAX_LEAD: f64 = 0.08;
 /// How far the reference orientation may lead the measured TCP (rad).
 pub const MAX_LEAD_ROT: f64 = 0.3;
 /// The TCP workspace box in the desk frame: [min, max] per axis (m).

@@ -11,6 +11,7 @@
 //! - [`CalvinEnv::step`] rejects a malformed action with an error and leaves
 //!   the simulation untouched; a simulation that goes non-finite is an error.
 
+use std::f64::consts::FRAC_PI_2;
 use std::sync::Arc;
 
 use mujoco_rs::prelude::*;
@@ -27,7 +28,7 @@ pub const SUBSTEPS: usize = 16;
 
 /// The arm configuration the IK starts from at reset (Menagerie's `home`):
 /// the TCP points straight down with the fingers closing along x.
-pub const HOME_Q: [f64; 6] = [-1.5708, -1.5708, 1.5708, -1.5708, -1.5708, 0.0];
+pub const HOME_Q: [f64; 6] = [-FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
 
 /// The neutral TCP position resets scatter around (desk frame, m).
 pub const NEUTRAL_TCP: [f64; 3] = [0.0, 0.08, 0.82];
