@@ -59,9 +59,7 @@ fn floats_after(text: &str, key: &str) -> Vec<f64> {
         .find(key)
         .unwrap_or_else(|| panic!("`{key}` not found"));
     let rest = &text[at + key.len()..];
-    let end = rest
-        .find([']', '"'])
-        .expect("end of list");
+    let end = rest.find([']', '"']).expect("end of list");
     rest[..end]
         .split(|c: char| c == ',' || c.is_whitespace())
         .filter(|t| !t.is_empty())

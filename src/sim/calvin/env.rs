@@ -28,7 +28,9 @@ pub const SUBSTEPS: usize = 16;
 
 /// The arm configuration the IK starts from at reset (Menagerie's `home`):
 /// the TCP points straight down with the fingers closing along x.
-pub const HOME_Q: [f64; 6] = [-FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
+pub const HOME_Q: [f64; 6] = [
+    -FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0,
+];
 
 /// The neutral TCP position resets scatter around (desk frame, m).
 pub const NEUTRAL_TCP: [f64; 3] = [0.0, 0.08, 0.82];
