@@ -147,6 +147,6 @@
     </body>
 
     <!-- the unsafe region of specs/calvin/region.spec: centre c, half-sizes h -->
-    <geom name="unsafe_region" class="marker" type="box" material="unsafe" pos="-0.18 0.10 0.82" size="0.06 0.06 0.06"/>
+    <geom name="unsafe_region" class="marker" type="box" material="unsafe" pos="-0.18 0.16 0.82" size="0.06 0.06 0.06"/>
   </worldbody>
 </mujoco>

@@ -5,7 +5,7 @@
 // predicate's robustness is the L∞ distance into the box. Keep it in sync with
 // the marker `unsafe_region` drawn in scenes/calvin_ur5e.xml (a test checks it).
 // It sits on the direct path from the neutral pose to the switch.
-let c = [-0.18, 0.10, 0.82];
+let c = [-0.18, 0.16, 0.82];
 let h = [0.06, 0.06, 0.06];
 let unsafe_region =
     max(abs(tcp_pos[0] - c[0]) - h[0],

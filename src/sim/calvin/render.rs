@@ -28,6 +28,7 @@ impl Frames {
             .width(WIDTH)
             .height(HEIGHT)
             .camera(MjvCamera::new_fixed(scene.ids.camera))
+            .png_compression(mujoco_rs::renderer::png::Compression::Fast)
             .build(&scene.model)
             .map_err(|e| sim_err(format!("cannot start the offscreen renderer (EGL): {e}")))?;
         Ok(Frames { renderer })
