@@ -44,6 +44,12 @@ fn check_args(a: &CollectArgs) -> Result<(), Failure> {
     if a.render_every == 0 {
         return Err(Failure::usage("--render-every must be at least 1"));
     }
+    #[cfg(not(feature = "render"))]
+    if a.render.is_some() {
+        return Err(Failure::usage(
+            "built without rendering support; build with --features render to use --render",
+        ));
+    }
     if !a.noise.is_finite() || a.noise < 0.0 || a.noise > 1.0 {
         return Err(Failure::usage(format!(
             "--noise must be between 0 and 1, found {}",
@@ -67,6 +73,7 @@ pub(crate) fn collect(a: CollectArgs) -> Result<(), Failure> {
     #[cfg(feature = "mujoco")]
     {
         use crate::sim::calvin::dataset::{CollectConfig, collect};
+        crate::sim::calvin::dataset::ensure_dir(&a.out, "output folder").map_err(Failure::usage)?;
         let scene = load_scene()?;
         let cfg = CollectConfig {
             episodes: a.episodes,

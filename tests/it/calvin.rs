@@ -529,7 +529,12 @@ mod sim {
 
     #[test]
     fn expert_drawer_and_its_label_threshold() {
-        for (b, seed) in [(Behaviour::DrawerOpen, 1), (Behaviour::DrawerClose, 2)] {
+        for (b, seed) in [
+            (Behaviour::DrawerOpen, 1),
+            (Behaviour::DrawerOpen, 2),
+            (Behaviour::DrawerClose, 3),
+            (Behaviour::DrawerClose, 4),
+        ] {
             let ep = attempt(b, seed);
             check_labels(b, &ep);
             // The label appears at the first state 0.12 m past the extreme so far.
