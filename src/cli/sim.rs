@@ -38,6 +38,9 @@ fn check_env(env: &str) -> Result<(), Failure> {
 
 fn check_args(a: &CollectArgs) -> Result<(), Failure> {
     check_env(&a.env)?;
+    if a.episodes == 0 {
+        return Err(Failure::usage("--episodes must be at least 1"));
+    }
     if a.behaviours == 0 {
         return Err(Failure::usage("--behaviours must be at least 1"));
     }

@@ -1,6 +1,6 @@
 //! Play datasets of calvin-ur5e: the episode records, their JSON format, the
 //! atomic writer, the per-behaviour summary, and (with the `mujoco` feature)
-//! [`collect`], which runs the scripted expert and writes a dataset.
+//! `collect`, which runs the scripted expert and writes a dataset.
 //!
 //! Format (docs/calvin.md, "Dataset format"): a folder with one
 //! `episode_NNNNN.json` per episode and a `summary.json`. An episode file is
@@ -258,7 +258,7 @@ pub struct CollectConfig {
     pub noise: f64,
 }
 
-/// What [`collect`] measured.
+/// What `collect` measured.
 #[derive(Clone, Debug)]
 pub struct CollectReport {
     pub tally: Tally,
@@ -384,7 +384,7 @@ fn render_episode(
     Ok(())
 }
 
-/// What [`bench`] measured.
+/// What [`bench()`] measured.
 #[derive(Clone, Debug)]
 pub struct BenchReport {
     pub steps: usize,

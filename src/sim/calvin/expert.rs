@@ -16,7 +16,7 @@
 //!   [`Labeler`] the dataset labels come from: the behaviour's label must have
 //!   completed during the behaviour and its end condition must hold.
 
-use super::control::{self, POS_SCALE, ROT_SCALE};
+use super::control::{self, Mat3, POS_SCALE, ROT_SCALE};
 use super::dataset::{Episode, Segment, Tally};
 use super::env::{CalvinEnv, DOWN, InitState, Rng};
 use super::labels::{
@@ -89,6 +89,11 @@ pub struct Style {
     pub speed: f64,
     /// Standard deviation of the noise added to position actions in transit.
     pub noise: f64,
+    /// Largest tilt of the tool in transit (degrees): each behaviour travels
+    /// with the tool tilted by a random angle up to this about a random
+    /// horizontal axis (and a random yaw up to ±0.3 rad), so that play data
+    /// covers tilted poses; it turns back to straight down before it descends.
+    pub max_tilt_deg: f64,
 }
 
 impl Default for Style {
@@ -96,6 +101,7 @@ impl Default for Style {
         Style {
             speed: 0.6,
             noise: 0.1,
+            max_tilt_deg: 25.0,
         }
     }
 }
@@ -114,12 +120,16 @@ pub struct Expert {
     pressed: bool,
     /// The travel has been through [`HUB`] already.
     hub_passed: bool,
+    /// The tool's turn in transit (rotation vector applied to [`DOWN`]).
+    transit_turn: [f64; 3],
 }
 
 /// The robot base's axis in the desk plane (scenes/calvin_ur5e.xml).
 const BASE_XY: [f64; 2] = [0.0, -0.20];
 /// Paths that pass closer than this to the base axis go through [`HUB`].
 const BASE_CLEARANCE: f64 = 0.26;
+/// The transit tilt fades in between these distances from the base axis (m).
+const TILT_FADE: [f64; 2] = [0.32, 0.42];
 /// A point in front of the desk, well away from the base axis.
 const HUB: [f64; 2] = [0.0, 0.10];
 
@@ -186,7 +196,16 @@ fn object_and_goal(b: Behaviour) -> Option<(usize, f64)> {
 
 impl Expert {
     pub fn new(behaviour: Behaviour, style: Style, rng: &mut Rng) -> Expert {
+        let tilt = rng.range(0.0, style.max_tilt_deg.max(0.0)).to_radians();
+        let axis = rng.range(0.0, 2.0 * std::f64::consts::PI);
+        let yaw = if style.max_tilt_deg > 0.0 {
+            rng.range(-0.3, 0.3)
+        } else {
+            0.0
+        };
+        let r = [tilt * axis.cos(), tilt * axis.sin(), yaw];
         Expert {
+            transit_turn: r,
             behaviour,
             phase: 0,
             phase_steps: 0,
@@ -201,6 +220,18 @@ impl Expert {
 
     pub fn behaviour(&self) -> Behaviour {
         self.behaviour
+    }
+
+    /// The tool orientation in transit at `tcp`: the full turn away from the
+    /// robot's base, fading to straight down close to it (where a tilted
+    /// tool would need the shoulder past its limit).
+    fn transit_rot(&self, tcp: &[f64; 3]) -> Mat3 {
+        let r = (tcp[0] - BASE_XY[0]).hypot(tcp[1] - BASE_XY[1]);
+        let f = ((r - TILT_FADE[0]) / (TILT_FADE[1] - TILT_FADE[0])).clamp(0.0, 1.0);
+        control::mat_mul(
+            &control::rot_exp(&control::scale(&self.transit_turn, f)),
+            &DOWN,
+        )
     }
 
     /// The next action, or `None` when the script has finished (or timed
@@ -225,7 +256,15 @@ impl Expert {
                 } => {
                     self.steps += 1;
                     self.phase_steps += 1;
-                    return Some(self.action_towards(env, target, closed, speed, noisy, rng));
+                    let in_transit = phases[..=self.phase]
+                        .iter()
+                        .all(|p| matches!(p, Phase::Lift | Phase::Above | Phase::Grip(_)));
+                    let rot = if in_transit {
+                        self.transit_rot(&env.tcp().pos)
+                    } else {
+                        DOWN
+                    };
+                    return Some(self.action_towards(env, target, rot, closed, speed, noisy, rng));
                 }
             }
         }
@@ -238,6 +277,8 @@ impl Expert {
         let grasp = grasp_point(b, &s);
         let closed_now = matches!(b, Behaviour::ButtonOn | Behaviour::ButtonOff);
         let reached = |p: [f64; 3], tol: f64| control::norm(&control::sub(&p, &tcp)) < tol;
+        let upright = control::norm(&control::rot_error(&DOWN, &env.tcp().rot)) < 0.06
+            || self.phase_steps > 60;
         let fast = self.style.speed;
         match phase {
             Phase::Lift => {
@@ -280,6 +321,10 @@ impl Expert {
                     Plan::go(via, closed_now, fast, true)
                 }
             }
+            Phase::Descend | Phase::Press if !upright => {
+                // Turn the tool back to straight down before going near anything.
+                Plan::go(env.reference().pos, closed_now, fast, false)
+            }
             Phase::Descend => {
                 if reached(grasp, 0.006) || self.phase_steps > 120 {
                     Plan::Done
@@ -321,10 +366,12 @@ impl Expert {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn action_towards(
         &self,
         env: &CalvinEnv,
         target: [f64; 3],
+        rot: Mat3,
         closed: bool,
         speed: f64,
         noisy: bool,
@@ -342,7 +389,7 @@ impl Expert {
                 *d += self.style.noise * rng.normal();
             }
         }
-        let er = control::rot_error(&DOWN, &reference.rot);
+        let er = control::rot_error(&rot, &reference.rot);
         let mut dr = control::scale(&er, 1.0 / ROT_SCALE);
         let n = control::norm(&dr);
         if n > 1.0 {
