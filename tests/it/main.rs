@@ -2,6 +2,7 @@
 
 mod automata;
 mod bench;
+mod calvin;
 mod cli;
 mod common;
 mod diagnostics;
