@@ -209,17 +209,29 @@ pub fn same_language(a: &Dba, b: &Dba) -> bool {
     for a_side in [true, false] {
         let other_acc = |v: usize| {
             let (p, q) = states[v];
-            if a_side { b.accepting[q as usize] } else { a.accepting[p as usize] }
+            if a_side {
+                b.accepting[q as usize]
+            } else {
+                a.accepting[p as usize]
+            }
         };
         let own_acc = |v: usize| {
             let (p, q) = states[v];
-            if a_side { a.accepting[p as usize] } else { b.accepting[q as usize] }
+            if a_side {
+                a.accepting[p as usize]
+            } else {
+                b.accepting[q as usize]
+            }
         };
         let (_, comps) = sccs(states.len(), |v| {
             if other_acc(v as usize) {
                 return Vec::new();
             }
-            adj[v as usize].iter().copied().filter(|&d| !other_acc(d as usize)).collect::<Vec<_>>()
+            adj[v as usize]
+                .iter()
+                .copied()
+                .filter(|&d| !other_acc(d as usize))
+                .collect::<Vec<_>>()
         });
         for c in comps {
             if other_acc(c[0] as usize) {

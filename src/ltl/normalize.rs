@@ -537,7 +537,9 @@ impl Simplifier {
                     return false;
                 }
                 let (strong, weak) = if is_and { (d, c) } else { (c, d) };
-                if !self.implications && !(is_and && a.flags(weak).safety) {
+                // A safety conjunct owes no promise: implied, it may go.
+                let safety_conjunct = is_and && a.flags(weak).safety;
+                if !self.implications && !safety_conjunct {
                     return state_safe_drop(a, strong, weak, is_and);
                 }
                 if !self.imp.implies(a, strong, weak) {

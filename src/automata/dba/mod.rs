@@ -231,7 +231,9 @@ impl Dtba {
             (0..l)
                 .filter(move |&i| {
                     let d = self.next[q as usize * l + i];
-                    d != NONE && comp_ref[d as usize] == comp_ref[q as usize] && !self.acc[q as usize * l + i]
+                    d != NONE
+                        && comp_ref[d as usize] == comp_ref[q as usize]
+                        && !self.acc[q as usize * l + i]
                 })
                 .map(move |i| self.next[q as usize * l + i])
                 .collect::<Vec<_>>()
@@ -240,18 +242,20 @@ impl Dtba {
             .map(|q| {
                 let c = &rcomps[rcomp[q] as usize];
                 c.len() > 1
-                    || (0..l).any(|i| {
-                        self.next[q * l + i] == q as u32 && !self.acc[q * l + i]
-                    })
+                    || (0..l).any(|i| self.next[q * l + i] == q as u32 && !self.acc[q * l + i])
             })
             .collect();
         let in_cycle: Vec<bool> = {
             let (_, comps) = super::graph::sccs(n, |q| {
-                (0..l).map(move |i| self.next[q as usize * l + i]).filter(|&d| d != NONE).collect::<Vec<_>>()
+                (0..l)
+                    .map(move |i| self.next[q as usize * l + i])
+                    .filter(|&d| d != NONE)
+                    .collect::<Vec<_>>()
             });
             let mut v = vec![false; n];
             for c in comps {
-                let nontrivial = c.len() > 1 || (0..l).any(|i| self.next[c[0] as usize * l + i] == c[0]);
+                let nontrivial =
+                    c.len() > 1 || (0..l).any(|i| self.next[c[0] as usize * l + i] == c[0]);
                 for &q in &c {
                     v[q as usize] = nontrivial;
                 }
