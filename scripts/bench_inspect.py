@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Whole-process time of `hint2c inspect -f FORMULA --json` over the bench formulas.
+"""Whole-process time of `hint2c inspect -f FORMULA --hoa` over the bench formulas.
 
-Usage: scripts/bench_inspect.py [--reps N] [--out FILE.json]
+Usage: scripts/bench_inspect.py [--reps N] [--mode hoa|json] [--out FILE.json]
 
 Builds the release binary, runs every formula of tests/data/bench/formulas.ltl
 N times (default 5), and reports the median over formulas of each formula's
@@ -24,6 +24,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--out")
+    ap.add_argument("--mode", choices=["hoa", "json"], default="hoa")
     args = ap.parse_args()
     subprocess.run(["cargo", "build", "--release", "--locked", "-q", "--bin", "hint2c"], cwd=ROOT, check=True)
     exe = os.path.join(ROOT, "target", "release", "hint2c")
@@ -34,15 +35,16 @@ def main():
         times = []
         for _ in range(args.reps):
             t0 = time.perf_counter()
-            r = subprocess.run([exe, "inspect", "-f", row["formula"], "--json"], capture_output=True)
+            r = subprocess.run([exe, "inspect", "-f", row["formula"], "--" + args.mode], capture_output=True)
             times.append((time.perf_counter() - t0) * 1000.0)
-            if r.returncode != 0:
+            # Exit 1 is a refused (P/T) formula: still a complete run.
+            if r.returncode not in (0, 1) or (r.returncode == 1 and row["sem_class"] not in "PT"):
                 sys.exit(f"formula {row['index']} failed: {r.stderr.decode()}")
         per_formula.append({"index": int(row["index"]), "ms": statistics.median(times),
                             "spot_wall_ms": float(row["wall_ms"])})
     ours = statistics.median(p["ms"] for p in per_formula)
     spot = statistics.median(p["spot_wall_ms"] for p in per_formula)
-    summary = {"formulas": len(per_formula), "reps": args.reps,
+    summary = {"mode": args.mode, "formulas": len(per_formula), "reps": args.reps,
                "median_ms": round(ours, 3), "max_ms": round(max(p["ms"] for p in per_formula), 3),
                "spot_wall_median_ms": spot}
     print(json.dumps(summary, indent=2))

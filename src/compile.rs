@@ -1,10 +1,14 @@
 //! The compiler pipeline as one call per stage: the facade the CLI and tests use.
 //!
-//! Today: spec text (+ env) → [`Resolved`] (parse, then resolve). Later stages
-//! (translation, analysis, artifact) hang off the same facade.
+//! [`front`]: spec text (+ env) → [`Resolved`] (parse, then resolve).
+//! [`automaton`]: the resolved formula → its DBA, or a refusal explained as a
+//! [`Diagnostic`] (the semantic class and a witness word).
 
-use crate::diagnostic::Diagnostic;
+use crate::automata::dpa::buchi_type::Witness;
+use crate::automata::translate::{self, Options, Translation};
+use crate::diagnostic::{Diagnostic, Label};
 use crate::env::Env;
+use crate::ltl::{Ap, Class};
 use crate::resolve::{self, Resolved};
 use crate::syntax;
 
@@ -12,4 +16,82 @@ use crate::syntax;
 pub fn front(source: &str, env: Option<&Env>) -> Result<Resolved, Vec<Diagnostic>> {
     let spec = syntax::parse_spec(source).map_err(|e| vec![e.to_diagnostic()])?;
     resolve::resolve(&spec, env, source)
+}
+
+/// The automaton's propositions, in the order of `r.atoms` (labels in env
+/// order, then low-level atoms): letter bit i is `aps[i]`.
+pub fn automaton_aps(r: &mut Resolved) -> Vec<Ap> {
+    let names: Vec<String> = r.atoms.iter().map(|a| a.name.clone()).collect();
+    names.iter().map(|n| r.arena.ap_id(n)).collect()
+}
+
+/// Translates the resolved formula. `Ok` holds the translation, whose result
+/// may be a refusal (see [`refusal`]); `Err` is a limit exceeded.
+pub fn automaton(r: &mut Resolved, opts: Options) -> Result<Translation, Box<Diagnostic>> {
+    let aps = automaton_aps(r);
+    translate::translate(&mut r.arena, r.formula, &aps, opts).map_err(|e| {
+        let hint = match e {
+            translate::Error::TooManyAps { .. } => {
+                "split the spec, or group propositions into fewer labels"
+            }
+            translate::Error::TooLarge { .. } => {
+                "raise --max-states, or use fewer nested temporal operators"
+            }
+        };
+        Box::new(
+            Diagnostic::error(e.to_string())
+                .with_code("E0202")
+                .with_primary(Label::new(r.formula_span, "while translating this formula"))
+                .with_hint(hint),
+        )
+    })
+}
+
+/// A word written with sets of proposition names: `{a, b} {} {a}`.
+pub fn word_text(letters: &[u64], names: &[String]) -> String {
+    letters
+        .iter()
+        .map(|&l| {
+            let set: Vec<&str> = (0..names.len())
+                .filter(|&i| l >> i & 1 == 1)
+                .map(|i| names[i].as_str())
+                .collect();
+            format!("{{{}}}", set.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The diagnostic for a formula with no DBA.
+pub fn refusal(r: &Resolved, class: Class, w: &Witness) -> Diagnostic {
+    let names: Vec<String> = r.atoms.iter().map(|a| a.name.clone()).collect();
+    let u = if w.prefix.is_empty() {
+        String::new()
+    } else {
+        format!("{} ", word_text(&w.prefix, &names))
+    };
+    let v = word_text(&w.cycle, &names);
+    let s = word_text(&w.spoiler, &names);
+    let hint = match class {
+        Class::Persistence => {
+            "a persistence property (like `F G p`, \"from some point on, always p\") has no DBA; \
+             a bounded version such as `F G[0,50] p` (p for 50 steps) or `G F p` (p infinitely often) has one"
+        }
+        _ => {
+            "a reactivity property (a Boolean combination of recurrence and persistence, like \
+             `G F p -> G F q`) has no DBA; hint2 needs a recurrence formula"
+        }
+    };
+    Diagnostic::error(format!(
+        "this formula has no deterministic Büchi automaton: it is a {} ({}) property, not a recurrence",
+        class.name(),
+        class.letter()
+    ))
+    .with_code("E0201")
+    .with_primary(Label::new(r.formula_span, format!("{} formula", class.name())))
+    .with_hint(format!(
+        "witness: the word {u}({v})^ω satisfies it, but {u}(({v})^k {s})^ω does not, for any k ≥ 1; \
+         no deterministic Büchi automaton tells these apart (Landweber)"
+    ))
+    .with_hint(hint)
 }

@@ -461,3 +461,43 @@ pub fn weak_class(w: &Dba) -> Class {
         (false, false) => Class::Obligation,
     }
 }
+
+/// Text dumps of the intermediate automata of the general route, for
+/// debugging (`hint2c inspect --dump`): the normalized formula, the reduced
+/// TGBA, the degeneralized TBA, the parity automaton (when at most
+/// `max_states`), and the final DBA in HOA.
+pub fn trace(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    opts: Options,
+) -> Vec<(&'static str, String)> {
+    let mut out: Vec<(&'static str, String)> = Vec::new();
+    if aps.len() > MAX_APS {
+        return out;
+    }
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    let g = normalize(arena, f);
+    out.push(("normalized", crate::ltl::print::readable(arena, g)));
+    let Ok(mut tgba) = couvreur::translate(arena, g, aps, opts.max_states) else {
+        return out;
+    };
+    out.push(("tableau", tgba.dump(&names)));
+    tgba.reduce();
+    tgba.simulation_reduce();
+    out.push(("tgba", tgba.dump(&names)));
+    let mut tba = tgba.degeneralize();
+    tba.reduce();
+    tba.simulation_reduce();
+    out.push(("tba", tba.dump(&names)));
+    if let Ok(dpa) = determinize(&tba, opts.max_states) {
+        out.push(("dpa", dpa.reduce().dump(&names)));
+    }
+    if let Ok(t) = translate(arena, f, aps, opts) {
+        match t.result {
+            Ok(d) => out.push(("dba", super::hoa::write(&d, None))),
+            Err(w) => out.push(("refusal", format!("{w:?}"))),
+        }
+    }
+    out
+}

@@ -78,3 +78,23 @@ pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {
     let text = read_file(path, "env file")?;
     Env::from_json(&text).map_err(|e| Failure::usage(format!("env file `{}`: {e}", path.display())))
 }
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
+/// then a rename, so a reader never sees half a file.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            Failure::usage(format!("cannot write `{}`: {e}", path.display()))
+        })
+}

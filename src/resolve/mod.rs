@@ -56,6 +56,8 @@ pub struct Resolved {
     pub atoms: Vec<Atom>,
     /// Warnings (unused definitions).
     pub warnings: Vec<Diagnostic>,
+    /// Where the spec's formula is in the source.
+    pub formula_span: Span,
 }
 
 impl Resolved {
@@ -183,6 +185,7 @@ pub fn resolve(
         formula,
         atoms,
         warnings,
+        formula_span: spec.formula.span,
     })
 }
 

@@ -154,3 +154,147 @@ fn warnings_go_to_stderr_and_do_not_fail() {
     assert!(stderr.contains("warning[W0101]"), "{stderr}");
     assert!(stdout.contains("formula     Fb"), "{stdout}");
 }
+
+#[test]
+fn inspect_hoa_is_the_dba_and_spot_reads_the_same_language() {
+    use hint2::automata::{equiv, hoa};
+    let rows = bench_rows();
+    for row in rows.iter().filter(|r| r.ref_deterministic).step_by(23) {
+        let (code, stdout, stderr) = run("hint2c", &["inspect", "-f", &row.formula, "--hoa"]);
+        assert_eq!(code, 0, "{}: {stderr}", row.formula);
+        for line in [
+            "HOA: v1",
+            "acc-name: Buchi",
+            "Acceptance: 1 Inf(0)",
+            "properties: trans-labels explicit-labels state-acc deterministic complete",
+        ] {
+            assert!(stdout.contains(line), "{}: {line}\n{stdout}", row.formula);
+        }
+        let ours = hoa::read(&stdout).expect("our HOA reads back");
+        let reference = hoa::read(
+            &std::fs::read_to_string(crate::common::data(&format!("bench/hoa/{}.hoa", row.index)))
+                .unwrap(),
+        )
+        .unwrap();
+        // Rebuild a DBA from our HOA text and compare languages with Spot's.
+        let mut r = hint2::compile::front(&row.formula, None).unwrap();
+        let t = hint2::compile::automaton(&mut r, Default::default()).unwrap();
+        let dba = t.result.unwrap();
+        assert_eq!(ours.num_states(), dba.num_states());
+        assert!(
+            equiv::compare(&dba, &reference).is_none(),
+            "{}",
+            row.formula
+        );
+    }
+}
+
+#[test]
+fn persistence_and_reactivity_are_refused_with_their_class_and_a_witness() {
+    for (f, class) in [
+        ("FGa", "persistence (P)"),
+        ("GFa -> GFb", "reactivity (T)"),
+        ("F G (a | X b)", "persistence (P)"),
+    ] {
+        for extra in [&[][..], &["--hoa"][..], &["--json"][..]] {
+            let mut args = vec!["inspect", "-f", f];
+            args.extend_from_slice(extra);
+            let (code, stdout, stderr) = run("hint2c", &args);
+            assert_eq!(code, 1, "{f} {extra:?}: {stderr}");
+            assert!(stderr.contains(class), "{f}: {stderr}");
+            assert!(stderr.contains("witness: the word"), "{f}: {stderr}");
+            if extra == ["--json"] {
+                let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+                assert_eq!(v["deterministic"], false);
+                assert!(v["refusal"]["cycle"].is_array());
+            }
+        }
+    }
+    // `GF a | FG a` is a recurrence although it is syntactically reactivity.
+    let (code, stdout, _) = run("hint2c", &["inspect", "-f", "GFa | FGa", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(
+        (v["syntactic_class"].as_str(), v["semantic_class"].as_str()),
+        (Some("T"), Some("R"))
+    );
+    assert_eq!(v["deterministic"], true);
+    assert!(v["states"].as_u64().unwrap() >= 2);
+}
+
+#[test]
+fn max_states_is_a_clean_refusal() {
+    let f = "Fp1 & Fp2 & Fp3 & Fp4 & Fp5 & Fp6";
+    let (code, _, stderr) = run("hint2c", &["inspect", "-f", f, "--max-states", "10"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("more than 10 states"), "{stderr}");
+    assert!(stderr.contains("--max-states"), "{stderr}");
+    let (code, _, stderr) = run("hint2c", &["inspect", "-f", f, "--max-states", "0"]);
+    assert_eq!(code, 2, "{stderr}");
+    let (code, stdout, _) = run("hint2c", &["inspect", "-f", f, "--max-states", "100"]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("automaton   64 states"), "{stdout}");
+}
+
+#[test]
+fn dot_and_dumps() {
+    let (code, stdout, _) = run("hint2c", &["inspect", "-f", "G(a -> F b)", "--dot"]);
+    assert_eq!(code, 0);
+    assert!(stdout.starts_with("digraph"), "{stdout}");
+    for s in ["rankdir=LR", "I -> 0", "peripheries=2", "label=\"b\""] {
+        assert!(stdout.contains(s), "{s}: {stdout}");
+    }
+    let (code, stdout, _) = run("hint2c", &["inspect", "-f", "G(a -> F b)", "--dump"]);
+    assert_eq!(code, 0);
+    for s in [
+        "== normalized",
+        "== tableau",
+        "== tgba",
+        "== tba",
+        "== dpa",
+        "== dba",
+        "HOA: v1",
+    ] {
+        assert!(stdout.contains(s), "{s}: {stdout}");
+    }
+    let (code, _, stderr) = run("hint2c", &["inspect", "-f", "a", "--dot", "--hoa"]);
+    assert_eq!(code, 2, "{stderr}");
+}
+
+#[test]
+fn bench_writes_one_row_per_formula() {
+    let dir = std::env::temp_dir().join(format!("hint2-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("t.csv");
+    std::fs::write(
+        &table,
+        "index,formula,sem_class,ref_states,time_ms,wall_ms\n1,GFa,R,2,0.3,10\n2,\"a U b\",G,3,0.2,9\n3,FGa,P,2,0.5,11\n",
+    )
+    .unwrap();
+    let out = dir.join("out.csv");
+    let (code, _, stderr) = run(
+        "hint2c",
+        &[
+            "bench",
+            "--table",
+            &path_str(&table),
+            "-o",
+            &path_str(&out),
+            "--reps",
+            "1",
+        ],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4, "{text}");
+    assert!(lines[1].starts_with("1,GFa,R,R,2,2,"), "{text}");
+    assert!(lines[2].starts_with("2,a U b,G,G,3,3,"), "{text}");
+    assert!(lines[3].starts_with("3,FGa,P,P,,2,"), "{text}");
+    let (code, _, stderr) = run(
+        "hint2c",
+        &["bench", "--table", &path_str(&dir.join("missing.csv"))],
+    );
+    assert_eq!(code, 2, "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}

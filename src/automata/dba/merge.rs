@@ -16,6 +16,71 @@
 use super::Dba;
 use super::minimize::minimize;
 use crate::automata::equiv::same_language;
+use crate::automata::graph::{reachable, sccs};
+
+/// `eq[p * n + q]`: do states p and q accept the same language? One pass over
+/// the self-product: a pair is inequivalent iff it reaches a cycle that visits
+/// accepting states of exactly one side. Merging is only tried for equivalent
+/// pairs. Cost O(|Q|² · |Σ|).
+fn language_equivalence(d: &Dba) -> Vec<bool> {
+    let n = d.num_states();
+    let l = d.num_letters();
+    let succ = |v: u32| -> Vec<u32> {
+        let (p, q) = (v as usize / n, v as usize % n);
+        (0..l)
+            .map(|i| (d.succ(p as u32, i) as usize * n + d.succ(q as u32, i) as usize) as u32)
+            .collect()
+    };
+    let mut bad = vec![false; n * n];
+    for left in [true, false] {
+        // Cycles avoiding the other side's accepting states.
+        let other = |v: usize| {
+            if left {
+                d.accepting[v % n]
+            } else {
+                d.accepting[v / n]
+            }
+        };
+        let own = |v: usize| {
+            if left {
+                d.accepting[v / n]
+            } else {
+                d.accepting[v % n]
+            }
+        };
+        let (_, comps) = sccs(n * n, |v| {
+            if other(v as usize) {
+                Vec::new()
+            } else {
+                succ(v)
+                    .into_iter()
+                    .filter(|&w| !other(w as usize))
+                    .collect()
+            }
+        });
+        for c in comps {
+            if other(c[0] as usize) {
+                continue;
+            }
+            let nontrivial = c.len() > 1 || succ(c[0]).contains(&c[0]);
+            if nontrivial && c.iter().any(|&v| own(v as usize)) {
+                for &v in &c {
+                    bad[v as usize] = true;
+                }
+            }
+        }
+    }
+    // Inequivalent: can reach a bad pair. Reverse reachability from the bad ones.
+    let mut rev: Vec<Vec<u32>> = vec![Vec::new(); n * n];
+    for v in 0..(n * n) as u32 {
+        for w in succ(v) {
+            rev[w as usize].push(v);
+        }
+    }
+    let starts: Vec<u32> = (0..(n * n) as u32).filter(|&v| bad[v as usize]).collect();
+    let inequivalent = reachable(n * n, starts, |v| rev[v as usize].clone());
+    inequivalent.into_iter().map(|b| !b).collect()
+}
 
 /// Upper bound on the product transitions explored, over all candidates.
 pub const WORK_LIMIT: usize = 20_000_000;
@@ -47,9 +112,11 @@ pub fn reduce(dba: &Dba) -> Dba {
         // One check explores at most n² product states, |Σ| edges each.
         let check_cost = n * n * d.num_letters();
         let mut better: Option<Dba> = None;
+        work += n * n * d.num_letters();
+        let eq = language_equivalence(&d);
         'search: for p in 0..n {
             for q in 0..n {
-                if p == q {
+                if p == q || !eq[p * n + q] {
                     continue;
                 }
                 let options = [d.accepting[p], d.accepting[q], !d.accepting[p]];

@@ -129,3 +129,36 @@ impl Dpa {
         }
     }
 }
+
+impl Dpa {
+    /// A readable dump: per state, its successor and color on each letter.
+    pub fn dump(&self, ap_names: &[String]) -> String {
+        use super::labels::letters_to_formula;
+        use super::letters::LetterSet;
+        let l = self.num_letters();
+        let n_letters = 1usize << ap_names.len();
+        let mut s = format!(
+            "DPA (parity min odd): {} states, init {}\n",
+            self.num_states(),
+            self.init
+        );
+        for q in 0..self.num_states() {
+            s.push_str(&format!("  {q}\n"));
+            let mut groups: Vec<((u32, u32), LetterSet)> = Vec::new();
+            for i in 0..l {
+                let key = (self.next[q * l + i], self.color[q * l + i]);
+                match groups.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, set)) => set.insert(self.letters[i]),
+                    None => groups.push((key, LetterSet::single(n_letters, self.letters[i]))),
+                }
+            }
+            for ((d, c), set) in groups {
+                s.push_str(&format!(
+                    "    -> {d} on {} color {c}\n",
+                    letters_to_formula(&set, ap_names)
+                ));
+            }
+        }
+        s
+    }
+}
