@@ -2,7 +2,7 @@
 # Seeds fuzz/corpus/{parse,roundtrip} from the shipped specs and the bench formulas.
 set -euo pipefail
 cd "$(dirname "$0")"
-for t in parse roundtrip; do
+for t in parse roundtrip translate; do
   mkdir -p "corpus/$t"
   find ../specs -name '*.spec' -exec cp {} "corpus/$t/" \;
   n=0

@@ -36,3 +36,10 @@ fn fuzz_targets_hold_on_the_corpus_and_its_prefixes() {
     }
     assert!(runs > 10_000, "{runs}");
 }
+
+#[test]
+fn translate_target_holds_on_the_corpus() {
+    for text in corpus() {
+        hint2::fuzzing::translate(text.as_bytes());
+    }
+}
