@@ -70,7 +70,9 @@ pub fn translate(data: &[u8]) {
             .filter(|(i, _)| l >> i & 1 == 1)
             .fold(0, |acc, (_, a)| acc | 1 << a.0)
     };
-    let mut seed = data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+    let mut seed = data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+    });
     let mut next = || {
         seed ^= seed << 13;
         seed ^= seed >> 7;
