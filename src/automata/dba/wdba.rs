@@ -27,7 +27,7 @@ use std::collections::HashMap;
 use super::minimize::minimize;
 use super::{Dba, Dtba};
 use crate::automata::graph::sccs;
-use crate::automata::letters::Letter;
+use crate::automata::letters::{Letter, LetterSet};
 use crate::automata::tgba::Tgba;
 
 /// The powerset of a TGBA is larger than `max_states`.
@@ -90,25 +90,39 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
             .map(move |i| nx[d as usize * l + i])
             .collect::<Vec<_>>()
     });
-    let mut pindex: HashMap<(u32, u32), u32> = HashMap::new();
+    // Product pairs (t, d) with t ∈ sets[d], numbered by offset[d] + position.
+    let mut offset = Vec::with_capacity(n + 1);
     let mut pairs: Vec<(u32, u32)> = Vec::new();
     for (d, set) in sets.iter().enumerate() {
-        for &t in set {
-            pindex.insert((t, d as u32), pairs.len() as u32);
-            pairs.push((t, d as u32));
-        }
+        offset.push(pairs.len() as u32);
+        pairs.extend(set.iter().map(|&t| (t, d as u32)));
     }
+    let pair_id = |t: u32, d: u32| -> u32 {
+        let pos = sets[d as usize]
+            .binary_search(&t)
+            .expect("t in its D-state");
+        offset[d as usize] + pos as u32
+    };
+    // Per D-state, its letters grouped by D-successor.
+    let classes: Vec<Vec<(u32, LetterSet)>> = (0..n)
+        .map(|d| {
+            let mut cs: Vec<(u32, LetterSet)> = Vec::new();
+            for i in 0..l {
+                let dn = next[d * l + i];
+                match cs.iter_mut().find(|(x, _)| *x == dn) {
+                    Some((_, set)) => set.insert(i as Letter),
+                    None => cs.push((dn, LetterSet::single(l, i as Letter))),
+                }
+            }
+            cs
+        })
+        .collect();
     let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.len()];
     for (p, &(t, d)) in pairs.iter().enumerate() {
-        // Group letters by D-successor, once per D-state would be faster; the
-        // product is small for the automata this is used on.
         for e in &tgba.edges[t as usize] {
-            let mut seen: Vec<u32> = Vec::new();
-            for a in e.letters.iter() {
-                let dn = next[d as usize * l + a as usize];
-                if !seen.contains(&dn) {
-                    seen.push(dn);
-                    padj[p].push((pindex[&(e.dst, dn)], e.marks));
+            for (dn, set) in &classes[d as usize] {
+                if e.letters.intersects(set) {
+                    padj[p].push((pair_id(e.dst, *dn), e.marks));
                 }
             }
         }

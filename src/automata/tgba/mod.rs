@@ -142,6 +142,17 @@ impl Tgba {
         (comp, comps, acc)
     }
 
+    /// The SCC of each state.
+    pub fn scc_ids(&self) -> Vec<u32> {
+        sccs(self.num_states(), |v| {
+            self.edges[v as usize]
+                .iter()
+                .map(|e| e.dst)
+                .collect::<Vec<_>>()
+        })
+        .0
+    }
+
     /// Removes unreachable and useless states and marks outside accepting SCCs.
     pub fn scc_filter(&mut self) {
         let n = self.num_states();

@@ -21,10 +21,28 @@ use crate::automata::letters::LetterSet;
 pub const MAX_STATES: usize = 400;
 
 impl Tgba {
-    /// `sim[p * n + q]` is true iff q simulates p.
+    /// `sim[p * n + q]` is true iff q simulates p: the greatest fixpoint, by
+    /// rounds of refinement, with letter sets as machine words.
     pub fn direct_simulation(&self) -> Vec<bool> {
         let n = self.num_states();
         let mut sim = vec![true; n * n];
+        let words = self.num_letters().div_ceil(64);
+        let edges: Vec<Vec<(Vec<u64>, usize, u64)>> = self
+            .edges
+            .iter()
+            .map(|es| {
+                es.iter()
+                    .map(|e| {
+                        let mut w = vec![0u64; words];
+                        for a in e.letters.iter() {
+                            w[a as usize / 64] |= 1 << (a % 64);
+                        }
+                        (w, e.dst as usize, e.marks)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut cover = vec![0u64; words];
         loop {
             let mut changed = false;
             for p in 0..n {
@@ -32,16 +50,14 @@ impl Tgba {
                     if p == q || !sim[p * n + q] {
                         continue;
                     }
-                    let ok = self.edges[p].iter().all(|e| {
-                        let mut cover = LetterSet::empty(self.num_letters());
-                        for f in &self.edges[q] {
-                            if e.marks & f.marks == e.marks
-                                && sim[e.dst as usize * n + f.dst as usize]
-                            {
-                                cover.or_assign(&f.letters);
+                    let ok = edges[p].iter().all(|(el, ed, em)| {
+                        cover.iter_mut().for_each(|c| *c = 0);
+                        for (fl, fd, fm) in &edges[q] {
+                            if em & fm == *em && sim[ed * n + fd] {
+                                cover.iter_mut().zip(fl).for_each(|(c, f)| *c |= f);
                             }
                         }
-                        e.letters.is_subset(&cover)
+                        el.iter().zip(&cover).all(|(e, c)| e & !c == 0)
                     });
                     if !ok {
                         sim[p * n + q] = false;
@@ -55,10 +71,35 @@ impl Tgba {
         }
     }
 
+    /// Gives every edge between two SCCs the marks `marks`. Such an edge is taken
+    /// at most once by any run, so its marks do not change the language; but they
+    /// change which states simulate which, so reduction tries both extremes.
+    fn set_transient_marks(&mut self, marks: u64) {
+        let comp = crate::automata::graph::sccs(self.num_states(), |v| {
+            self.edges[v as usize]
+                .iter()
+                .map(|e| e.dst)
+                .collect::<Vec<_>>()
+        })
+        .0;
+        for (q, es) in self.edges.iter_mut().enumerate() {
+            for e in es.iter_mut() {
+                if comp[q] != comp[e.dst as usize] {
+                    e.marks = marks;
+                }
+            }
+        }
+    }
+
     /// Little-brother pruning and the quotient by simulation equivalence, then the
     /// usual reductions; repeated while it helps.
     pub fn simulation_reduce(&mut self) {
-        for _ in 0..8 {
+        for round in 0..16 {
+            // Alternate the marks of edges between SCCs: none (so that a state
+            // leaving its SCC is easy to simulate) and all (so that such an edge
+            // is a strong big brother). Each pass is sound on its own automaton,
+            // and both automata accept the same language.
+            self.set_transient_marks(if round % 2 == 0 { 0 } else { self.all_marks() });
             let n = self.num_states();
             if n == 0 || n > MAX_STATES {
                 return;
@@ -100,7 +141,7 @@ impl Tgba {
                 .iter()
                 .map(|es| es.iter().map(|e| e.letters.count()).sum::<usize>())
                 .sum();
-            if self.num_states() == n && after == before {
+            if self.num_states() == n && after == before && round % 2 == 1 {
                 return;
             }
         }
