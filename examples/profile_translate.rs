@@ -21,6 +21,13 @@ fn main() {
     tg.reduce();
     eprintln!("reduce {:?} ({} states)", t.elapsed(), tg.num_states());
     let t = Instant::now();
+    tg.bisimulation_reduce();
+    eprintln!(
+        "bisimulation {:?} ({} states)",
+        t.elapsed(),
+        tg.num_states()
+    );
+    let t = Instant::now();
     tg.simulation_reduce();
     eprintln!("simulation {:?} ({} states)", t.elapsed(), tg.num_states());
     let t = Instant::now();

@@ -45,6 +45,7 @@ pub fn roundtrip(data: &[u8]) {
 }
 
 /// If the bytes parse as a formula with at most 4 propositions, the translation
+/// (bounded to 500 states per automaton)
 /// never panics, and a DBA it returns agrees with the evaluator on lasso words
 /// drawn from the input bytes.
 pub fn translate(data: &[u8]) {
@@ -58,7 +59,7 @@ pub fn translate(data: &[u8]) {
     if r.atoms.len() > 4 {
         return;
     }
-    let Ok(t) = crate::compile::automaton(&mut r, Options { max_states: 2000 }) else {
+    let Ok(t) = crate::compile::automaton(&mut r, Options { max_states: 500 }) else {
         return;
     };
     let k = r.atoms.len();

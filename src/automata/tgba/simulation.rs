@@ -18,7 +18,7 @@ use super::{Edge, Tgba};
 use crate::automata::letters::LetterSet;
 
 /// Larger automata are left alone (the quadratic relation would cost too much).
-pub const MAX_STATES: usize = 400;
+pub const MAX_STATES: usize = 250;
 
 impl Tgba {
     /// `sim[p * n + q]` is true iff q simulates p: the greatest fixpoint, by
@@ -43,11 +43,25 @@ impl Tgba {
             })
             .collect();
         let mut cover = vec![0u64; words];
+        // A pair needs rechecking only if, in the last round, some successor of
+        // p lost a pair as the simulated side and some successor of q lost one
+        // as the simulating side.
+        let succs: Vec<Vec<usize>> = edges
+            .iter()
+            .map(|es| es.iter().map(|e| e.1).collect())
+            .collect();
+        let mut lost_left = vec![true; n];
+        let mut lost_right = vec![true; n];
         loop {
             let mut changed = false;
+            let mut next_left = vec![false; n];
+            let mut next_right = vec![false; n];
             for p in 0..n {
+                if !succs[p].iter().any(|&d| lost_left[d]) {
+                    continue;
+                }
                 for q in 0..n {
-                    if p == q || !sim[p * n + q] {
+                    if p == q || !sim[p * n + q] || !succs[q].iter().any(|&d| lost_right[d]) {
                         continue;
                     }
                     let ok = edges[p].iter().all(|(el, ed, em)| {
@@ -61,6 +75,8 @@ impl Tgba {
                     });
                     if !ok {
                         sim[p * n + q] = false;
+                        next_left[p] = true;
+                        next_right[q] = true;
                         changed = true;
                     }
                 }
@@ -68,6 +84,8 @@ impl Tgba {
             if !changed {
                 return sim;
             }
+            lost_left = next_left;
+            lost_right = next_right;
         }
     }
 
@@ -94,6 +112,11 @@ impl Tgba {
     /// Little-brother pruning and the quotient by simulation equivalence, then the
     /// usual reductions; repeated while it helps.
     pub fn simulation_reduce(&mut self) {
+        self.bisimulation_reduce();
+        if self.is_deterministic() {
+            // Nothing to prune; the DBA is minimized later anyway.
+            return;
+        }
         for round in 0..16 {
             // Alternate the marks of edges between SCCs: none (so that a state
             // leaving its SCC is easy to simulate) and all (so that such an edge
@@ -168,4 +191,74 @@ fn prune_little_brothers(es: &mut Vec<Edge>, le: &impl Fn(u32, u32) -> bool) {
         e.letters = e.letters.minus(&remove);
     }
     es.retain(|e| !e.letters.is_empty());
+}
+
+impl Tgba {
+    /// The quotient by the coarsest bisimulation: states are equivalent when,
+    /// for every (class of destination, marks), they read the same letters.
+    /// Language-preserving, and much cheaper than simulation (partition
+    /// refinement, O(rounds · |E|)), so it runs first.
+    pub fn bisimulation_reduce(&mut self) {
+        let n = self.num_states();
+        if n == 0 {
+            return;
+        }
+        let mut class = vec![0u32; n];
+        let mut count = 1usize;
+        loop {
+            let mut ids: std::collections::HashMap<Vec<(u32, u64, Vec<u64>)>, u32> =
+                std::collections::HashMap::new();
+            let mut next = vec![0u32; n];
+            for q in 0..n {
+                let mut groups: Vec<(u32, u64, LetterSet)> = Vec::new();
+                for e in &self.edges[q] {
+                    let c = class[e.dst as usize];
+                    match groups
+                        .iter_mut()
+                        .find(|(gc, gm, _)| *gc == c && *gm == e.marks)
+                    {
+                        Some((_, _, l)) => l.or_assign(&e.letters),
+                        None => groups.push((c, e.marks, e.letters.clone())),
+                    }
+                }
+                let mut sig: Vec<(u32, u64, Vec<u64>)> = groups
+                    .into_iter()
+                    .map(|(c, m, l)| (c, m, l.iter().collect()))
+                    .collect();
+                sig.sort();
+                sig.insert(0, (class[q], 0, Vec::new()));
+                let k = ids.len() as u32;
+                next[q] = *ids.entry(sig).or_insert(k);
+            }
+            let new_count = ids.len();
+            class = next;
+            if new_count == count {
+                break;
+            }
+            count = new_count;
+        }
+        if count == n {
+            return;
+        }
+        // Representative: the first state of each class.
+        let mut repr = vec![u32::MAX; count];
+        for q in 0..n {
+            if repr[class[q] as usize] == u32::MAX {
+                repr[class[q] as usize] = q as u32;
+            }
+        }
+        for es in &mut self.edges {
+            for e in es.iter_mut() {
+                e.dst = repr[class[e.dst as usize] as usize];
+            }
+        }
+        for i in &mut self.init {
+            *i = repr[class[*i as usize] as usize];
+        }
+        let keep: Vec<bool> = (0..n)
+            .map(|q| repr[class[q] as usize] == q as u32)
+            .collect();
+        self.retain_states(&keep);
+        self.merge_parallel_edges();
+    }
 }
