@@ -8,6 +8,7 @@
 // Automata code indexes several parallel tables by state; index loops are clearer there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod artifact;
 pub mod automata;
 pub mod cli;
 pub mod compile;

@@ -53,3 +53,35 @@ pub fn write(dba: &Dba, title: Option<&str>, state_names: Option<&[String]>) -> 
     out.push_str("}\n");
     out
 }
+
+/// DOT for a DBA over a restricted alphabet: `label(letters)` describes a group
+/// of letter indices with the same destination.
+pub fn write_with(dba: &Dba, title: Option<&str>, label: &dyn Fn(&[usize]) -> String) -> String {
+    let mut out = String::from("digraph \"\" {\n  rankdir=LR\n");
+    if let Some(t) = title {
+        let _ = writeln!(out, "  label=\"{}\"\n  labelloc=\"t\"", escape(t));
+    }
+    out.push_str("  node [shape=\"circle\"]\n  I [label=\"\", style=invis, width=0]\n");
+    let _ = writeln!(out, "  I -> {}", dba.init);
+    let l = dba.num_letters();
+    for q in 0..dba.num_states() {
+        let _ = write!(out, "  {q} [label=\"{q}\"");
+        if dba.accepting[q] {
+            out.push_str(", peripheries=2");
+        }
+        out.push_str("]\n");
+        let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
+        for i in 0..l {
+            let d = dba.next[q * l + i];
+            match groups.iter_mut().find(|(x, _)| *x == d) {
+                Some((_, v)) => v.push(i),
+                None => groups.push((d, vec![i])),
+            }
+        }
+        for (d, letters) in groups {
+            let _ = writeln!(out, "  {q} -> {d} [label=\"{}\"]", escape(&label(&letters)));
+        }
+    }
+    out.push_str("}\n");
+    out
+}

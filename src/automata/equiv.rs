@@ -16,6 +16,103 @@ use super::graph::sccs;
 use super::hoa::Hoa;
 use super::letters::Letter;
 
+/// `None` if `ours` (over its own letters, by index) and `reference` accept the
+/// same language on the words over `ours`' alphabet; `reference_letter(i)` is
+/// the reference's letter for our letter index i. For automata over a
+/// restricted alphabet (Σ_M), this compares the reference restricted to it.
+/// The counterexample's letters are our letter indices.
+pub fn compare_on_alphabet(
+    ours: &Dba,
+    reference: &Hoa,
+    reference_letter: &dyn Fn(usize) -> Letter,
+) -> Option<Counterexample> {
+    let l = ours.num_letters();
+    let refl: Vec<Letter> = (0..l).map(reference_letter).collect();
+    type P = (u32, u32, bool);
+    let mut index: HashMap<P, u32> = HashMap::new();
+    let start: P = (
+        ours.init,
+        reference.start.first().copied().unwrap_or(SINK),
+        false,
+    );
+    let mut states: Vec<P> = vec![start];
+    index.insert(start, 0);
+    let mut adj: Vec<Vec<(u32, usize)>> = Vec::new();
+    let mut head = 0;
+    while head < states.len() {
+        let (q, r, _) = states[head];
+        head += 1;
+        let mut row = Vec::with_capacity(l);
+        for (i, &rl) in refl.iter().enumerate() {
+            let q2 = ours.succ(q, i);
+            let (r2, acc) = if r == SINK {
+                (SINK, false)
+            } else {
+                reference.succ(r, rl).unwrap_or((SINK, false))
+            };
+            let key: P = (q2, r2, acc);
+            let id = *index.entry(key).or_insert_with(|| {
+                states.push(key);
+                (states.len() - 1) as u32
+            });
+            row.push((id, i));
+        }
+        adj.push(row);
+    }
+    let ours_acc = |v: usize| ours.accepting[states[v].0 as usize];
+    let ref_acc = |v: usize| {
+        let (_, r, acc) = states[v];
+        r != SINK && (reference.accepting_state[r as usize] || acc)
+    };
+    for ours_side in [true, false] {
+        let allowed = |v: usize| if ours_side { !ref_acc(v) } else { !ours_acc(v) };
+        let (comp, comps) = sccs(states.len(), |v| {
+            if !allowed(v as usize) {
+                return Vec::new();
+            }
+            adj[v as usize]
+                .iter()
+                .map(|x| x.0)
+                .filter(|&d| allowed(d as usize))
+                .collect::<Vec<_>>()
+        });
+        for (c, members) in comps.iter().enumerate() {
+            if !allowed(members[0] as usize) {
+                continue;
+            }
+            let nontrivial = members.len() > 1
+                || adj[members[0] as usize]
+                    .iter()
+                    .any(|&(d, _)| d == members[0]);
+            let hit = members.iter().copied().find(|&v| {
+                if ours_side {
+                    ours_acc(v as usize)
+                } else {
+                    ref_acc(v as usize)
+                }
+            });
+            if let (true, Some(hit)) = (nontrivial, hit) {
+                let prefix = bfs(&adj, 0, hit, |_| true);
+                let in_c = |v: u32| comp[v as usize] as usize == c;
+                let (d, i) = adj[hit as usize]
+                    .iter()
+                    .copied()
+                    .find(|&(d, _)| in_c(d))
+                    .expect("nontrivial");
+                let mut cycle = vec![i as Letter];
+                cycle.extend(bfs(&adj, d, hit, in_c));
+                return Some(Counterexample {
+                    aps: ours.aps.clone(),
+                    prefix,
+                    cycle,
+                    ours_accepts: ours_side,
+                });
+            }
+        }
+    }
+    None
+}
+
 /// A word on which the two automata disagree: `prefix · cycle^ω` over the
 /// union of the propositions (bit i = `aps[i]`), accepted by `ours` iff
 /// `ours_accepts`.

@@ -17,6 +17,51 @@ use super::dba::Dba;
 use super::labels::letters_to_hoa;
 use super::letters::{Letter, LetterSet};
 
+/// Writes a DBA whose letters are not plain valuations of `aps` (a restricted
+/// alphabet): `label(letters)` gives the HOA label (over AP indices) of a group of
+/// letter indices with the same destination. Claims `deterministic`, not
+/// `complete` (letters outside the alphabet have no edge).
+pub fn write_with(
+    dba: &Dba,
+    name: Option<&str>,
+    aps: &[String],
+    label: &dyn Fn(&[usize]) -> String,
+) -> String {
+    let mut out = String::from("HOA: v1\n");
+    if let Some(name) = name {
+        let _ = writeln!(out, "name: {}", quote(name));
+    }
+    let _ = writeln!(out, "States: {}", dba.num_states());
+    let _ = writeln!(out, "Start: {}", dba.init);
+    let _ = write!(out, "AP: {}", aps.len());
+    for a in aps {
+        let _ = write!(out, " {}", quote(a));
+    }
+    out.push_str("\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n");
+    out.push_str("properties: trans-labels explicit-labels state-acc deterministic\n--BODY--\n");
+    let l = dba.num_letters();
+    for q in 0..dba.num_states() {
+        let _ = write!(out, "State: {q}");
+        if dba.accepting[q] {
+            out.push_str(" {0}");
+        }
+        out.push('\n');
+        let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
+        for i in 0..l {
+            let d = dba.next[q * l + i];
+            match groups.iter_mut().find(|(x, _)| *x == d) {
+                Some((_, v)) => v.push(i),
+                None => groups.push((d, vec![i])),
+            }
+        }
+        for (d, letters) in groups {
+            let _ = writeln!(out, "[{}] {d}", label(&letters));
+        }
+    }
+    out.push_str("--END--\n");
+    out
+}
+
 /// Writes `dba` as HOA v1. `name` goes in the `name:` header if given.
 pub fn write(dba: &Dba, name: Option<&str>) -> String {
     let k = dba.aps.len();

@@ -20,5 +20,6 @@ pub mod graph;
 pub mod hoa;
 pub mod labels;
 pub mod letters;
+pub mod stutter;
 pub mod tgba;
 pub mod translate;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 
-use super::{Failure, finish, load_env, read_file, run_with_big_stack};
+use super::{Failure, finish, read_file, run_with_big_stack};
 use crate::automata::translate::{self, Options, Translation};
 use crate::automata::{dot, hoa};
 use crate::compile;
@@ -28,12 +28,46 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Compile a spec into a guidance artifact (JSON) for the runtime.
+    Compile(CompileArgs),
     /// Show what the compiler makes of a spec: the normalized formula, its labels
     /// and low-level atoms, its classes, and its deterministic Büchi automaton.
     Inspect(InspectArgs),
     /// Translate every formula of a bench table (results.csv format) and write
     /// per-formula time and states as CSV beside Spot's.
     Bench(BenchArgs),
+}
+
+#[derive(Args, Debug)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["spec", "formula"])))]
+struct CompileArgs {
+    /// A spec file (`let` definitions, then one formula).
+    spec: Option<PathBuf>,
+    /// A formula given on the command line instead of a spec file.
+    #[arg(short = 'f', long = "formula", value_name = "FORMULA")]
+    formula: Option<String>,
+    /// The env description: labels, feasible label sets Σ_M, signals.
+    #[arg(long, value_name = "ENV.json")]
+    env: Option<PathBuf>,
+    /// Where to write the artifact (default: standard output).
+    #[arg(short = 'o', long, value_name = "ARTIFACT.json")]
+    out: Option<PathBuf>,
+    /// Discount γ of the automaton potentials, in (0, 1].
+    #[arg(long, value_name = "G", default_value_t = 0.9, value_parser = parse_gamma)]
+    gamma: f64,
+    /// Refuse a spec that is not stutter-invariant relative to the env (Definition 1).
+    #[arg(long)]
+    strict: bool,
+    /// Largest automaton built along the way.
+    #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_STATES, value_parser = parse_max_states)]
+    max_states: usize,
+}
+
+fn parse_gamma(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(g) if g > 0.0 && g <= 1.0 => Ok(g),
+        _ => Err(format!("`{s}` is not a discount in (0, 1]")),
+    }
 }
 
 #[derive(Args, Debug)]
@@ -68,7 +102,7 @@ fn parse_max_states(s: &str) -> Result<usize, String> {
 #[derive(Args, Debug)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["spec", "formula"])))]
 struct InspectArgs {
-    /// A spec file (`let` definitions, then one formula).
+    /// A spec file (`let` definitions, then one formula), or a guidance artifact.
     spec: Option<PathBuf>,
     /// A formula given on the command line instead of a spec file.
     #[arg(short = 'f', long = "formula", value_name = "FORMULA")]
@@ -89,9 +123,22 @@ struct InspectArgs {
     /// reduced TGBA, degeneralized TBA, parity automaton, DBA), for debugging.
     #[arg(long, group = "format")]
     dump: bool,
+    /// Which automaton --hoa and --dot print: the formula's over all valuations,
+    /// or, over Σ_M × 2^AP_lo (with the env), the restricted one or its safety or
+    /// liveness part.
+    #[arg(long, value_enum, default_value_t = Part::Formula)]
+    part: Part,
     /// Largest automaton built along the way; beyond it the spec is refused.
     #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_STATES, value_parser = parse_max_states)]
     max_states: usize,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Part {
+    Formula,
+    Sigma,
+    Safety,
+    Liveness,
 }
 
 /// Runs `hint2c` with the process arguments; returns the exit code.
@@ -109,73 +156,330 @@ pub fn main() -> i32 {
     };
     run_with_big_stack(move || {
         finish(match cli.command {
+            Command::Compile(a) => compile_cmd(a),
             Command::Inspect(a) => inspect(a),
             Command::Bench(a) => bench(a),
         })
     })
 }
 
-fn inspect(a: InspectArgs) -> Result<(), Failure> {
-    let env = a.env.as_deref().map(load_env).transpose()?;
-    let (name, source) = match (&a.spec, &a.formula) {
-        (Some(p), _) => (p.display().to_string(), read_file(p, "spec")?),
-        (None, Some(f)) => ("<formula>".to_string(), f.clone()),
-        (None, None) => return Err(Failure::usage("give a spec file or -f FORMULA")),
-    };
-    let resolved = match compile::front(&source, env.as_ref()) {
+/// The env, and its text (the artifact records its hash).
+fn load_env_text(
+    path: Option<&std::path::Path>,
+) -> Result<Option<(crate::env::Env, String)>, Failure> {
+    let Some(p) = path else { return Ok(None) };
+    let text = read_file(p, "env file")?;
+    let env = crate::env::Env::from_json(&text)
+        .map_err(|e| Failure::usage(format!("env file `{}`: {e}", p.display())))?;
+    Ok(Some((env, text)))
+}
+
+fn spec_source(
+    spec: &Option<PathBuf>,
+    formula: &Option<String>,
+) -> Result<(String, String), Failure> {
+    match (spec, formula) {
+        (Some(p), _) => Ok((p.display().to_string(), read_file(p, "spec")?)),
+        (None, Some(f)) => Ok(("<formula>".to_string(), f.clone())),
+        (None, None) => Err(Failure::usage("give a spec file or -f FORMULA")),
+    }
+}
+
+fn looks_like_artifact(text: &str) -> bool {
+    text.trim_start().starts_with('{') && text.contains(crate::artifact::FORMAT)
+}
+
+/// Parse, resolve, translate; diagnostics go to stderr.
+fn front_and_translate(
+    name: &str,
+    source: &str,
+    env: Option<&crate::env::Env>,
+    opts: Options,
+) -> Result<(Resolved, Translation), Failure> {
+    let mut resolved = match compile::front(source, env) {
         Ok(r) => r,
         Err(diags) => {
-            render::to_stderr(&name, &source, &diags);
+            render::to_stderr(name, source, &diags);
             return Err(Failure::rejected());
         }
     };
     if !resolved.warnings.is_empty() {
-        render::to_stderr(&name, &source, &resolved.warnings);
+        render::to_stderr(name, source, &resolved.warnings);
     }
-    let mut resolved = resolved;
+    match compile::automaton(&mut resolved, opts) {
+        Ok(t) => Ok((resolved, t)),
+        Err(d) => {
+            render::to_stderr(name, source, &[*d]);
+            Err(Failure::rejected())
+        }
+    }
+}
+
+fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
+    let env = load_env_text(a.env.as_deref())?;
+    let (name, source) = spec_source(&a.spec, &a.formula)?;
+    let opts = Options {
+        max_states: a.max_states,
+    };
+    let (mut resolved, t) = front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
+    let dba = match &t.result {
+        Ok(d) => d.clone(),
+        Err(w) => {
+            render::to_stderr(
+                &name,
+                &source,
+                &[compile::refusal(&resolved, t.semantic_class, w)],
+            );
+            return Err(Failure::rejected());
+        }
+    };
+    let gopts = compile::guidance::GuidanceOptions {
+        gamma: a.gamma,
+        strict: a.strict,
+    };
+    let built = match compile::guidance::build(
+        &mut resolved,
+        &t,
+        &dba,
+        env.as_ref().map(|e| &e.0),
+        env.as_ref().map(|e| e.1.as_str()),
+        &source,
+        gopts,
+    ) {
+        Ok(b) => b,
+        Err(d) => {
+            render::to_stderr(&name, &source, &[*d]);
+            return Err(Failure::rejected());
+        }
+    };
+    if !built.warnings.is_empty() {
+        render::to_stderr(&name, &source, &built.warnings);
+    }
+    let json = built.artifact.to_json();
+    match &a.out {
+        Some(p) => super::write_atomic(p, json.as_bytes())?,
+        None => print!("{json}"),
+    }
+    Ok(())
+}
+
+fn inspect(a: InspectArgs) -> Result<(), Failure> {
+    let env = load_env_text(a.env.as_deref())?;
+    let (name, source) = spec_source(&a.spec, &a.formula)?;
+    if a.spec.is_some() && looks_like_artifact(&source) {
+        return inspect_artifact(&a, &name, &source);
+    }
     let opts = Options {
         max_states: a.max_states,
     };
     if a.dump {
+        let (mut resolved, _) =
+            front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
         let aps = compile::automaton_aps(&mut resolved);
         for (stage, text) in translate::trace(&mut resolved.arena, resolved.formula, &aps, opts) {
             println!("== {stage}\n{}", text.trim_end());
         }
         return Ok(());
     }
-    let t = match compile::automaton(&mut resolved, opts) {
-        Ok(t) => t,
-        Err(d) => {
-            render::to_stderr(&name, &source, &[*d]);
-            return Err(Failure::rejected());
-        }
-    };
+    let (mut resolved, t) = front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
     let refusal = t
         .result
         .as_ref()
         .err()
         .map(|w| compile::refusal(&resolved, t.semantic_class, w));
+    // Over Σ_M: the restricted automaton, the stutter checks and the split.
+    let built = match &t.result {
+        Ok(dba) => compile::guidance::build(
+            &mut resolved,
+            &t,
+            dba,
+            env.as_ref().map(|e| &e.0),
+            env.as_ref().map(|e| e.1.as_str()),
+            &source,
+            compile::guidance::GuidanceOptions::default(),
+        )
+        .ok(),
+        Err(_) => None,
+    };
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&inspect_json(&resolved, &t)).unwrap_or_default()
-        );
+        let mut v = inspect_json(&resolved, &t);
+        if let (Some(b), Some(obj)) = (&built, v.as_object_mut()) {
+            obj.insert("sigma_m".into(), json!(b.artifact.sigma_m.len()));
+            obj.insert(
+                "states_over_sigma_m".into(),
+                json!(b.artifact.automaton.states),
+            );
+            obj.insert(
+                "stutter_invariant_env".into(),
+                json!(b.artifact.stutter.invariant_env),
+            );
+            obj.insert(
+                "stutter_invariant_classic".into(),
+                json!(b.artifact.stutter.invariant_classic),
+            );
+            obj.insert("safety".into(), json!(b.artifact.analysis.safety));
+            obj.insert("liveness".into(), json!(b.artifact.analysis.liveness));
+        }
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else if a.hoa || a.dot {
-        if let Ok(dba) = &t.result {
-            let title = ltl_print::readable(&resolved.arena, resolved.formula);
-            if a.hoa {
-                print!("{}", hoa::write(dba, Some(&title)));
-            } else {
-                print!("{}", dot::write(dba, Some(&title), None));
+        let title = ltl_print::readable(&resolved.arena, resolved.formula);
+        match (a.part, &t.result, &built) {
+            (Part::Formula, Ok(dba), _) => {
+                if a.hoa {
+                    print!("{}", hoa::write(dba, Some(&title)));
+                } else {
+                    print!("{}", dot::write(dba, Some(&title), None));
+                }
             }
+            (part, Ok(_), Some(b)) => {
+                let d = match part {
+                    Part::Safety => compile::guidance::safety_automaton(&b.restricted),
+                    Part::Liveness => compile::guidance::liveness_automaton(&b.restricted),
+                    _ => b.restricted.clone(),
+                };
+                print!("{}", sigma_output(&b.artifact, &d, &title, a.hoa));
+            }
+            _ => {}
         }
     } else {
         print!("{}", inspect_text(&resolved, &t));
+        if let Some(b) = &built {
+            print!("{}", sigma_text(&b.artifact));
+        }
     }
     if let Some(d) = refusal {
         render::to_stderr(&name, &source, &[d]);
         return Err(Failure::rejected());
     }
+    Ok(())
+}
+
+/// HOA or DOT of an automaton over an artifact's letters.
+fn sigma_output(
+    art: &crate::artifact::Artifact,
+    d: &crate::automata::dba::Dba,
+    title: &str,
+    hoa_format: bool,
+) -> String {
+    let atoms: Vec<String> = art.atoms.iter().map(|x| x.name.clone()).collect();
+    let aps: Vec<String> = art
+        .labels
+        .iter()
+        .cloned()
+        .chain(atoms.iter().cloned())
+        .collect();
+    let label = |letters: &[usize]| {
+        compile::guidance::sigma_label(&art.labels, &art.sigma_m, &atoms, letters, hoa_format)
+    };
+    if hoa_format {
+        hoa::write_with(d, Some(title), &aps, &label)
+    } else {
+        dot::write_with(d, Some(title), &label)
+    }
+}
+
+/// The Σ_M lines of the human summary.
+fn sigma_text(art: &crate::artifact::Artifact) -> String {
+    let yn = |b: bool| if b { "yes" } else { "no" };
+    let mut out = format!(
+        "over Σ_M    {} states ({} label sets × 2^{} atom valuations)\n",
+        art.automaton.states,
+        art.sigma_m.len(),
+        art.atoms.len()
+    );
+    out.push_str(&format!(
+        "stutter     env-relative: {}, classic: {}\n",
+        yn(art.stutter.invariant_env),
+        yn(art.stutter.invariant_classic)
+    ));
+    if let Some(c) = &art.stutter.counterexample {
+        out.push_str(&format!(
+            "            state {} on {{{}}}: {}\n",
+            c.state,
+            c.labels.join(", "),
+            c.explanation
+        ));
+    }
+    match (&art.analysis.safety, &art.analysis.liveness) {
+        (Some(s), Some(l)) => out.push_str(&format!("safety      {s}\nliveness    {l}\n")),
+        _ => out.push_str(
+            "split       no syntactic safety/liveness split (see --part safety|liveness)\n",
+        ),
+    }
+    out
+}
+
+/// `hint2c inspect ARTIFACT`.
+fn inspect_artifact(a: &InspectArgs, name: &str, text: &str) -> Result<(), Failure> {
+    let art = crate::artifact::Artifact::from_json(text)
+        .map_err(|e| Failure::usage(format!("artifact `{name}`: {e}")))?;
+    if a.json {
+        let v = json!({
+            "format": art.format,
+            "version": art.version,
+            "formula": art.analysis.formula,
+            "labels": art.labels,
+            "atoms": art.atoms.iter().map(|x| json!({"name": x.name, "predicate": x.text})).collect::<Vec<_>>(),
+            "sigma_m": art.sigma_m.len(),
+            "states": art.automaton.states,
+            "initial": art.automaton.initial,
+            "accepting": art.automaton.accepting,
+            "potentials": art.potentials,
+            "gamma": art.gamma,
+            "stutter_invariant_env": art.stutter.invariant_env,
+            "stutter_invariant_hi": art.stutter.invariant_hi,
+            "stutter_invariant_classic": art.stutter.invariant_classic,
+            "stutter_counterexample": art.stutter.counterexample,
+            "syntactic_class": art.analysis.syntactic_class,
+            "semantic_class": art.analysis.semantic_class,
+            "safety": art.analysis.safety,
+            "liveness": art.analysis.liveness,
+            "liveness_atoms": art.low_level.liveness_atoms,
+            "warnings": art.analysis.warnings,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        return Ok(());
+    }
+    let d = compile::guidance::artifact_dba(&art);
+    if a.hoa || a.dot {
+        let d = match a.part {
+            Part::Safety => compile::guidance::safety_automaton(&d),
+            Part::Liveness => compile::guidance::liveness_automaton(&d),
+            _ => d,
+        };
+        print!("{}", sigma_output(&art, &d, &art.analysis.formula, a.hoa));
+        return Ok(());
+    }
+    let mut out = format!(
+        "artifact    {} v{} ({})\n",
+        art.format, art.version, art.source.compiler
+    );
+    out.push_str(&format!("formula     {}\n", art.analysis.formula));
+    out.push_str(&format!("labels      {}\n", art.labels.join(", ")));
+    for (k, at) in art.atoms.iter().enumerate() {
+        let head = if k == 0 {
+            "low-level   "
+        } else {
+            "            "
+        };
+        out.push_str(&format!("{head}{} := {}\n", at.name, at.text));
+    }
+    out.push_str(&format!(
+        "classes     syntactic {}, semantic {}\n",
+        art.analysis.syntactic_class, art.analysis.semantic_class
+    ));
+    out.push_str(&format!(
+        "accepting   {:?} of {} states, initial {}\n",
+        art.automaton.accepting, art.automaton.states, art.automaton.initial
+    ));
+    let pots: Vec<String> = art.potentials.iter().map(|v| format!("{v:.3}")).collect();
+    out.push_str(&format!(
+        "potentials  [{}] (γ = {})\n",
+        pots.join(", "),
+        art.gamma
+    ));
+    out.push_str(&sigma_text(&art));
+    print!("{out}");
     Ok(())
 }
 

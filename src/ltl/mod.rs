@@ -22,6 +22,7 @@ pub mod eval;
 pub mod implies;
 pub mod normalize;
 pub mod print;
+pub mod progress;
 
 use std::collections::HashMap;
 

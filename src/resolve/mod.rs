@@ -58,6 +58,9 @@ pub struct Resolved {
     pub warnings: Vec<Diagnostic>,
     /// Where the spec's formula is in the source.
     pub formula_span: Span,
+    /// The formula as STL (bounded operators kept), over the predicates in the
+    /// order of [`Resolved::predicates`] and the labels in label order.
+    pub stl: stl::robustness::Stl,
 }
 
 impl Resolved {
@@ -172,20 +175,16 @@ pub fn resolve(
             kind: AtomKind::Predicate { predicate, text },
         });
     }
-    // Keep only atoms that survived the constructors' identities (`a U a` …).
-    let present: Vec<String> = r
-        .arena
-        .aps_of(formula)
-        .into_iter()
-        .map(|a| r.arena.ap_name(a).to_string())
-        .collect();
-    atoms.retain(|a| present.contains(&a.name));
+    // Atoms removed by the constructors' identities (`a U a` …) are kept: the
+    // automaton ignores them, and the STL form may still mention them.
+    let stl = lower_stl(&spec.formula, &r.defs, &atoms, env);
     Ok(Resolved {
         arena: r.arena,
         formula,
         atoms,
         warnings,
         formula_span: spec.formula.span,
+        stl,
     })
 }
 
@@ -690,4 +689,112 @@ impl<'a> Resolver<'a> {
         self.errors.push(d);
         None
     }
+}
+
+/// The spec's formula as STL: macros expanded, predicates as atom indices (in
+/// the order of the predicate atoms of `atoms`), labels as label indices (env
+/// order, or order of first use without an env). Resolution has already
+/// succeeded, so every name is known.
+fn lower_stl(
+    f: &ast::Formula,
+    defs: &HashMap<&str, &ast::Def>,
+    atoms: &[Atom],
+    env: Option<&Env>,
+) -> stl::robustness::Stl {
+    use stl::robustness::Stl;
+    let preds: Vec<&str> = atoms
+        .iter()
+        .filter(|a| matches!(a.kind, AtomKind::Predicate { .. }))
+        .map(|a| a.name.as_str())
+        .collect();
+    let label_index = |name: &str| -> u32 {
+        match env {
+            Some(e) => e.label_index(name).unwrap_or(0) as u32,
+            None => atoms
+                .iter()
+                .find(|a| a.name == name)
+                .and_then(|a| match a.kind {
+                    AtomKind::Label { index } => Some(index as u32),
+                    AtomKind::Predicate { .. } => None,
+                })
+                .unwrap_or(0),
+        }
+    };
+    let pred_index = |name: &str| preds.iter().position(|p| *p == name).unwrap_or(0) as u32;
+    fn go(
+        f: &ast::Formula,
+        defs: &HashMap<&str, &ast::Def>,
+        label_index: &dyn Fn(&str) -> u32,
+        pred_index: &dyn Fn(&str) -> u32,
+        depth: usize,
+    ) -> Stl {
+        let rec = |g: &ast::Formula| go(g, defs, label_index, pred_index, depth + 1);
+        match &f.kind {
+            FormulaKind::Bool(true) => Stl::True,
+            FormulaKind::Bool(false) => Stl::False,
+            FormulaKind::Atom(name) => match defs.get(name.as_str()).map(|d| &d.value) {
+                Some(DefValue::Formula(g)) if matches!(g.kind, FormulaKind::Pred(_)) => {
+                    Stl::Atom(pred_index(name))
+                }
+                Some(DefValue::Formula(g)) if depth < MAX_EXPANSION => rec(g),
+                _ => Stl::Label(label_index(name)),
+            },
+            FormulaKind::Pred(_) => Stl::Atom(pred_index(&print::formula(f))),
+            FormulaKind::Unary { op, bound, arg } => {
+                let x = Box::new(rec(arg));
+                match (op, bound) {
+                    (UnaryOp::Not, _) => Stl::Not(x),
+                    (UnaryOp::Next, None) => Stl::Next(x),
+                    (UnaryOp::Next, Some(b)) => {
+                        let mut out = *x;
+                        for _ in 0..b.lo {
+                            out = Stl::Next(Box::new(out));
+                        }
+                        out
+                    }
+                    (UnaryOp::Finally, b) => {
+                        Stl::Eventually(b.map_or(0, |b| b.lo), b.and_then(|b| b.hi), x)
+                    }
+                    (UnaryOp::Globally, b) => {
+                        Stl::Always(b.map_or(0, |b| b.lo), b.and_then(|b| b.hi), x)
+                    }
+                }
+            }
+            FormulaKind::Binary {
+                op,
+                bound,
+                lhs,
+                rhs,
+            } => {
+                let (l, r) = (rec(lhs), rec(rhs));
+                let flat = |l: Stl, r: Stl, and: bool| -> Stl {
+                    let mut v = Vec::new();
+                    for x in [l, r] {
+                        match (x, and) {
+                            (Stl::And(xs), true) | (Stl::Or(xs), false) => v.extend(xs),
+                            (x, _) => v.push(x),
+                        }
+                    }
+                    if and { Stl::And(v) } else { Stl::Or(v) }
+                };
+                match op {
+                    BinaryOp::And => flat(l, r, true),
+                    BinaryOp::Or => flat(l, r, false),
+                    BinaryOp::Implies => Stl::Implies(Box::new(l), Box::new(r)),
+                    BinaryOp::Iff => Stl::Iff(Box::new(l), Box::new(r)),
+                    BinaryOp::Xor => Stl::Xor(Box::new(l), Box::new(r)),
+                    BinaryOp::Until => Stl::Until(
+                        bound.map_or(0, |b| b.lo),
+                        bound.and_then(|b| b.hi),
+                        Box::new(l),
+                        Box::new(r),
+                    ),
+                    BinaryOp::WeakUntil => Stl::WeakUntil(Box::new(l), Box::new(r)),
+                    BinaryOp::Release => Stl::Release(Box::new(l), Box::new(r)),
+                    BinaryOp::StrongRelease => Stl::StrongRelease(Box::new(l), Box::new(r)),
+                }
+            }
+        }
+    }
+    go(f, defs, &label_index, &pred_index, 0)
 }

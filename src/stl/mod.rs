@@ -10,6 +10,9 @@
 //! range; `norm` and `dot` take vectors (or scalars); both sides of a
 //! [`Predicate`] are scalars.
 
+pub mod program;
+pub mod robustness;
+
 use std::fmt;
 
 /// Comparison of a predicate.

@@ -91,3 +91,38 @@ fn bench_formulas_match_spot() {
         failures.join("\n")
     );
 }
+
+#[test]
+fn classic_stutter_invariance_matches_spot() {
+    use hint2::automata::stutter;
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    for row in bench_rows().iter().filter(|r| r.ref_deterministic) {
+        let mut r = compile::front(&row.formula, None).unwrap();
+        let t = compile::automaton(&mut r, Options::default()).unwrap();
+        let dba = t.result.unwrap();
+        let ours = stutter::classic(&dba);
+        checked += 1;
+        if ours.is_ok() != row.stutter_invariant {
+            failures.push(format!(
+                "{} {}: ours {:?}, Spot {}",
+                row.index, row.formula, ours, row.stutter_invariant
+            ));
+        }
+        if let Err(w) = ours {
+            // The witness is not in the language (it only stutters to a word that is).
+            assert_eq!(
+                dba.accepts_lasso(&w.prefix, &w.cycle),
+                Some(false),
+                "{}",
+                row.formula
+            );
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {checked}:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}

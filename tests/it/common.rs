@@ -22,6 +22,7 @@ pub struct BenchRow {
     pub sem_class: String,
     pub ref_deterministic: bool,
     pub ref_states: usize,
+    pub stutter_invariant: bool,
 }
 
 /// Splits one CSV line, honouring double quotes.
@@ -50,7 +51,7 @@ pub fn bench_rows() -> Vec<BenchRow> {
     let mut lines = text.lines();
     let header = split_csv(lines.next().expect("header"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    let (ci, co, cf, cp, cs, cfl, cse, crd, crs) = (
+    let (ci, co, cf, cp, cs, cfl, cse, crd, crs, cst) = (
         col("index"),
         col("origin"),
         col("formula"),
@@ -60,6 +61,7 @@ pub fn bench_rows() -> Vec<BenchRow> {
         col("sem_class"),
         col("ref_deterministic"),
         col("ref_states"),
+        col("stutter_invariant"),
     );
     lines
         .filter(|l| !l.trim().is_empty())
@@ -75,6 +77,7 @@ pub fn bench_rows() -> Vec<BenchRow> {
                 sem_class: f[cse].clone(),
                 ref_deterministic: f[crd] == "1",
                 ref_states: f[crs].parse().expect("ref_states"),
+                stutter_invariant: f[cst] == "1",
             }
         })
         .collect()

@@ -1,5 +1,6 @@
 //! The one integration-test binary: every module below is a test group.
 
+mod artifact;
 mod automata;
 mod bench;
 mod calvin;

@@ -1,8 +1,12 @@
 //! The compiler pipeline as one call per stage: the facade the CLI and tests use.
 //!
+//! [`guidance`] builds the artifact from the DBA.
+//!
 //! [`front`]: spec text (+ env) → [`Resolved`] (parse, then resolve).
 //! [`automaton`]: the resolved formula → its DBA, or a refusal explained as a
 //! [`Diagnostic`] (the semantic class and a witness word).
+
+pub mod guidance;
 
 use crate::automata::dpa::buchi_type::Witness;
 use crate::automata::translate::{self, Options, Translation};
