@@ -6,7 +6,11 @@
 //! k + 1 steps): q_{k+1} = δ(q_k, σ_h ∪ lo(s_{k+1})). At each step the robustness
 //! of "lo(s_{k+1}) ∈ A(q_k, σ_h)" is the robustness of that constraint's
 //! disjunction of cubes on s_{k+1} (max over cubes, min over literals, a literal
-//! being ± an atom's margin); ρ is the minimum over steps. The gradient with
+//! being ± an atom's margin); ρ is the minimum over steps. A step that breaks
+//! its constraint is counted (negative robustness), and the run goes on as if
+//! the low level had kept it, q_{k+1} = δ_hi(q_k, σ_h): otherwise the automaton
+//! would fall into a dead state whose empty constraint (−∞) hides every later
+//! violation and zeroes the gradient of the first. The gradient with
 //! respect to each predicted state is reverse-mode, exact (subgradient) or
 //! smooth (log-sum-exp), as in `stl::robustness`.
 
@@ -61,6 +65,13 @@ fn constraint_robustness(a: &Artifact, c: usize, s: &[f64], sem: Semantics) -> (
 }
 
 impl Artifact {
+    /// Is the low-level valuation `lo` in constraint `c` (one of its cubes)?
+    pub fn admits(&self, c: usize, lo: u64) -> bool {
+        self.low_level.constraints[c]
+            .iter()
+            .any(|&[care, value]| lo & care == value & care)
+    }
+
     /// ρ of the predicted trajectory from state `q0` with label set `h` held, and
     /// its gradient with respect to each predicted state (`grad[k]` for
     /// `traj[k]`). An empty trajectory has ρ = +∞.
@@ -79,7 +90,12 @@ impl Artifact {
             let (v, g) = constraint_robustness(self, c, s, sem);
             vals.push(v);
             grads.push(g);
-            q = self.step(q, h, self.low_bits(s));
+            let lo = self.low_bits(s);
+            q = if self.admits(c, lo) {
+                self.step(q, h, lo)
+            } else {
+                self.automaton.delta_hi[q as usize][h]
+            };
         }
         let (v, w) = extreme(&vals, true, sem);
         let grad = grads

@@ -4,7 +4,8 @@
 //!
 //! Conventions (RTAMT 0.4.10, checked in `tests/it/robustness.rs`): an atom's
 //! robustness is its margin (`b − a` for `a < b`); `!` negates; `&`/`|` are
-//! min/max; `a -> b` is `max(−a, b)`; `a <-> b` is `−|a − b|`; `xor` is `|a − b|`;
+//! min/max; `a -> b` is `max(−a, b)`; `a <-> b` is `−|a − b|`; `xor` is `|a − b|` (two
+//! equal infinities: `<->` is +∞ and `xor` −∞, where RTAMT gives NaN);
 //! `X f` at the last step is +∞ (weak next); `F[a,b]` is the max over the window
 //! `[t+a, t+b]` cut at the trace's end (−∞ if empty), `G[a,b]` the min (+∞ if
 //! empty); `f U[a,b] g` is the max over t' in the window of
@@ -152,6 +153,16 @@ fn window(t: usize, lo: u32, hi: Option<u32>, n: usize) -> std::ops::Range<usize
     start..end.max(start)
 }
 
+/// `|a − b|`, with equal infinities at distance −∞ (so that `iff` of two
+/// trivially true operands is +∞ and `xor` −∞, where RTAMT yields NaN).
+fn distance(a: f64, b: f64) -> f64 {
+    if a.is_infinite() && a == b {
+        f64::NEG_INFINITY
+    } else {
+        (a - b).abs()
+    }
+}
+
 /// max (or, with `min`, minimum) of `xs` and the weight of each element in
 /// it: one-hot on the first extreme (exact) or the softmax weights (smooth).
 pub fn extreme(xs: &[f64], min: bool, sem: Semantics) -> (f64, Vec<f64>) {
@@ -231,8 +242,8 @@ impl Net {
                 Op::Implies(a, b) => (0..n)
                     .map(|t| extreme(&[-val[*a][t], val[*b][t]], false, sem).0)
                     .collect(),
-                Op::Iff(a, b) => (0..n).map(|t| -(val[*a][t] - val[*b][t]).abs()).collect(),
-                Op::Xor(a, b) => (0..n).map(|t| (val[*a][t] - val[*b][t]).abs()).collect(),
+                Op::Iff(a, b) => (0..n).map(|t| -distance(val[*a][t], val[*b][t])).collect(),
+                Op::Xor(a, b) => (0..n).map(|t| distance(val[*a][t], val[*b][t])).collect(),
                 Op::Next(x) => (0..n)
                     .map(|t| {
                         if t + 1 < n {
@@ -415,6 +426,29 @@ mod tests {
             robustness(&nx, &atoms, &tr, Semantics::Exact)[3],
             f64::INFINITY
         );
+    }
+
+    #[test]
+    fn iff_and_xor_of_equal_infinities_are_defined() {
+        let states = vec![vec![0.0], vec![1.0]];
+        let tr = Trace {
+            states: &states,
+            labels: None,
+        };
+        let atoms = [x_minus(0.5)];
+        let nx = || Box::new(Stl::Next(Box::new(Stl::Atom(0))));
+        // At the last step both operands are +∞ (weak next).
+        let iff = robustness(&Stl::Iff(nx(), nx()), &atoms, &tr, Semantics::Exact);
+        let xor = robustness(&Stl::Xor(nx(), nx()), &atoms, &tr, Semantics::Exact);
+        assert_eq!(iff, vec![0.0, f64::INFINITY]);
+        assert_eq!(xor, vec![0.0, f64::NEG_INFINITY]);
+        let one = robustness(
+            &Stl::Iff(nx(), Box::new(Stl::Atom(0))),
+            &atoms,
+            &tr,
+            Semantics::Exact,
+        );
+        assert_eq!(one, vec![-1.0, f64::NEG_INFINITY]);
     }
 
     #[test]

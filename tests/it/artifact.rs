@@ -4,12 +4,15 @@
 //! Definition 1 does, and every kind of bad artifact is refused naming the field.
 
 use hint2::artifact::Artifact;
+use hint2::artifact::safety::hinge;
 use hint2::automata::{equiv, hoa};
 use hint2::compile::{self, guidance};
 use hint2::env::Env;
 use hint2::ltl::eval;
 
-use crate::common::{data, root, spec_files};
+use hint2::stl::robustness::Semantics;
+
+use crate::common::{Rng, data, root, spec_files};
 
 fn compile_spec(
     spec: &std::path::Path,
@@ -131,13 +134,8 @@ fn strict_mode_refuses_what_definition_1_rejects() {
 /// (random words, the evaluator as the judge).
 #[test]
 fn artifact_automata_agree_with_the_semantics_over_sigma_m() {
-    let mut seed = 0x1234_5678_9abc_def0u64;
-    let mut rnd = |n: u64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed % n
-    };
+    let mut rng = Rng(0x1234_5678_9abc_def0);
+    let mut rnd = |n: u64| rng.below(n);
     for (spec, env) in spec_files() {
         let (a, mut r) = compile_spec(&spec, &env);
         let d = guidance::artifact_dba(&a);
@@ -253,13 +251,8 @@ fn calvin_artifacts_match_spot_restricted_to_sigma_m() {
 /// states after N segments is α_N, when Definition 1 holds.
 #[test]
 fn proposition_1_holds_numerically() {
-    let mut seed = 0xdead_beef_cafe_f00du64;
-    let mut unif = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Rng(0xdead_beef_cafe_f00d);
+    let mut unif = || rng.unit();
     let sample = |a: &Artifact,
                   q0: u32,
                   ells: &[Vec<f64>],
@@ -338,6 +331,72 @@ fn proposition_1_holds_numerically() {
         alpha[c.once as usize],
         c.once
     );
+}
+
+/// The safety robustness of a predicted trajectory along the rich spec's
+/// automaton is the depth-from-the-discs of the spec's comment, computed here
+/// from the geometry alone: ρ = min over steps and discs of ‖s − c‖ − r, every
+/// violating step counted; its smooth gradient equals finite differences.
+#[test]
+fn safety_robustness_of_a_trajectory_follows_the_geometry() {
+    let (a, _) = compile_spec(
+        &root().join("specs/toy-squares/rich.spec"),
+        &root().join("specs/toy-squares/env.json"),
+    );
+    let discs = [([0.0, 0.55], 0.15), ([0.0, -0.55], 0.15)];
+    let depth = |s: &[f64]| {
+        discs
+            .iter()
+            .map(|(c, r)| ((s[0] - c[0]).powi(2) + (s[1] - c[1]).powi(2)).sqrt() - r)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let empty = a.sigma_index(0).unwrap();
+    let mut rng = Rng(0x5afe_7e57);
+    let (mut unsafe_runs, mut twice) = (0, 0);
+    for _ in 0..300 {
+        // Trajectories through the middle column, where the discs are.
+        let traj: Vec<Vec<f64>> = (0..8)
+            .map(|_| vec![0.5 * rng.unit() - 0.25, 2.0 * rng.unit() - 1.0])
+            .collect();
+        let h = if rng.below(2) == 0 {
+            empty
+        } else {
+            rng.below(a.sigma_m.len() as u64) as usize
+        };
+        let (rho, grad) = a.safety_robustness(a.automaton.initial, h, &traj, Semantics::Exact);
+        let expect = traj.iter().map(|s| depth(s)).fold(f64::INFINITY, f64::min);
+        assert!((rho - expect).abs() < 1e-12, "ρ {rho}, geometry {expect}");
+        let bad = traj.iter().filter(|s| depth(s) < 0.0).count();
+        unsafe_runs += usize::from(bad > 0);
+        twice += usize::from(bad > 1);
+        assert_eq!(grad.len(), traj.len());
+        // Smooth: the gradient of every state is its finite difference.
+        let sem = Semantics::Smooth { temperature: 0.05 };
+        let (_, g) = a.safety_robustness(a.automaton.initial, h, &traj, sem);
+        for k in 0..traj.len() {
+            for i in 0..2 {
+                let e = 1e-6;
+                let mut up = traj.clone();
+                up[k][i] += e;
+                let mut down = traj.clone();
+                down[k][i] -= e;
+                let fd = (a.safety_robustness(a.automaton.initial, h, &up, sem).0
+                    - a.safety_robustness(a.automaton.initial, h, &down, sem).0)
+                    / (2.0 * e);
+                assert!(
+                    (fd - g[k][i]).abs() < 1e-4 * (1.0 + fd.abs()),
+                    "d/d traj[{k}][{i}]: analytic {}, finite differences {fd}",
+                    g[k][i]
+                );
+            }
+        }
+    }
+    assert!(
+        unsafe_runs > 50 && twice > 20,
+        "{unsafe_runs} unsafe, {twice} twice"
+    );
+    assert_eq!(hinge(0.3, 0.1), 0.0);
+    assert!((hinge(0.05, 0.1) + 0.05).abs() < 1e-12);
 }
 
 /// (what to change in a valid artifact's JSON value, expected field path, words)

@@ -298,3 +298,160 @@ fn bench_writes_one_row_per_formula() {
     assert_eq!(code, 2, "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `hint2c compile`: the artifact on stdout and with `-o` is the same bytes,
+/// `-o` leaves no temporary file, and the file loads back.
+#[test]
+fn compile_writes_the_artifact_atomically() {
+    let dir = tempdir("compile");
+    let out = dir.join("chained.json");
+    let spec = path_str(&root().join("specs/calvin/chained.spec"));
+    let env = path_str(&root().join("specs/calvin/env.json"));
+    let (code, stdout, stderr) = run("hint2c", &["compile", &spec, "--env", &env]);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, nothing, stderr) = run(
+        "hint2c",
+        &["compile", &spec, "--env", &env, "-o", &path_str(&out)],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(nothing.is_empty());
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(written.trim_end(), stdout.trim_end());
+    let a = hint2::artifact::Artifact::from_json(&written).unwrap();
+    assert_eq!(a.automaton.states, 5);
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["chained.json"], "only the artifact is left behind");
+}
+
+/// A refused spec, a `--strict` refusal and a bad output path leave no file.
+#[test]
+fn compile_refusals_exit_1_and_write_nothing() {
+    let dir = tempdir("refusals");
+    let out = dir.join("a.json");
+    let o = path_str(&out);
+    let (code, _, stderr) = run("hint2c", &["compile", "-f", "F G a", "-o", &o]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("persistence"), "{stderr}");
+    let cyclic = path_str(&root().join("specs/calvin/cyclic.spec"));
+    let env = path_str(&root().join("specs/calvin/env.json"));
+    let (code, _, stderr) = run(
+        "hint2c",
+        &["compile", &cyclic, "--env", &env, "--strict", "-o", &o],
+    );
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("Definition 1"), "{stderr}");
+    assert!(!out.exists(), "nothing written on a refusal");
+    // Without --strict the same spec compiles, with the warning.
+    let (code, _, stderr) = run("hint2c", &["compile", &cyclic, "--env", &env, "-o", &o]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("warning[") && stderr.contains("recurring cycle"),
+        "{stderr}"
+    );
+    let a = hint2::artifact::Artifact::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(!a.stutter.invariant_hi);
+    let (code, _, stderr) = run(
+        "hint2c",
+        &["compile", "-f", "F a", "-o", "/nonexistent-dir/a.json"],
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("/nonexistent-dir/a.json"), "{stderr}");
+}
+
+/// `--gamma` must be a discount in (0, 1]; it is stored, and the potentials
+/// follow it.
+#[test]
+fn compile_gamma_is_validated_and_used() {
+    for bad in ["0", "1.5", "-0.3", "nan", "inf", "abc", ""] {
+        let flag = format!("--gamma={bad}");
+        let (code, _, stderr) = run("hint2c", &["compile", "-f", "F a", &flag]);
+        assert_eq!(code, 2, "--gamma {bad:?}: {stderr}");
+        assert!(stderr.contains("--gamma"), "{stderr}");
+    }
+    let spec = path_str(&root().join("specs/toy-squares/chain-2.spec"));
+    let env = path_str(&root().join("specs/toy-squares/env.json"));
+    let (code, stdout, stderr) = run(
+        "hint2c",
+        &["compile", &spec, "--env", &env, "--gamma", "0.5"],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let a = hint2::artifact::Artifact::from_json(&stdout).unwrap();
+    assert_eq!(a.gamma, 0.5);
+    // chain-2 is two visits away from acceptance at the start.
+    assert_eq!(a.potentials[a.automaton.initial as usize], 0.25);
+}
+
+/// `hint2c inspect ARTIFACT`: the summary fields, the automaton over Σ_M as
+/// HOA (read back: the same transitions), DOT, and bad artifacts exit 2.
+#[test]
+fn inspect_reads_artifacts() {
+    let dir = tempdir("inspect");
+    let path = dir.join("a.json");
+    let p = path_str(&path);
+    let spec = path_str(&root().join("specs/calvin/branched.spec"));
+    let env = path_str(&root().join("specs/calvin/env.json"));
+    let (code, _, stderr) = run("hint2c", &["compile", &spec, "--env", &env, "-o", &p]);
+    assert_eq!(code, 0, "{stderr}");
+    let a = hint2::artifact::Artifact::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let (code, stdout, stderr) = run("hint2c", &["inspect", &p, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["format"], "hint2-guidance");
+    assert_eq!(v["version"], 1);
+    assert_eq!(v["states"], a.automaton.states);
+    assert_eq!(v["accepting"], serde_json::json!(a.automaton.accepting));
+    assert_eq!(v["potentials"], serde_json::json!(a.potentials));
+    assert_eq!(v["stutter_invariant_env"], true);
+    assert_eq!(v["stutter_invariant_classic"], false);
+    let (code, hoa_text, stderr) = run("hint2c", &["inspect", &p, "--hoa"]);
+    assert_eq!(code, 0, "{stderr}");
+    let h = hint2::automata::hoa::read(&hoa_text).expect("our HOA reads back");
+    assert_eq!(h.num_states(), a.num_states());
+    for q in 0..a.num_states() as u32 {
+        assert_eq!(
+            h.accepting_state[q as usize],
+            a.is_accepting(q),
+            "state {q}"
+        );
+    }
+    // Every Σ_M letter leads where the artifact's table says.
+    for q in 0..a.num_states() as u32 {
+        for (k, set) in a.sigma_m.iter().enumerate() {
+            let letter = set.iter().fold(0, |m, &i| m | 1 << i);
+            assert_eq!(
+                h.succ(q, letter).map(|(d, _)| d),
+                Some(a.automaton.delta_hi[q as usize][k]),
+                "state {q}, label set {set:?}"
+            );
+        }
+    }
+    let (code, dot, _) = run("hint2c", &["inspect", &p, "--dot"]);
+    assert_eq!(code, 0);
+    assert!(
+        dot.starts_with("digraph") && dot.contains("peripheries=2"),
+        "{dot}"
+    );
+    // A truncated artifact and one of another version: exit 2, naming the problem.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let truncated = dir.join("truncated.json");
+    std::fs::write(&truncated, &text[..text.len() / 2]).unwrap();
+    let (code, _, stderr) = run("hint2c", &["inspect", &path_str(&truncated)]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("invalid JSON"), "{stderr}");
+    let v2 = dir.join("v2.json");
+    std::fs::write(&v2, text.replacen("\"version\":1", "\"version\":2", 1)).unwrap();
+    let (code, _, stderr) = run("hint2c", &["inspect", &path_str(&v2)]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("field `version`"), "{stderr}");
+}
+
+/// A fresh, empty directory under the target dir for one test.
+fn tempdir(name: &str) -> std::path::PathBuf {
+    let d = root().join("target/test-tmp").join(format!("cli-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

@@ -10,21 +10,7 @@ use hint2::automata::translate::{Options, translate};
 use hint2::ltl::normalize::normalize;
 use hint2::ltl::{Arena, Formula, eval};
 
-/// xorshift64*: small, fast, reproducible.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
+use crate::common::Rng;
 
 fn random_formula(a: &mut Arena, rng: &mut Rng, aps: &[Formula], depth: u32) -> Formula {
     let leaf = depth == 0 || rng.below(5) == 0;

@@ -11,5 +11,7 @@ mod env;
 mod fuzz_corpus;
 mod lasso;
 mod parse;
+mod robustness;
 mod roundtrip;
 mod specs;
+mod tidy;
