@@ -1,7 +1,7 @@
 //! The binaries as a user runs them: exit codes (0 ok, 1 spec rejected, 2 usage
 //! or I/O error), span-pointing errors on stderr, `inspect --json`.
 
-use crate::common::{bench_rows, path_str, root, run};
+use crate::common::{bench_rows, path_str, root, run, tempdir};
 
 /// Malformed formulas: each must exit 1 with a message pointing into the source.
 const MALFORMED: &[&str] = &[
@@ -303,7 +303,7 @@ fn bench_writes_one_row_per_formula() {
 /// `-o` leaves no temporary file, and the file loads back.
 #[test]
 fn compile_writes_the_artifact_atomically() {
-    let dir = tempdir("compile");
+    let dir = tempdir("cli-compile");
     let out = dir.join("chained.json");
     let spec = path_str(&root().join("specs/calvin/chained.spec"));
     let env = path_str(&root().join("specs/calvin/env.json"));
@@ -329,7 +329,7 @@ fn compile_writes_the_artifact_atomically() {
 /// A refused spec, a `--strict` refusal and a bad output path leave no file.
 #[test]
 fn compile_refusals_exit_1_and_write_nothing() {
-    let dir = tempdir("refusals");
+    let dir = tempdir("cli-refusals");
     let out = dir.join("a.json");
     let o = path_str(&out);
     let (code, _, stderr) = run("hint2c", &["compile", "-f", "F G a", "-o", &o]);
@@ -388,7 +388,7 @@ fn compile_gamma_is_validated_and_used() {
 /// HOA (read back: the same transitions), DOT, and bad artifacts exit 2.
 #[test]
 fn inspect_reads_artifacts() {
-    let dir = tempdir("inspect");
+    let dir = tempdir("cli-inspect");
     let path = dir.join("a.json");
     let p = path_str(&path);
     let spec = path_str(&root().join("specs/calvin/branched.spec"));
@@ -446,12 +446,4 @@ fn inspect_reads_artifacts() {
     let (code, _, stderr) = run("hint2c", &["inspect", &path_str(&v2)]);
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("field `version`"), "{stderr}");
-}
-
-/// A fresh, empty directory under the target dir for one test.
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let d = root().join("target/test-tmp").join(format!("cli-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }

@@ -151,3 +151,49 @@ impl Rng {
         (self.next() >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// The Python that has the test oracles (RTAMT, onnxruntime): `$HINT2_PYTHON`,
+/// else the venv that `scripts/test` makes.
+pub fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("HINT2_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let venv = root().join("third_party/venv/bin/python");
+    assert!(
+        venv.exists(),
+        "the Python oracles are missing: run scripts/test (it makes third_party/venv \
+         with rtamt and onnxruntime), or set HINT2_PYTHON to a Python that has them"
+    );
+    venv
+}
+
+/// Runs an oracle script (relative to the repository) with `args`, feeding
+/// `request` on stdin; returns its JSON reply.
+pub fn oracle(script: &str, args: &[&str], request: &str) -> serde_json::Value {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(python())
+        .arg(root().join(script))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("start {script}: {e}"));
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(request.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{script} failed");
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{script}: bad JSON: {e}"))
+}
+
+/// A fresh, empty directory under the target dir for one test.
+pub fn tempdir(name: &str) -> PathBuf {
+    let d = root().join("target/test-tmp").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

@@ -10,6 +10,7 @@ mod diagnostics;
 mod env;
 mod fuzz_corpus;
 mod lasso;
+mod nn;
 mod parse;
 mod robustness;
 mod roundtrip;

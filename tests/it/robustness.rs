@@ -6,10 +6,6 @@
 //! language also reads, so the whole front end (parser, resolver, lowering to
 //! STL, predicate programs) is under test, not only the robustness code.
 
-use std::io::Write;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
-
 use hint2::compile::front;
 use hint2::env::Env;
 use hint2::resolve::AtomKind;
@@ -17,7 +13,7 @@ use hint2::stl::program::Program;
 use hint2::stl::robustness::{Semantics, Stl, Trace, robustness, robustness_grad};
 use serde_json::{Value, json};
 
-use crate::common::{Rng, root};
+use crate::common::{Rng, oracle};
 
 const ENV: &str = r#"{"format": "hint2-env", "version": 1, "labels": ["l"],
   "signals": {"x": {"index": [0]}, "y": {"index": [1]}}, "state_dim": 2, "dt": 1.0}"#;
@@ -116,21 +112,6 @@ fn random_trace(rng: &mut Rng, n: usize, round: bool) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The Python that has RTAMT: `$HINT2_PYTHON`, else the venv that
-/// `scripts/test` makes.
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("HINT2_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = root().join("third_party/venv/bin/python");
-    assert!(
-        venv.exists(),
-        "RTAMT is the reference for this test: run scripts/test (it makes \
-         third_party/venv with rtamt), or set HINT2_PYTHON to a Python that has rtamt"
-    );
-    venv
-}
-
 fn decode(v: &Value) -> f64 {
     match v {
         Value::String(s) if s == "inf" => f64::INFINITY,
@@ -179,21 +160,7 @@ fn exact_robustness_equals_rtamt_on_random_formulas() {
         ours.push((text, mine));
     }
     let request = json!({"vars": ["x", "y"], "cases": cases}).to_string();
-    let mut child = Command::new(python())
-        .arg(root().join("scripts/rtamt_oracle.py"))
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("start the RTAMT oracle");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "the RTAMT oracle failed");
-    let reply: Value = serde_json::from_slice(&out.stdout).expect("oracle JSON");
+    let reply = oracle("scripts/rtamt_oracle.py", &[], &request);
     let results = reply["results"].as_array().unwrap();
     assert_eq!(results.len(), FORMULAS);
     let mut compared = 0usize;

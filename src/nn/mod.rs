@@ -1,0 +1,19 @@
+//! A small ONNX interpreter for the runtime's models: ONNX files are read
+//! into an executable [`graph::Graph`] (a documented subset of the operators:
+//! the MLP vocabulary of diffusion policies and world models), run forward on
+//! the CPU in f32, and differentiated in reverse mode with respect to chosen
+//! inputs (for guidance) or to the weights (for training); graphs built in
+//! Rust are written back as ONNX that onnxruntime reads.
+//!
+//! Part of the runtime side: it imports nothing of the compiler.
+
+pub mod builder;
+pub mod exec;
+pub mod gemm;
+pub mod graph;
+pub mod onnx;
+pub mod ops;
+pub mod tensor;
+
+pub use graph::{Graph, NnError};
+pub use tensor::Tensor;

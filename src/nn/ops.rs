@@ -1,0 +1,646 @@
+//! Forward and backward (vector–Jacobian product) of every supported op.
+//!
+//! `forward` checks shapes and names the problem; `backward` receives the
+//! op's inputs, its output, the gradient of the output and which inputs need
+//! a gradient, and returns those (the others are `None`, and are not
+//! computed: a constant weight costs no weight gradient).
+//!
+//! Mish uses one `exp`: with n = eˣ(eˣ + 2), tanh(softplus(x)) = n / (n + 2);
+//! its derivative is w + x(1 − w²)σ(x) with w that ratio.
+
+use super::gemm::{View, gemm};
+use super::graph::{Op, Unary};
+use super::tensor::{
+    Tensor, broadcast_shape, broadcast_strides, for_each_broadcast, reduce_to, strides,
+};
+
+type R<T> = Result<T, String>;
+
+fn shape_str(s: &[usize]) -> String {
+    format!("{s:?}")
+}
+
+fn axis(a: i64, rank: usize) -> R<usize> {
+    let r = rank as i64;
+    let x = if a < 0 { a + r } else { a };
+    if x < 0 || x >= r {
+        return Err(format!("axis {a} is out of range for rank {rank}"));
+    }
+    Ok(x as usize)
+}
+
+#[inline]
+fn sigmoid(x: f32) -> f32 {
+    if x >= 0.0 {
+        1.0 / (1.0 + (-x).exp())
+    } else {
+        let e = x.exp();
+        e / (1.0 + e)
+    }
+}
+
+#[inline]
+fn mish_w(x: f32) -> f32 {
+    if x > 20.0 {
+        1.0
+    } else {
+        let e = x.exp();
+        let n = e * (e + 2.0);
+        n / (n + 2.0)
+    }
+}
+
+#[inline]
+fn softplus(x: f32) -> f32 {
+    x.max(0.0) + (-x.abs()).exp().ln_1p()
+}
+
+fn unary_forward(u: Unary, x: &Tensor) -> Tensor {
+    match u {
+        Unary::Neg => x.map(|v| -v),
+        Unary::Relu => x.map(|v| v.max(0.0)),
+        Unary::LeakyRelu(a) => x.map(|v| if v > 0.0 { v } else { a * v }),
+        Unary::Tanh => x.map(f32::tanh),
+        Unary::Sigmoid => x.map(sigmoid),
+        Unary::Softplus => x.map(softplus),
+        Unary::Mish => x.map(|v| v * mish_w(v)),
+        Unary::Exp => x.map(f32::exp),
+        Unary::Log => x.map(f32::ln),
+        Unary::Abs => x.map(f32::abs),
+        Unary::Sin => x.map(f32::sin),
+        Unary::Cos => x.map(f32::cos),
+        Unary::Sqrt => x.map(f32::sqrt),
+        Unary::Identity => x.clone(),
+    }
+}
+
+fn unary_backward(u: Unary, x: &Tensor, y: &Tensor, g: &Tensor) -> Tensor {
+    let d: Vec<f32> = match u {
+        Unary::Neg => g.data.iter().map(|&g| -g).collect(),
+        Unary::Identity => g.data.clone(),
+        _ => (0..x.numel())
+            .map(|i| {
+                let (xv, yv, gv) = (x.data[i], y.data[i], g.data[i]);
+                gv * match u {
+                    Unary::Relu => f32::from(xv > 0.0),
+                    Unary::LeakyRelu(a) => {
+                        if xv > 0.0 {
+                            1.0
+                        } else {
+                            a
+                        }
+                    }
+                    Unary::Tanh => 1.0 - yv * yv,
+                    Unary::Sigmoid => yv * (1.0 - yv),
+                    Unary::Softplus => sigmoid(xv),
+                    Unary::Mish => {
+                        let w = mish_w(xv);
+                        w + xv * (1.0 - w * w) * sigmoid(xv)
+                    }
+                    Unary::Exp => yv,
+                    Unary::Log => 1.0 / xv,
+                    Unary::Abs => {
+                        if xv > 0.0 {
+                            1.0
+                        } else if xv < 0.0 {
+                            -1.0
+                        } else {
+                            0.0
+                        }
+                    }
+                    Unary::Sin => xv.cos(),
+                    Unary::Cos => -xv.sin(),
+                    Unary::Sqrt => 0.5 / yv,
+                    Unary::Neg | Unary::Identity => unreachable!(),
+                }
+            })
+            .collect(),
+    };
+    Tensor::new(x.shape.clone(), d)
+}
+
+#[derive(Clone, Copy)]
+enum Bin {
+    Add,
+    Sub,
+    Mul,
+    Div,
+}
+
+fn bin_forward(b: Bin, x: &Tensor, y: &Tensor) -> R<Tensor> {
+    let f = |a: f32, c: f32| match b {
+        Bin::Add => a + c,
+        Bin::Sub => a - c,
+        Bin::Mul => a * c,
+        Bin::Div => a / c,
+    };
+    if x.shape == y.shape {
+        let d = x.data.iter().zip(&y.data).map(|(&a, &c)| f(a, c)).collect();
+        return Ok(Tensor::new(x.shape.clone(), d));
+    }
+    let out = broadcast_shape(&x.shape, &y.shape).ok_or_else(|| {
+        format!(
+            "shapes {} and {} do not broadcast",
+            shape_str(&x.shape),
+            shape_str(&y.shape)
+        )
+    })?;
+    // Fast path: y repeats along the leading axes (a bias row).
+    if out == x.shape && y.numel() > 0 && x.numel() % y.numel() == 0 && {
+        let k = y.shape.iter().rposition(|&d| d != 1).map_or(0, |p| p + 1);
+        let ys = &y.shape[..k];
+        x.shape.len() >= ys.len() && x.shape[x.shape.len() - ys.len()..] == *ys
+    } {
+        let n = y.numel();
+        let mut d = Vec::with_capacity(x.numel());
+        for row in x.data.chunks_exact(n) {
+            d.extend(row.iter().zip(&y.data).map(|(&a, &c)| f(a, c)));
+        }
+        return Ok(Tensor::new(out, d));
+    }
+    let (sa, sb) = (
+        broadcast_strides(&x.shape, &out),
+        broadcast_strides(&y.shape, &out),
+    );
+    let mut d = vec![0.0; out.iter().product()];
+    for_each_broadcast(&out, &sa, &sb, |k, i, j| d[k] = f(x.data[i], y.data[j]));
+    Ok(Tensor::new(out, d))
+}
+
+fn bin_backward(b: Bin, x: &Tensor, y: &Tensor, g: &Tensor, need: &[bool]) -> Vec<Option<Tensor>> {
+    let out = &g.shape;
+    let (sa, sb) = (
+        broadcast_strides(&x.shape, out),
+        broadcast_strides(&y.shape, out),
+    );
+    let mut gx = need[0].then(|| Tensor::zeros(&x.shape));
+    let mut gy = need[1].then(|| Tensor::zeros(&y.shape));
+    match b {
+        Bin::Add | Bin::Sub => {
+            let sign = if matches!(b, Bin::Sub) { -1.0 } else { 1.0 };
+            let gx = gx.take().map(|_| reduce_to(g, &x.shape));
+            let gy = gy.take().map(|_| reduce_to(&g.map(|v| sign * v), &y.shape));
+            return vec![gx, gy];
+        }
+        Bin::Mul | Bin::Div => {
+            for_each_broadcast(out, &sa, &sb, |k, i, j| {
+                let (a, c, gv) = (x.data[i], y.data[j], g.data[k]);
+                match b {
+                    Bin::Mul => {
+                        if let Some(t) = gx.as_mut() {
+                            t.data[i] += gv * c;
+                        }
+                        if let Some(t) = gy.as_mut() {
+                            t.data[j] += gv * a;
+                        }
+                    }
+                    _ => {
+                        if let Some(t) = gx.as_mut() {
+                            t.data[i] += gv / c;
+                        }
+                        if let Some(t) = gy.as_mut() {
+                            t.data[j] -= gv * a / (c * c);
+                        }
+                    }
+                }
+            });
+        }
+    }
+    vec![gx, gy]
+}
+
+/// Gemm's operand views: op(A) as [M, K] and op(B) as [K, N].
+fn gemm_views(a: &Tensor, b: &Tensor, ta: bool, tb: bool) -> R<(View, View)> {
+    if a.rank() != 2 || b.rank() != 2 {
+        return Err(format!(
+            "Gemm needs 2-D operands, got {} and {}",
+            shape_str(&a.shape),
+            shape_str(&b.shape)
+        ));
+    }
+    let av = View::rows(a.shape[0], a.shape[1]);
+    let bv = View::rows(b.shape[0], b.shape[1]);
+    let av = if ta { av.t() } else { av };
+    let bv = if tb { bv.t() } else { bv };
+    if av.cols != bv.rows {
+        return Err(format!(
+            "Gemm inner dimensions differ: A{} B{} (transA {ta}, transB {tb})",
+            shape_str(&a.shape),
+            shape_str(&b.shape)
+        ));
+    }
+    Ok((av, bv))
+}
+
+/// MatMul's dimensions: batches, M, K, N, the batch strides of A and B (0:
+/// B is shared), and the output shape.
+struct MatMulDims {
+    batches: usize,
+    m: usize,
+    k: usize,
+    n: usize,
+    sa: usize,
+    sb: usize,
+    out: Vec<usize>,
+}
+
+fn matmul_dims(a: &Tensor, b: &Tensor) -> R<MatMulDims> {
+    let msg = || {
+        format!(
+            "MatMul shapes {} and {} are not supported (A [..., M, K] × B [K, N], or equal batch dimensions)",
+            shape_str(&a.shape),
+            shape_str(&b.shape)
+        )
+    };
+    if a.rank() < 2 || b.rank() < 2 {
+        return Err(msg());
+    }
+    let (m, k) = (a.shape[a.rank() - 2], a.shape[a.rank() - 1]);
+    let (kb, n) = (b.shape[b.rank() - 2], b.shape[b.rank() - 1]);
+    if k != kb {
+        return Err(msg());
+    }
+    let lead = &a.shape[..a.rank() - 2];
+    let batches: usize = lead.iter().product();
+    let mut out = lead.to_vec();
+    out.extend([m, n]);
+    let sb = if b.rank() == 2 {
+        0
+    } else if b.shape[..b.rank() - 2] == *lead {
+        k * n
+    } else {
+        return Err(msg());
+    };
+    Ok(MatMulDims {
+        batches,
+        m,
+        k,
+        n,
+        sa: m * k,
+        sb,
+        out,
+    })
+}
+
+fn reshape_target(spec: &[i64], x: &[usize]) -> R<Vec<usize>> {
+    let total: usize = x.iter().product();
+    let mut out = Vec::with_capacity(spec.len());
+    let mut infer = None;
+    for (i, &d) in spec.iter().enumerate() {
+        match d {
+            0 => out.push(*x.get(i).ok_or_else(|| {
+                format!(
+                    "shape {spec:?}: 0 at axis {i} but the input has rank {}",
+                    x.len()
+                )
+            })?),
+            -1 => {
+                infer = Some(i);
+                out.push(1);
+            }
+            d => out.push(d as usize),
+        }
+    }
+    let known: usize = out.iter().product();
+    if let Some(i) = infer {
+        if known == 0 || total % known != 0 {
+            return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));
+        }
+        out[i] = total / known;
+    } else if known != total {
+        return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));
+    }
+    Ok(out)
+}
+
+fn transpose(x: &Tensor, perm: &[usize]) -> Tensor {
+    let out: Vec<usize> = perm.iter().map(|&p| x.shape[p]).collect();
+    let xs = strides(&x.shape);
+    let sa: Vec<usize> = perm.iter().map(|&p| xs[p]).collect();
+    let zero = vec![0; out.len()];
+    let mut d = vec![0.0; x.numel()];
+    for_each_broadcast(&out, &sa, &zero, |k, i, _| d[k] = x.data[i]);
+    Tensor::new(out, d)
+}
+
+fn default_perm(rank: usize, perm: &Option<Vec<usize>>) -> R<Vec<usize>> {
+    match perm {
+        Some(p) if p.len() == rank => Ok(p.clone()),
+        Some(p) => Err(format!("perm {p:?} for a tensor of rank {rank}")),
+        None => Ok((0..rank).rev().collect()),
+    }
+}
+
+/// The output shape of a shape-only op (Reshape, Unsqueeze, Squeeze, Flatten).
+fn view_shape(op: &Op, x: &[usize]) -> R<Vec<usize>> {
+    match op {
+        Op::Reshape { shape } => reshape_target(shape, x),
+        Op::Unsqueeze { axes } => {
+            let r = x.len() + axes.len();
+            let mut ax: Vec<usize> = axes.iter().map(|&a| axis(a, r)).collect::<R<_>>()?;
+            ax.sort_unstable();
+            if ax.windows(2).any(|w| w[0] == w[1]) {
+                return Err(format!("repeated axes {axes:?}"));
+            }
+            let mut out = Vec::with_capacity(r);
+            let mut it = x.iter();
+            for i in 0..r {
+                if ax.contains(&i) {
+                    out.push(1);
+                } else {
+                    out.push(*it.next().unwrap());
+                }
+            }
+            Ok(out)
+        }
+        Op::Squeeze { axes } => {
+            let ax: Vec<usize> = match axes {
+                Some(a) => a.iter().map(|&a| axis(a, x.len())).collect::<R<_>>()?,
+                None => (0..x.len()).filter(|&i| x[i] == 1).collect(),
+            };
+            for &a in &ax {
+                if x[a] != 1 {
+                    return Err(format!("cannot squeeze axis {a} of size {}", x[a]));
+                }
+            }
+            Ok((0..x.len())
+                .filter(|i| !ax.contains(i))
+                .map(|i| x[i])
+                .collect())
+        }
+        Op::Flatten { axis: a } => {
+            let r = x.len() as i64;
+            let a = if *a < 0 { a + r } else { *a };
+            if a < 0 || a > r {
+                return Err(format!("axis {a} is out of range for rank {r}"));
+            }
+            let a = a as usize;
+            Ok(vec![x[..a].iter().product(), x[a..].iter().product()])
+        }
+        _ => unreachable!(),
+    }
+}
+
+/// Runs one op.
+pub fn forward(op: &Op, ins: &[&Tensor]) -> R<Tensor> {
+    match op {
+        Op::Gemm {
+            alpha,
+            beta,
+            trans_a,
+            trans_b,
+        } => {
+            let (a, b) = (ins[0], ins[1]);
+            let (av, bv) = gemm_views(a, b, *trans_a, *trans_b)?;
+            let (m, n) = (av.rows, bv.cols);
+            let mut y = Tensor::zeros(&[m, n]);
+            let mut cb = 0.0;
+            if let Some(c) = ins.get(2) {
+                let ok = broadcast_shape(&c.shape, &[m, n]).is_some_and(|s| s == [m, n]);
+                if !ok {
+                    return Err(format!(
+                        "Gemm bias {} does not broadcast to [{m}, {n}]",
+                        shape_str(&c.shape)
+                    ));
+                }
+                let sc = broadcast_strides(&c.shape, &[m, n]);
+                let zero = [0, 0];
+                for_each_broadcast(&[m, n], &sc, &zero, |k, i, _| y.data[k] = beta * c.data[i]);
+                cb = 1.0;
+            }
+            gemm(*alpha, &a.data, av, &b.data, bv, cb, &mut y.data);
+            Ok(y)
+        }
+        Op::MatMul => {
+            let (a, b) = (ins[0], ins[1]);
+            let MatMulDims {
+                batches,
+                m,
+                k,
+                n,
+                sa,
+                sb,
+                out,
+            } = matmul_dims(a, b)?;
+            let mut y = Tensor::zeros(&out);
+            if sb == 0 {
+                // Fold the batch into the rows.
+                gemm(
+                    1.0,
+                    &a.data,
+                    View::rows(batches * m, k),
+                    &b.data,
+                    View::rows(k, n),
+                    0.0,
+                    &mut y.data,
+                );
+            } else {
+                for i in 0..batches {
+                    gemm(
+                        1.0,
+                        &a.data[i * sa..],
+                        View::rows(m, k),
+                        &b.data[i * sb..],
+                        View::rows(k, n),
+                        0.0,
+                        &mut y.data[i * m * n..],
+                    );
+                }
+            }
+            Ok(y)
+        }
+        Op::Add => bin_forward(Bin::Add, ins[0], ins[1]),
+        Op::Sub => bin_forward(Bin::Sub, ins[0], ins[1]),
+        Op::Mul => bin_forward(Bin::Mul, ins[0], ins[1]),
+        Op::Div => bin_forward(Bin::Div, ins[0], ins[1]),
+        Op::Unary(u) => Ok(unary_forward(*u, ins[0])),
+        Op::Concat { axis: a } => {
+            let r = ins[0].rank();
+            let ax = axis(*a, r)?;
+            for t in ins {
+                if t.rank() != r || (0..r).any(|i| i != ax && t.shape[i] != ins[0].shape[i]) {
+                    return Err(format!(
+                        "Concat on axis {ax}: shapes {} and {} differ off that axis",
+                        shape_str(&ins[0].shape),
+                        shape_str(&t.shape)
+                    ));
+                }
+            }
+            let outer: usize = ins[0].shape[..ax].iter().product();
+            let mut out = ins[0].shape.clone();
+            out[ax] = ins.iter().map(|t| t.shape[ax]).sum();
+            let mut d = Vec::with_capacity(out.iter().product());
+            let chunks: Vec<usize> = ins.iter().map(|t| t.shape[ax..].iter().product()).collect();
+            for o in 0..outer {
+                for (t, &c) in ins.iter().zip(&chunks) {
+                    d.extend_from_slice(&t.data[o * c..(o + 1) * c]);
+                }
+            }
+            Ok(Tensor::new(out, d))
+        }
+        Op::Reshape { .. } | Op::Unsqueeze { .. } | Op::Squeeze { .. } | Op::Flatten { .. } => {
+            let s = view_shape(op, &ins[0].shape)?;
+            Ok(ins[0].clone().reshaped(s))
+        }
+        Op::Transpose { perm } => {
+            let p = default_perm(ins[0].rank(), perm)?;
+            Ok(transpose(ins[0], &p))
+        }
+    }
+}
+
+/// Vector–Jacobian product of one op: gradients of its inputs from the
+/// gradient `g` of its output, for the inputs marked in `need`.
+pub fn backward(
+    op: &Op,
+    ins: &[&Tensor],
+    y: &Tensor,
+    g: &Tensor,
+    need: &[bool],
+) -> Vec<Option<Tensor>> {
+    match op {
+        Op::Gemm {
+            alpha,
+            beta,
+            trans_a,
+            trans_b,
+        } => {
+            let (a, b) = (ins[0], ins[1]);
+            let (av, bv) = gemm_views(a, b, *trans_a, *trans_b).expect("checked in forward");
+            let (m, k, n) = (av.rows, av.cols, bv.cols);
+            let gv = View::rows(m, n);
+            let mut out = vec![None, None, None];
+            if need[0] {
+                let mut ga = Tensor::zeros(&a.shape);
+                if *trans_a {
+                    // dA [K, M] = α op(B) · dYᵀ
+                    gemm(*alpha, &b.data, bv, &g.data, gv.t(), 0.0, &mut ga.data);
+                } else {
+                    // dA [M, K] = α dY · op(B)ᵀ
+                    gemm(*alpha, &g.data, gv, &b.data, bv.t(), 0.0, &mut ga.data);
+                }
+                out[0] = Some(ga);
+            }
+            if need[1] {
+                let mut gb = Tensor::zeros(&b.shape);
+                if *trans_b {
+                    // dB [N, K] = α dYᵀ · op(A)
+                    gemm(*alpha, &g.data, gv.t(), &a.data, av, 0.0, &mut gb.data);
+                } else {
+                    // dB [K, N] = α op(A)ᵀ · dY
+                    gemm(*alpha, &a.data, av.t(), &g.data, gv, 0.0, &mut gb.data);
+                }
+                out[1] = Some(gb);
+            }
+            let _ = k;
+            if ins.len() > 2 && need.get(2) == Some(&true) {
+                out[2] = Some(reduce_to(&g.map(|v| beta * v), &ins[2].shape));
+            }
+            out.truncate(ins.len());
+            out
+        }
+        Op::MatMul => {
+            let (a, b) = (ins[0], ins[1]);
+            let MatMulDims {
+                batches,
+                m,
+                k,
+                n,
+                sa,
+                sb,
+                ..
+            } = matmul_dims(a, b).expect("checked in forward");
+            let mut ga = need[0].then(|| Tensor::zeros(&a.shape));
+            let mut gb = need[1].then(|| Tensor::zeros(&b.shape));
+            if sb == 0 {
+                let (rows, gv) = (batches * m, View::rows(batches * m, n));
+                if let Some(t) = ga.as_mut() {
+                    gemm(
+                        1.0,
+                        &g.data,
+                        gv,
+                        &b.data,
+                        View::rows(k, n).t(),
+                        0.0,
+                        &mut t.data,
+                    );
+                }
+                if let Some(t) = gb.as_mut() {
+                    gemm(
+                        1.0,
+                        &a.data,
+                        View::rows(rows, k).t(),
+                        &g.data,
+                        gv,
+                        0.0,
+                        &mut t.data,
+                    );
+                }
+            } else {
+                for i in 0..batches {
+                    let gs = &g.data[i * m * n..];
+                    if let Some(t) = ga.as_mut() {
+                        gemm(
+                            1.0,
+                            gs,
+                            View::rows(m, n),
+                            &b.data[i * sb..],
+                            View::rows(k, n).t(),
+                            0.0,
+                            &mut t.data[i * sa..],
+                        );
+                    }
+                    if let Some(t) = gb.as_mut() {
+                        gemm(
+                            1.0,
+                            &a.data[i * sa..],
+                            View::rows(m, k).t(),
+                            gs,
+                            View::rows(m, n),
+                            0.0,
+                            &mut t.data[i * sb..],
+                        );
+                    }
+                }
+            }
+            vec![ga, gb]
+        }
+        Op::Add => bin_backward(Bin::Add, ins[0], ins[1], g, need),
+        Op::Sub => bin_backward(Bin::Sub, ins[0], ins[1], g, need),
+        Op::Mul => bin_backward(Bin::Mul, ins[0], ins[1], g, need),
+        Op::Div => bin_backward(Bin::Div, ins[0], ins[1], g, need),
+        Op::Unary(u) => vec![need[0].then(|| unary_backward(*u, ins[0], y, g))],
+        Op::Concat { axis: a } => {
+            let ax = axis(*a, ins[0].rank()).expect("checked in forward");
+            let outer: usize = ins[0].shape[..ax].iter().product();
+            let chunks: Vec<usize> = ins.iter().map(|t| t.shape[ax..].iter().product()).collect();
+            let total: usize = chunks.iter().sum();
+            let mut out: Vec<Option<Tensor>> = ins
+                .iter()
+                .zip(need)
+                .map(|(t, &nd)| nd.then(|| Tensor::zeros(&t.shape)))
+                .collect();
+            for o in 0..outer {
+                let mut off = o * total;
+                for (j, &c) in chunks.iter().enumerate() {
+                    if let Some(t) = out[j].as_mut() {
+                        t.data[o * c..(o + 1) * c].copy_from_slice(&g.data[off..off + c]);
+                    }
+                    off += c;
+                }
+            }
+            out
+        }
+        Op::Reshape { .. } | Op::Unsqueeze { .. } | Op::Squeeze { .. } | Op::Flatten { .. } => {
+            vec![need[0].then(|| g.clone().reshaped(ins[0].shape.clone()))]
+        }
+        Op::Transpose { perm } => {
+            let p = default_perm(ins[0].rank(), perm).expect("checked in forward");
+            let mut inv = vec![0; p.len()];
+            for (i, &pi) in p.iter().enumerate() {
+                inv[pi] = i;
+            }
+            vec![need[0].then(|| transpose(g, &inv))]
+        }
+    }
+}
