@@ -10,15 +10,21 @@
 
 pub mod artifact;
 pub mod automata;
+pub mod bundle;
 pub mod cli;
 pub mod compile;
 pub mod diagnostic;
+pub mod diffusion;
 pub mod env;
+pub mod fsutil;
 pub mod fuzzing;
 pub mod ltl;
 pub mod nn;
+pub mod plot;
 pub mod resolve;
 pub mod rng;
+pub mod runtime;
 pub mod sim;
 pub mod stl;
 pub mod syntax;
+pub mod train;

@@ -76,4 +76,101 @@ impl Artifact {
             })
             .sum()
     }
+
+    /// J and its gradient with respect to every ℓ_k(i) (reverse mode through
+    /// the normalization of P_k, the transition matrices and the potentials).
+    /// With b_N = v and b_k = v + M_{k+1}ᵀ b_{k+1}: ∂J/∂P_k(σ_h) =
+    /// Σ_q α_{k−1}(q) · b_k(δ_hi(q, h)), then through P = u/Σu and the
+    /// product u_h = Π_i (ℓ_i or 1 − ℓ_i).
+    pub fn score_grad(&self, q0: u32, ells: &[Vec<f64>]) -> (f64, Vec<Vec<f64>>) {
+        let n = self.num_states();
+        let l = self.labels.len();
+        let big_n = ells.len();
+        // Forward, keeping α_{k−1}, u_k and P_k.
+        let mut alpha = vec![0.0; n];
+        alpha[q0 as usize] = 1.0;
+        let mut alphas_prev = Vec::with_capacity(big_n);
+        let mut us = Vec::with_capacity(big_n);
+        let mut ps = Vec::with_capacity(big_n);
+        let mut j = 0.0;
+        for ell in ells {
+            let e: Vec<f64> = (0..l)
+                .map(|i| ell.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0))
+                .collect();
+            let u: Vec<f64> = self
+                .sigma_m
+                .iter()
+                .map(|set| {
+                    (0..l).fold(1.0, |acc, i| {
+                        acc * if set.contains(&(i as u32)) {
+                            e[i]
+                        } else {
+                            1.0 - e[i]
+                        }
+                    })
+                })
+                .collect();
+            let p = self.sigma_probabilities(&e);
+            let mut next = vec![0.0; n];
+            for (q, &aq) in alpha.iter().enumerate() {
+                if aq != 0.0 {
+                    for (h, &ph) in p.iter().enumerate() {
+                        next[self.automaton.delta_hi[q][h] as usize] += aq * ph;
+                    }
+                }
+            }
+            alphas_prev.push(std::mem::replace(&mut alpha, next));
+            j += alpha
+                .iter()
+                .zip(&self.potentials)
+                .map(|(x, v)| x * v)
+                .sum::<f64>();
+            us.push((e, u));
+            ps.push(p);
+        }
+        // Backward.
+        let mut grads = vec![vec![0.0; l]; big_n];
+        let mut b = self.potentials.clone();
+        for k in (0..big_n).rev() {
+            let a_prev = &alphas_prev[k];
+            let p = &ps[k];
+            let (e, u) = &us[k];
+            // ∂J/∂P_k(h)
+            let gp: Vec<f64> = (0..self.sigma_m.len())
+                .map(|h| {
+                    (0..n)
+                        .map(|q| a_prev[q] * b[self.automaton.delta_hi[q][h] as usize])
+                        .sum()
+                })
+                .collect();
+            let z: f64 = u.iter().sum();
+            if z > 0.0 {
+                let mean: f64 = gp.iter().zip(p).map(|(g, p)| g * p).sum();
+                for (h, set) in self.sigma_m.iter().enumerate() {
+                    let gu = (gp[h] - mean) / z;
+                    for i in 0..l {
+                        // ∂u_h/∂ℓ_i = ± Π_{j≠i} factor_j
+                        let rest = (0..l).filter(|&jj| jj != i).fold(1.0, |acc, jj| {
+                            acc * if set.contains(&(jj as u32)) {
+                                e[jj]
+                            } else {
+                                1.0 - e[jj]
+                            }
+                        });
+                        let sign = if set.contains(&(i as u32)) { 1.0 } else { -1.0 };
+                        grads[k][i] += gu * sign * rest;
+                    }
+                }
+            }
+            // b_{k−1} = v + M_kᵀ b_k
+            let mut nb = self.potentials.clone();
+            for q in 0..n {
+                nb[q] += (0..self.sigma_m.len())
+                    .map(|h| p[h] * b[self.automaton.delta_hi[q][h] as usize])
+                    .sum::<f64>();
+            }
+            b = nb;
+        }
+        (j, grads)
+    }
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use super::{finish, load_env, run_with_big_stack, sim};
+use super::{finish, load_env, run_with_big_stack, runtime, sim};
 use crate::env::Env;
 
 #[derive(Parser, Debug)]
@@ -68,6 +68,103 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Train the policy and both world models from scripted demonstrations
+    /// and export them as a model bundle (ONNX + manifest).
+    Train {
+        /// The env (toy-squares).
+        #[arg(long)]
+        env: String,
+        /// The bundle folder to write.
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// A small, fast configuration (for tests; not a useful policy).
+        #[arg(long)]
+        tiny: bool,
+        /// Override the policy's training steps.
+        #[arg(long)]
+        policy_steps: Option<usize>,
+        /// Override the world models' training steps (hi and lo).
+        #[arg(long)]
+        world_steps: Option<usize>,
+        /// Override the learning rate.
+        #[arg(long)]
+        lr: Option<f64>,
+    },
+    /// Guided rollouts of a compiled spec with a model bundle.
+    Run {
+        /// The guidance artifact (from `hint2c compile`).
+        #[arg(long)]
+        artifact: PathBuf,
+        /// The model bundle folder.
+        #[arg(long)]
+        bundle: PathBuf,
+        #[arg(long, default_value_t = 10)]
+        episodes: usize,
+        /// Seed of episode 0 (episode k uses seed + k: the same starts for every guide).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// hint2, none (the base policy) or stl-gpc (rank K samples by STL robustness).
+        #[arg(long, default_value = "hint2")]
+        guide: String,
+        /// hint2's use of the score: select (best of K) or gradient (Eq. 3).
+        #[arg(long, default_value = "select")]
+        mode: String,
+        /// Candidate chunks per decision (K).
+        #[arg(long, default_value_t = 32)]
+        candidates: usize,
+        /// Step limit of an episode (undecided beyond it); default 100 per
+        /// unit of automaton distance (twice for recurrence specs).
+        #[arg(long)]
+        max_steps: Option<usize>,
+        /// Write the results as JSON.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Draw the map and the trajectories (PNG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Only the summary line.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// The paper's Toy Squares experiment: chain specs of automaton distance
+    /// 1–8 and the rich spec, each guide on the same episodes; writes JSON, a
+    /// Markdown table and an SVG figure.
+    Eval {
+        /// The experiment (toy-squares).
+        env: String,
+        #[arg(long, default_value = "models/toy-squares")]
+        bundle: PathBuf,
+        #[arg(long, default_value_t = 100)]
+        episodes: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Comma-separated guides.
+        #[arg(long, default_value = "hint2,none,stl-gpc")]
+        guides: String,
+        #[arg(long, default_value = "docs/results/toy-squares.json")]
+        out: PathBuf,
+        #[arg(long, default_value = "docs/results/toy-squares.md")]
+        table: PathBuf,
+        #[arg(long, default_value = "docs/img/toy-squares.svg")]
+        figure: PathBuf,
+    },
+    /// Benchmark one guided decision (sampling, scoring, low-level steps) and
+    /// the models' forward passes.
+    BenchGuide {
+        #[arg(long)]
+        artifact: PathBuf,
+        #[arg(long, default_value = "models/toy-squares")]
+        bundle: PathBuf,
+        #[arg(long, default_value_t = 100)]
+        decisions: usize,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Also write the numbers as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
 }
 
 /// Runs `hint2` with the process arguments; returns the exit code.
@@ -106,6 +203,66 @@ pub fn main() -> i32 {
                 noise,
             }),
             Command::BenchEnv { env, steps, seed } => sim::bench_env(&env, steps, seed),
+            Command::Train {
+                env,
+                out,
+                seed,
+                tiny,
+                policy_steps,
+                world_steps,
+                lr,
+            } => runtime::train(&env, &out, seed, tiny, policy_steps, world_steps, lr),
+            Command::Run {
+                artifact,
+                bundle,
+                episodes,
+                seed,
+                guide,
+                mode,
+                candidates,
+                max_steps,
+                out,
+                plot,
+                quiet,
+            } => runtime::run(runtime::RunArgs {
+                artifact,
+                bundle,
+                episodes,
+                seed,
+                guide,
+                mode,
+                candidates,
+                max_steps,
+                out,
+                plot,
+                quiet,
+            }),
+            Command::Eval {
+                env,
+                bundle,
+                episodes,
+                seed,
+                guides,
+                out,
+                table,
+                figure,
+            } => runtime::eval(runtime::EvalArgs {
+                env,
+                bundle,
+                episodes,
+                seed,
+                guides,
+                out,
+                table,
+                figure,
+            }),
+            Command::BenchGuide {
+                artifact,
+                bundle,
+                decisions,
+                seed,
+                json,
+            } => runtime::bench_guide(&artifact, &bundle, decisions, seed, json.as_deref()),
         })
     })
 }

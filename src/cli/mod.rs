@@ -7,6 +7,7 @@
 
 pub mod hint2;
 pub mod hint2c;
+pub mod runtime;
 pub mod sim;
 
 use std::path::Path;
@@ -82,19 +83,6 @@ pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder,
 /// then a rename, so a reader never sees half a file.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            Failure::usage(format!("cannot write `{}`: {e}", path.display()))
-        })
+    crate::fsutil::write_atomic(path, bytes)
+        .map_err(|e| Failure::usage(format!("cannot write `{}`: {e}", path.display())))
 }

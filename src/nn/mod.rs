@@ -7,6 +7,7 @@
 //!
 //! Part of the runtime side: it imports nothing of the compiler.
 
+pub mod adam;
 pub mod builder;
 pub mod exec;
 pub mod gemm;

@@ -1,3 +1,4 @@
-//! Simulated environments: [`calvin`] (calvin-ur5e).
+//! Simulated environments: [`calvin`] (calvin-ur5e, MuJoCo) and [`toy`] (toy-squares).
 
 pub mod calvin;
+pub mod toy;

@@ -333,6 +333,51 @@ fn proposition_1_holds_numerically() {
     );
 }
 
+/// ∂J/∂ℓ (the high-level guidance gradient) equals finite differences, on
+/// artifacts with one and with several labels per letter of Σ_M.
+#[test]
+fn score_gradient_equals_finite_differences() {
+    let mut rng = Rng(0x5c07e);
+    for (spec, env) in [
+        (
+            "specs/toy-squares/chain-4.spec",
+            "specs/toy-squares/env.json",
+        ),
+        ("specs/calvin/branched.spec", "specs/calvin/env.json"),
+        ("specs/toy-squares/rich.spec", "specs/toy-squares/env.json"),
+    ] {
+        let (a, _) = compile_spec(&root().join(spec), &root().join(env));
+        for trial in 0..20 {
+            let q0 = (trial as u32) % a.automaton.states;
+            let n = 1 + trial % 3;
+            let ells: Vec<Vec<f64>> = (0..n)
+                .map(|_| {
+                    (0..a.labels.len())
+                        .map(|_| 0.05 + 0.9 * rng.unit())
+                        .collect()
+                })
+                .collect();
+            let (j, g) = a.score_grad(q0, &ells);
+            assert!((j - a.score(q0, &ells)).abs() < 1e-12, "{spec}: J");
+            for k in 0..n {
+                for i in 0..a.labels.len() {
+                    let h = 1e-6;
+                    let mut up = ells.clone();
+                    up[k][i] += h;
+                    let mut down = ells.clone();
+                    down[k][i] -= h;
+                    let fd = (a.score(q0, &up) - a.score(q0, &down)) / (2.0 * h);
+                    assert!(
+                        (fd - g[k][i]).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "{spec} q{q0} ∂J/∂ℓ_{k}({i}): analytic {}, finite differences {fd}",
+                        g[k][i]
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// The safety robustness of a predicted trajectory along the rich spec's
 /// automaton is the depth-from-the-discs of the spec's comment, computed here
 /// from the geometry alone: ρ = min over steps and discs of ‖s − c‖ − r, every

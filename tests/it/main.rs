@@ -14,5 +14,6 @@ mod nn;
 mod parse;
 mod robustness;
 mod roundtrip;
+mod runtime;
 mod specs;
 mod tidy;

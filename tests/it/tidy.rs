@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 use crate::common::root;
 
 fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    if dir.is_file() {
+        return vec![dir.to_path_buf()];
+    }
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -25,7 +28,20 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn the_runtime_side_does_not_import_the_compiler() {
-    const RUNTIME: &[&str] = &["src/artifact", "src/stl", "src/sim"];
+    const RUNTIME: &[&str] = &[
+        "src/artifact",
+        "src/stl",
+        "src/sim",
+        "src/nn",
+        "src/diffusion",
+        "src/bundle",
+        "src/runtime",
+        "src/train",
+        "src/plot.rs",
+        "src/rng.rs",
+        "src/fsutil.rs",
+        "src/cli/runtime.rs",
+    ];
     const COMPILER: &[&str] = &[
         "syntax",
         "resolve",

@@ -1,0 +1,698 @@
+//! The model bundle (`hint2-bundle`, version 1): a folder with
+//! `manifest.json` and three ONNX models, the export contract for users who
+//! bring their own policy and world models (`docs/bundle.md`).
+//!
+//! - `policy.onnx`: `obs` [B, T_o, S], `sample` [B, H, A], `timestep` [B] →
+//!   `noise` [B, H, A] (an unconditioned ε-prediction diffusion policy);
+//! - `hi.onnx`: `state` [B, S], `label` [B, L], `actions` [B, C, A] →
+//!   `logits` [B, N, L] (the next N distinct label sets after the current one);
+//! - `lo.onnx`: `state` [B, S], `action` [B, A] → `delta` [B, S] (the
+//!   normalized state change of one step).
+//!
+//! States, actions and deltas are min–max normalized to [−1, 1] with the
+//! manifest's statistics; labels are 0/1 in the manifest's label order.
+//!
+//! The loader checks the format and version, every size, the files' SHA-256,
+//! that each model's inputs and outputs have the contract's names and shapes,
+//! and runs each model once on a batch of two; [`Bundle::check_artifact`]
+//! checks that an artifact speaks about the same labels and Σ_M. Every refusal
+//! names the file and the field.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::artifact::Artifact;
+use crate::diffusion::{Method, Schedule};
+use crate::fsutil::write_atomic;
+use crate::nn::{Graph, Tensor};
+
+pub const FORMAT: &str = "hint2-bundle";
+pub const VERSION: u64 = 1;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    pub format: String,
+    pub version: u64,
+    pub env_id: String,
+    #[serde(default)]
+    pub description: String,
+    /// AP_hi in model order (the `label` input and the `logits` output).
+    pub labels: Vec<String>,
+    /// Σ_M: the feasible label sets, label indices increasing.
+    pub sigma_m: Vec<Vec<u32>>,
+    pub state_dim: usize,
+    pub action_dim: usize,
+    pub obs_horizon: usize,
+    pub pred_horizon: usize,
+    pub exec_horizon: usize,
+    /// Actions per chunk that `hi` reads (C).
+    pub hi_chunk: usize,
+    /// Label segments that `hi` predicts (N).
+    pub hi_segments: usize,
+    pub normalization: Normalization,
+    pub scheduler: SchedulerSpec,
+    pub models: Models,
+    /// How the models were made (free-form, for provenance).
+    #[serde(default)]
+    pub training: serde_json::Value,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    pub min: Vec<f32>,
+    pub max: Vec<f32>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Normalization {
+    pub state: Range,
+    pub action: Range,
+    pub delta: Range,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SchedulerSpec {
+    pub train_steps: usize,
+    pub beta_schedule: String,
+    pub prediction: String,
+    pub clip_sample: bool,
+    /// The default sampler at run time.
+    pub inference: Method,
+    pub inference_steps: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Models {
+    pub policy: ModelFile,
+    pub hi: ModelFile,
+    pub lo: ModelFile,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    pub file: String,
+    pub sha256: String,
+    pub inputs: Vec<TensorSpec>,
+    pub outputs: Vec<TensorSpec>,
+}
+
+/// A named tensor and its shape; `"batch"` marks the free batch dimension.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TensorSpec {
+    pub name: String,
+    pub shape: Vec<serde_json::Value>,
+}
+
+/// A loaded, checked bundle.
+#[derive(Clone, Debug)]
+pub struct Bundle {
+    pub dir: PathBuf,
+    pub manifest: Manifest,
+    pub policy: Graph,
+    pub hi: Graph,
+    pub lo: Graph,
+    pub schedule: Schedule,
+}
+
+/// A problem with a bundle: where (file and field) and what.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BundleError {
+    pub at: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for BundleError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.at, self.message)
+    }
+}
+
+impl std::error::Error for BundleError {}
+
+fn bad<T>(at: impl Into<String>, message: impl Into<String>) -> Result<T, BundleError> {
+    Err(BundleError {
+        at: at.into(),
+        message: message.into(),
+    })
+}
+
+/// SHA-256 of bytes, as lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Tensor names with their shapes (`None` = the batch dimension).
+pub type Signature = Vec<(&'static str, Vec<Option<usize>>)>;
+
+impl Manifest {
+    /// The contract's inputs and outputs of each model: (name, shape with None = batch).
+    pub fn contract(&self, which: &str) -> (Signature, Signature) {
+        let (s, a, l) = (self.state_dim, self.action_dim, self.labels.len());
+        match which {
+            "policy" => (
+                vec![
+                    ("obs", vec![None, Some(self.obs_horizon), Some(s)]),
+                    ("sample", vec![None, Some(self.pred_horizon), Some(a)]),
+                    ("timestep", vec![None]),
+                ],
+                vec![("noise", vec![None, Some(self.pred_horizon), Some(a)])],
+            ),
+            "hi" => (
+                vec![
+                    ("state", vec![None, Some(s)]),
+                    ("label", vec![None, Some(l)]),
+                    ("actions", vec![None, Some(self.hi_chunk), Some(a)]),
+                ],
+                vec![("logits", vec![None, Some(self.hi_segments), Some(l)])],
+            ),
+            _ => (
+                vec![
+                    ("state", vec![None, Some(s)]),
+                    ("action", vec![None, Some(a)]),
+                ],
+                vec![("delta", vec![None, Some(s)])],
+            ),
+        }
+    }
+
+    fn validate(&self) -> Result<(), BundleError> {
+        let at = "manifest.json";
+        let f = |field: &str| format!("{at}: field `{field}`");
+        if self.format != FORMAT {
+            return bad(
+                f("format"),
+                format!("expected \"{FORMAT}\", found \"{}\"", self.format),
+            );
+        }
+        if self.version != VERSION {
+            return bad(
+                f("version"),
+                format!(
+                    "unsupported version {}; this hint2 reads version {VERSION}",
+                    self.version
+                ),
+            );
+        }
+        for (name, v) in [
+            ("state_dim", self.state_dim),
+            ("action_dim", self.action_dim),
+            ("obs_horizon", self.obs_horizon),
+            ("pred_horizon", self.pred_horizon),
+            ("exec_horizon", self.exec_horizon),
+            ("hi_chunk", self.hi_chunk),
+            ("hi_segments", self.hi_segments),
+        ] {
+            if v == 0 || v > 4096 {
+                return bad(f(name), format!("{v} is not a size in 1..=4096"));
+            }
+        }
+        if self.exec_horizon > self.pred_horizon {
+            return bad(
+                f("exec_horizon"),
+                format!(
+                    "{} exceeds pred_horizon {}",
+                    self.exec_horizon, self.pred_horizon
+                ),
+            );
+        }
+        if self.hi_chunk > self.pred_horizon {
+            return bad(
+                f("hi_chunk"),
+                format!(
+                    "{} exceeds pred_horizon {}",
+                    self.hi_chunk, self.pred_horizon
+                ),
+            );
+        }
+        if self.labels.is_empty() || self.labels.len() > 64 {
+            return bad(f("labels"), "between 1 and 64 labels are needed");
+        }
+        for (i, l) in self.labels.iter().enumerate() {
+            if l.is_empty() || self.labels[..i].contains(l) {
+                return bad(
+                    f(&format!("labels[{i}]")),
+                    format!("\"{l}\" is empty or repeated"),
+                );
+            }
+        }
+        if self.sigma_m.is_empty() {
+            return bad(f("sigma_m"), "Σ_M is empty");
+        }
+        for (h, set) in self.sigma_m.iter().enumerate() {
+            if set.windows(2).any(|w| w[0] >= w[1])
+                || set.iter().any(|&i| i as usize >= self.labels.len())
+            {
+                return bad(
+                    f(&format!("sigma_m[{h}]")),
+                    "label indices must be increasing and below the number of labels",
+                );
+            }
+        }
+        let n = &self.normalization;
+        for (name, r, d) in [
+            ("state", &n.state, self.state_dim),
+            ("action", &n.action, self.action_dim),
+            ("delta", &n.delta, self.state_dim),
+        ] {
+            if r.min.len() != d || r.max.len() != d {
+                return bad(
+                    f(&format!("normalization.{name}")),
+                    format!(
+                        "{} minima and {} maxima for {d} components",
+                        r.min.len(),
+                        r.max.len()
+                    ),
+                );
+            }
+            if let Some(i) = (0..d)
+                .find(|&i| !(r.min[i].is_finite() && r.max[i].is_finite() && r.max[i] >= r.min[i]))
+            {
+                return bad(
+                    f(&format!("normalization.{name}")),
+                    format!("component {i}: need finite min ≤ max"),
+                );
+            }
+        }
+        let s = &self.scheduler;
+        if s.train_steps == 0 || s.train_steps > 10_000 {
+            return bad(
+                f("scheduler.train_steps"),
+                format!("{} is not in 1..=10000", s.train_steps),
+            );
+        }
+        if s.beta_schedule != "squaredcos_cap_v2" {
+            return bad(
+                f("scheduler.beta_schedule"),
+                format!(
+                    "\"{}\": only \"squaredcos_cap_v2\" is supported",
+                    s.beta_schedule
+                ),
+            );
+        }
+        if s.prediction != "epsilon" {
+            return bad(
+                f("scheduler.prediction"),
+                format!("\"{}\": only \"epsilon\" is supported", s.prediction),
+            );
+        }
+        if !s.clip_sample {
+            return bad(
+                f("scheduler.clip_sample"),
+                "only clip_sample = true is supported",
+            );
+        }
+        if s.inference_steps == 0 || s.inference_steps > s.train_steps {
+            return bad(
+                f("scheduler.inference_steps"),
+                format!("{} is not in 1..={}", s.inference_steps, s.train_steps),
+            );
+        }
+        Ok(())
+    }
+
+    /// Normalizes a raw value into [−1, 1] (a constant component maps to 0).
+    pub fn normalize(r: &Range, x: &[f64]) -> Vec<f32> {
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let (lo, hi) = (f64::from(r.min[i]), f64::from(r.max[i]));
+                if hi > lo {
+                    (2.0 * (v - lo) / (hi - lo) - 1.0) as f32
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    pub fn denormalize(r: &Range, x: &[f32]) -> Vec<f64> {
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let (lo, hi) = (f64::from(r.min[i]), f64::from(r.max[i]));
+                if hi > lo {
+                    (f64::from(v) + 1.0) / 2.0 * (hi - lo) + lo
+                } else {
+                    lo
+                }
+            })
+            .collect()
+    }
+
+    /// d(raw)/d(normalized) per component.
+    pub fn scale(r: &Range) -> Vec<f64> {
+        r.min
+            .iter()
+            .zip(&r.max)
+            .map(|(&lo, &hi)| (f64::from(hi) - f64::from(lo)) / 2.0)
+            .collect()
+    }
+}
+
+fn spec_shape(dims: &[Option<usize>]) -> Vec<serde_json::Value> {
+    dims.iter()
+        .map(|d| match d {
+            Some(n) => serde_json::json!(n),
+            None => serde_json::json!("batch"),
+        })
+        .collect()
+}
+
+fn parse_shape(v: &[serde_json::Value]) -> Option<Vec<Option<usize>>> {
+    v.iter()
+        .map(|x| match x {
+            serde_json::Value::String(s) if s == "batch" => Some(None),
+            x => x.as_u64().map(|n| Some(n as usize)),
+        })
+        .collect()
+}
+
+impl Bundle {
+    /// Loads and checks a bundle folder.
+    pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
+        let mpath = dir.join("manifest.json");
+        let text = std::fs::read_to_string(&mpath)
+            .or_else(|e| bad(mpath.display().to_string(), format!("cannot read: {e}")))?;
+        let value: serde_json::Value = serde_json::from_str(&text).or_else(|e| {
+            bad(
+                "manifest.json",
+                format!(
+                    "invalid JSON at line {}, column {}: {e}",
+                    e.line(),
+                    e.column()
+                ),
+            )
+        })?;
+        // Format and version first, so that another file or version is named as such.
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(FORMAT) => {}
+            Some(other) => {
+                return bad(
+                    "manifest.json: field `format`",
+                    format!("expected \"{FORMAT}\", found \"{other}\""),
+                );
+            }
+            None => {
+                return bad(
+                    "manifest.json: field `format`",
+                    format!("missing; expected \"{FORMAT}\""),
+                );
+            }
+        }
+        match value.get("version").and_then(|x| x.as_u64()) {
+            Some(VERSION) => {}
+            Some(n) => {
+                return bad(
+                    "manifest.json: field `version`",
+                    format!("unsupported version {n}; this hint2 reads version {VERSION}"),
+                );
+            }
+            None => {
+                return bad(
+                    "manifest.json: field `version`",
+                    "missing or not an integer",
+                );
+            }
+        }
+        let manifest: Manifest =
+            serde_json::from_value(value).or_else(|e| bad("manifest.json", e.to_string()))?;
+        manifest.validate()?;
+        let load = |which: &str, mf: &ModelFile| -> Result<Graph, BundleError> {
+            let at = format!("manifest.json: field `models.{which}`");
+            if mf.file.contains('/') || mf.file.contains('\\') || mf.file.starts_with('.') {
+                return bad(
+                    format!("{at}.file"),
+                    format!(
+                        "\"{}\" must be a plain file name in the bundle folder",
+                        mf.file
+                    ),
+                );
+            }
+            let path = dir.join(&mf.file);
+            let bytes = std::fs::read(&path)
+                .or_else(|e| bad(path.display().to_string(), format!("cannot read: {e}")))?;
+            let digest = sha256_hex(&bytes);
+            if digest != mf.sha256.to_ascii_lowercase() {
+                return bad(
+                    mf.file.clone(),
+                    format!(
+                        "SHA-256 {digest} does not match the manifest's {} (the file changed, or the manifest is stale)",
+                        mf.sha256
+                    ),
+                );
+            }
+            let g = Graph::from_onnx_bytes(&bytes).or_else(|e| bad(mf.file.clone(), e.0))?;
+            let (ins, outs) = manifest.contract(which);
+            let check = |kind: &str,
+                         declared: &[TensorSpec],
+                         want: &[(&str, Vec<Option<usize>>)],
+                         actual: Vec<(String, Vec<Option<usize>>)>|
+             -> Result<(), BundleError> {
+                if declared.len() != want.len() {
+                    return bad(
+                        format!("{at}.{kind}"),
+                        format!(
+                            "{} {kind} declared, the contract has {}",
+                            declared.len(),
+                            want.len()
+                        ),
+                    );
+                }
+                for (k, ((name, shape), d)) in want.iter().zip(declared).enumerate() {
+                    let ds = parse_shape(&d.shape);
+                    if d.name != *name || ds.as_deref() != Some(shape.as_slice()) {
+                        return bad(
+                            format!("{at}.{kind}[{k}]"),
+                            format!(
+                                "declared `{}` {:?}; the contract needs `{name}` {}",
+                                d.name,
+                                d.shape,
+                                serde_json::Value::from(spec_shape(shape))
+                            ),
+                        );
+                    }
+                    match actual.iter().find(|(n, _)| n == name) {
+                        None => {
+                            return bad(
+                                mf.file.clone(),
+                                format!("the model has no {} `{name}`", &kind[..kind.len() - 1]),
+                            );
+                        }
+                        Some((_, s)) if !s.is_empty() && s != shape => {
+                            return bad(
+                                mf.file.clone(),
+                                format!(
+                                    "{} `{name}` has shape {}, the manifest says {}",
+                                    &kind[..kind.len() - 1],
+                                    serde_json::Value::from(spec_shape(s)),
+                                    serde_json::Value::from(spec_shape(shape))
+                                ),
+                            );
+                        }
+                        _ => {}
+                    }
+                }
+                Ok(())
+            };
+            check(
+                "inputs",
+                &mf.inputs,
+                &ins,
+                g.inputs
+                    .iter()
+                    .map(|p| (p.name.clone(), p.dims.clone()))
+                    .collect(),
+            )?;
+            check(
+                "outputs",
+                &mf.outputs,
+                &outs,
+                g.outputs
+                    .iter()
+                    .map(|(p, _)| (p.name.clone(), p.dims.clone()))
+                    .collect(),
+            )?;
+            if g.inputs.len() != ins.len() {
+                return bad(
+                    mf.file.clone(),
+                    format!("{} inputs; the contract has {}", g.inputs.len(), ins.len()),
+                );
+            }
+            // A dry run on a batch of two, in the contract's input order.
+            let feeds: Vec<Tensor> = ins
+                .iter()
+                .map(|(_, s)| Tensor::zeros(&s.iter().map(|d| d.unwrap_or(2)).collect::<Vec<_>>()))
+                .collect();
+            let order: Vec<usize> = g
+                .inputs
+                .iter()
+                .map(|p| ins.iter().position(|(n, _)| *n == p.name).unwrap_or(0))
+                .collect();
+            let feeds: Vec<Tensor> = order.iter().map(|&i| feeds[i].clone()).collect();
+            let out = g
+                .run(feeds)
+                .or_else(|e| bad(mf.file.clone(), format!("a test run failed: {e}")))?;
+            for ((name, shape), (p, _)) in outs.iter().zip(&g.outputs) {
+                let want: Vec<usize> = shape.iter().map(|d| d.unwrap_or(2)).collect();
+                let k = g
+                    .outputs
+                    .iter()
+                    .position(|(q, _)| q.name == *name)
+                    .unwrap_or(0);
+                if out[k].shape != want {
+                    return bad(
+                        mf.file.clone(),
+                        format!(
+                            "output `{}` has shape {:?} on a batch of 2, expected {want:?}",
+                            p.name, out[k].shape
+                        ),
+                    );
+                }
+            }
+            Ok(reorder_inputs(g, &ins))
+        };
+        let policy = load("policy", &manifest.models.policy)?;
+        let hi = load("hi", &manifest.models.hi)?;
+        let lo = load("lo", &manifest.models.lo)?;
+        let schedule = Schedule::squaredcos_cap_v2(manifest.scheduler.train_steps);
+        Ok(Bundle {
+            dir: dir.to_path_buf(),
+            manifest,
+            policy,
+            hi,
+            lo,
+            schedule,
+        })
+    }
+
+    /// Does the artifact speak about the same labels, Σ_M, state and env?
+    pub fn check_artifact(&self, a: &Artifact) -> Result<(), BundleError> {
+        let m = &self.manifest;
+        if a.labels != m.labels {
+            return bad(
+                "artifact and bundle",
+                format!(
+                    "labels differ: the artifact has [{}], the bundle [{}] (compile the spec against the bundle's env)",
+                    a.labels.join(", "),
+                    m.labels.join(", ")
+                ),
+            );
+        }
+        let mut sa = a.sigma_m.clone();
+        let mut sb = m.sigma_m.clone();
+        sa.sort();
+        sb.sort();
+        if sa != sb {
+            return bad(
+                "artifact and bundle",
+                "Σ_M differs (the feasible label sets of the env)".to_string(),
+            );
+        }
+        if let Some(d) = a.source.state_dim {
+            if d as usize != m.state_dim {
+                return bad(
+                    "artifact and bundle",
+                    format!(
+                        "the artifact's atoms read a state of {d} components, the bundle's is {}",
+                        m.state_dim
+                    ),
+                );
+            }
+        }
+        if let Some(id) = &a.source.env_id {
+            if *id != m.env_id {
+                return bad(
+                    "artifact and bundle",
+                    format!(
+                        "the artifact is for env `{id}`, the bundle for `{}`",
+                        m.env_id
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes a bundle atomically: the models, then the manifest with their
+    /// hashes, each through a temporary file and a rename.
+    pub fn write(
+        dir: &Path,
+        mut manifest: Manifest,
+        graphs: [(&str, &Graph); 3],
+    ) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        for (which, g) in graphs {
+            let bytes = g
+                .to_onnx(&format!("hint2 {which} model for {}", manifest.env_id))
+                .encode();
+            let file = format!("{which}.onnx");
+            write_atomic(&dir.join(&file), &bytes)?;
+            let (ins, outs) = manifest.contract(which);
+            let spec = |v: &[(&str, Vec<Option<usize>>)]| -> Vec<TensorSpec> {
+                v.iter()
+                    .map(|(n, s)| TensorSpec {
+                        name: n.to_string(),
+                        shape: spec_shape(s),
+                    })
+                    .collect()
+            };
+            let mf = ModelFile {
+                file,
+                sha256: sha256_hex(&bytes),
+                inputs: spec(&ins),
+                outputs: spec(&outs),
+            };
+            match which {
+                "policy" => manifest.models.policy = mf,
+                "hi" => manifest.models.hi = mf,
+                _ => manifest.models.lo = mf,
+            }
+        }
+        let mut text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
+        text.push('\n');
+        write_atomic(&dir.join("manifest.json"), text.as_bytes())
+    }
+}
+
+/// Puts a graph's inputs in the contract's order (renumbering slots), so
+/// that callers feed tensors positionally.
+fn reorder_inputs(mut g: Graph, want: &[(&str, Vec<Option<usize>>)]) -> Graph {
+    let perm: Vec<usize> = want
+        .iter()
+        .map(|(n, _)| g.inputs.iter().position(|p| p.name == *n).expect("checked"))
+        .collect();
+    if perm.iter().enumerate().all(|(i, &p)| i == p) {
+        return g;
+    }
+    // new slot i ← old slot perm[i]; inverse for remapping references.
+    let mut old_to_new = vec![0; perm.len()];
+    for (new, &old) in perm.iter().enumerate() {
+        old_to_new[old] = new;
+    }
+    let ni = g.inputs.len();
+    let remap = |s: usize| if s < ni { old_to_new[s] } else { s };
+    g.inputs = perm.iter().map(|&o| g.inputs[o].clone()).collect();
+    let names: Vec<String> = perm.iter().map(|&o| g.names[o].clone()).collect();
+    g.names.splice(0..ni, names);
+    for s in &mut g.steps {
+        for i in &mut s.inputs {
+            *i = remap(*i);
+        }
+    }
+    for (_, s) in &mut g.outputs {
+        *s = remap(*s);
+    }
+    g
+}

@@ -1,0 +1,754 @@
+//! The runtime's commands: `train` (bundle from demonstrations), `run`
+//! (guided rollouts), `eval` (the paper's Toy Squares experiment) and
+//! `bench-guide` (time per guided decision).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::Failure;
+use crate::artifact::Artifact;
+use crate::bundle::Bundle;
+use crate::rng::Rng;
+use crate::runtime::episode::{self, Episode, Outcome};
+use crate::runtime::{Controller, Guide, Mode, Options, Timings};
+use crate::sim::toy;
+use crate::train;
+
+/// `hint2 train --env ENV --out DIR`.
+pub(crate) fn train(
+    env: &str,
+    out: &Path,
+    seed: u64,
+    tiny: bool,
+    policy_steps: Option<usize>,
+    world_steps: Option<usize>,
+    lr: Option<f64>,
+) -> Result<(), Failure> {
+    if env != crate::sim::toy::ID {
+        return Err(Failure::usage(format!(
+            "unknown env `{env}` for training (available: {})",
+            crate::sim::toy::ID
+        )));
+    }
+    let mut cfg = if tiny {
+        train::Config::tiny()
+    } else {
+        train::Config::toy_squares()
+    };
+    cfg.seed = seed;
+    if let Some(n) = policy_steps {
+        cfg.policy_steps = n;
+    }
+    if let Some(n) = world_steps {
+        cfg.hi_steps = n;
+        cfg.lo_steps = n;
+    }
+    if let Some(x) = lr {
+        if !(x > 0.0 && x < 1.0) {
+            return Err(Failure::usage(format!(
+                "--lr {x}: expected a rate in (0, 1)"
+            )));
+        }
+        cfg.lr = x;
+    }
+    let summary =
+        train::toy_squares(&cfg, out, &mut |line| eprintln!("{line}")).map_err(Failure::usage)?;
+    eprintln!(
+        "wrote the bundle to {} in {:.0} s ({})",
+        out.display(),
+        summary.seconds,
+        summary.final_loss
+    );
+    Ok(())
+}
+
+/// `hint2 run` arguments.
+pub(crate) struct RunArgs {
+    pub artifact: PathBuf,
+    pub bundle: PathBuf,
+    pub episodes: usize,
+    pub seed: u64,
+    pub guide: String,
+    pub mode: String,
+    pub candidates: usize,
+    /// None: [`auto_max_steps`].
+    pub max_steps: Option<usize>,
+    pub out: Option<PathBuf>,
+    pub plot: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+/// The results of a batch of episodes (what `--out` writes).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunResults {
+    pub guide: String,
+    pub mode: String,
+    pub spec: String,
+    pub artifact: String,
+    pub bundle: String,
+    pub env: String,
+    pub seed: u64,
+    pub candidates: usize,
+    pub max_steps: usize,
+    pub episodes: usize,
+    pub satisfied: usize,
+    pub violated: usize,
+    pub undecided: usize,
+    pub rate: f64,
+    /// Wilson score interval at 95%.
+    pub ci95: [f64; 2],
+    pub mean_steps: f64,
+    pub timings: Timings,
+    pub per_episode: Vec<EpisodeRow>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EpisodeRow {
+    pub seed: u64,
+    pub outcome: Outcome,
+    pub steps: usize,
+}
+
+/// Wilson score interval for k successes of n at 95%.
+pub fn wilson(k: usize, n: usize) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let (n, p, z) = (n as f64, k as f64 / n as f64, 1.959_963_984_540_054f64);
+    let d = 1.0 + z * z / n;
+    let c = (p + z * z / (2.0 * n)) / d;
+    let h = z * ((p * (1.0 - p) + z * z / (4.0 * n)) / n).sqrt() / d;
+    [(c - h).max(0.0), (c + h).min(1.0)]
+}
+
+pub(crate) fn load_artifact(path: &Path) -> Result<Artifact, Failure> {
+    let text = super::read_file(path, "artifact")?;
+    Artifact::from_json(&text)
+        .map_err(|e| Failure::usage(format!("artifact `{}`: {e}", path.display())))
+}
+
+pub(crate) fn load_bundle(dir: &Path) -> Result<Bundle, Failure> {
+    Bundle::load(dir).map_err(|e| Failure::usage(format!("bundle `{}`: {e}", dir.display())))
+}
+
+/// A progress line on stderr: redrawn in place on a terminal, every tenth otherwise.
+struct Progress {
+    total: usize,
+    tty: bool,
+    quiet: bool,
+}
+
+impl Progress {
+    fn show(&self, done: usize, satisfied: usize, label: &str) {
+        if self.quiet {
+            return;
+        }
+        let width = 30;
+        let filled = (done * width).checked_div(self.total).unwrap_or(width);
+        let line = format!(
+            "{label} [{}{}] {done}/{} episodes, {satisfied} satisfied",
+            "#".repeat(filled),
+            " ".repeat(width - filled),
+            self.total
+        );
+        if self.tty {
+            eprint!("\r{line}");
+            if done == self.total {
+                eprintln!();
+            }
+        } else if done == self.total || (self.total >= 10 && done % (self.total / 10) == 0) {
+            eprintln!("{line}");
+        }
+    }
+}
+
+/// How many episodes to run, from which seed, for how long.
+pub(crate) struct Batch {
+    pub episodes: usize,
+    pub seed: u64,
+    pub max_steps: usize,
+}
+
+/// Runs episodes of one artifact with one guide (shared by `run` and `eval`).
+pub(crate) fn run_episodes(
+    artifact: &Artifact,
+    bundle: &Bundle,
+    opts: &Options,
+    batch: Batch,
+    label: &str,
+    quiet: bool,
+) -> Result<(Vec<(u64, Episode)>, Timings), Failure> {
+    if bundle.manifest.env_id != toy::ID {
+        return Err(Failure::usage(format!(
+            "bundle `{}` is for env `{}`; guided rollouts run on {} (calvin-ur5e rollouts come with its trained bundle)",
+            bundle.dir.display(),
+            bundle.manifest.env_id,
+            toy::ID
+        )));
+    }
+    let Batch {
+        episodes,
+        seed,
+        max_steps,
+    } = batch;
+    let progress = Progress {
+        total: episodes,
+        tty: std::io::stderr().is_terminal(),
+        quiet,
+    };
+    let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
+    let mut out = Vec::with_capacity(episodes);
+    let mut timings = Timings::default();
+    let mut satisfied = 0;
+    progress.show(0, 0, label);
+    for i in 0..episodes {
+        let ep_seed = seed.wrapping_add(i as u64);
+        let base = Rng::new(ep_seed);
+        // The start depends on the seed only, so every guide sees the same starts.
+        let mut env = toy::ToySquares::reset(&mut base.fork(1));
+        let mut rng = base.fork(2);
+        let mut ctrl = Controller::new(bundle, artifact, opts.clone(), Some(&labeler));
+        let ep = episode::run(&mut ctrl, &mut env, max_steps, &mut rng).map_err(Failure::usage)?;
+        let t = ctrl.timings;
+        timings.decisions += t.decisions;
+        timings.sampling += t.sampling;
+        timings.scoring += t.scoring;
+        timings.low_level += t.low_level;
+        satisfied += usize::from(ep.outcome == Outcome::Satisfied);
+        out.push((ep_seed, ep));
+        progress.show(i + 1, satisfied, label);
+    }
+    Ok((out, timings))
+}
+
+pub(crate) fn summarize(
+    a: &RunArgs,
+    artifact: &Artifact,
+    bundle: &Bundle,
+    eps: &[(u64, Episode)],
+    timings: Timings,
+) -> RunResults {
+    let count = |o: Outcome| eps.iter().filter(|(_, e)| e.outcome == o).count();
+    let satisfied = count(Outcome::Satisfied);
+    let n = eps.len();
+    RunResults {
+        guide: a.guide.clone(),
+        mode: a.mode.clone(),
+        spec: artifact.analysis.formula.clone(),
+        artifact: a.artifact.display().to_string(),
+        bundle: a.bundle.display().to_string(),
+        env: bundle.manifest.env_id.clone(),
+        seed: a.seed,
+        candidates: a.candidates,
+        max_steps: a.max_steps.unwrap_or(0),
+        episodes: n,
+        satisfied,
+        violated: count(Outcome::Violated),
+        undecided: count(Outcome::Undecided),
+        rate: if n == 0 {
+            0.0
+        } else {
+            satisfied as f64 / n as f64
+        },
+        ci95: wilson(satisfied, n),
+        mean_steps: if n == 0 {
+            0.0
+        } else {
+            eps.iter().map(|(_, e)| e.steps as f64).sum::<f64>() / n as f64
+        },
+        timings,
+        per_episode: eps
+            .iter()
+            .map(|(s, e)| EpisodeRow {
+                seed: *s,
+                outcome: e.outcome,
+                steps: e.steps,
+            })
+            .collect(),
+    }
+}
+
+pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> {
+    let guide = Guide::parse(&a.guide).ok_or_else(|| {
+        Failure::usage(format!(
+            "--guide `{}`: expected hint2, none or stl-gpc",
+            a.guide
+        ))
+    })?;
+    let mut opts = Options::new(guide, bundle);
+    opts.mode = match a.mode.as_str() {
+        "select" => Mode::Select,
+        "gradient" => Mode::Gradient,
+        m => {
+            return Err(Failure::usage(format!(
+                "--mode `{m}`: expected select or gradient"
+            )));
+        }
+    };
+    if a.candidates == 0 || a.candidates > 4096 {
+        return Err(Failure::usage(format!(
+            "--candidates {}: expected 1..=4096",
+            a.candidates
+        )));
+    }
+    opts.candidates = a.candidates;
+    Ok(opts)
+}
+
+/// Trajectory colours by outcome.
+pub(crate) fn outcome_colour(o: Outcome) -> [u8; 3] {
+    match o {
+        Outcome::Satisfied => [20, 120, 40],
+        Outcome::Violated => [200, 30, 30],
+        Outcome::Undecided => [120, 120, 120],
+    }
+}
+
+/// `hint2 run`.
+pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
+    let artifact = load_artifact(&a.artifact)?;
+    let bundle = load_bundle(&a.bundle)?;
+    bundle.check_artifact(&artifact).map_err(|e| {
+        Failure::usage(format!(
+            "`{}` with `{}`: {e}",
+            a.artifact.display(),
+            a.bundle.display()
+        ))
+    })?;
+    let opts = options(&a, &bundle)?;
+    let max_steps = a.max_steps.unwrap_or_else(|| auto_max_steps(&artifact));
+    if max_steps == 0 {
+        return Err(Failure::usage("--max-steps must be at least 1"));
+    }
+    let (eps, timings) = run_episodes(
+        &artifact,
+        &bundle,
+        &opts,
+        Batch {
+            episodes: a.episodes,
+            seed: a.seed,
+            max_steps,
+        },
+        a.guide.as_str(),
+        a.quiet,
+    )?;
+    let a = RunArgs {
+        max_steps: Some(max_steps),
+        ..a
+    };
+    let r = summarize(&a, &artifact, &bundle, &eps, timings);
+    for row in &r.per_episode {
+        if !a.quiet {
+            let o = match row.outcome {
+                Outcome::Satisfied => "satisfied",
+                Outcome::Violated => "violated",
+                Outcome::Undecided => "undecided",
+            };
+            println!("episode seed {:>6}  {o:<9}  {} steps", row.seed, row.steps);
+        }
+    }
+    println!(
+        "{}: {}/{} satisfied, rate {:.3} (95% CI {:.3}–{:.3}); {} violated, {} undecided",
+        r.guide, r.satisfied, r.episodes, r.rate, r.ci95[0], r.ci95[1], r.violated, r.undecided
+    );
+    if let Some(path) = &a.out {
+        let mut text =
+            serde_json::to_string_pretty(&r).map_err(|e| Failure::usage(e.to_string()))?;
+        text.push('\n');
+        super::write_atomic(path, text.as_bytes())?;
+    }
+    if let Some(path) = &a.plot {
+        let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
+            .iter()
+            .map(|(_, e)| (e.states.clone(), outcome_colour(e.outcome)))
+            .collect();
+        crate::plot::toy_squares(&trajs, 512)
+            .write_png(path)
+            .map_err(|e| Failure::usage(format!("cannot write `{}`: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// Automaton distance from the initial state to acceptance, from the
+/// potentials (v = γ^d), or None if no accepting state is reachable.
+pub fn automaton_distance(a: &Artifact) -> Option<usize> {
+    let v = a.potentials[a.automaton.initial as usize];
+    if v <= 0.0 {
+        return None;
+    }
+    if a.gamma >= 1.0 {
+        return Some(0);
+    }
+    Some((v.ln() / a.gamma.ln()).round().max(0.0) as usize)
+}
+
+/// The default step limit: 100 steps per unit of automaton distance (a leg
+/// between squares takes 25–45 steps), at least 100; twice that for
+/// recurrence specs, which must be completed twice.
+pub fn auto_max_steps(a: &Artifact) -> usize {
+    let d = automaton_distance(a).unwrap_or(8).max(1);
+    let base = 100 * d;
+    base * episode::required_visits(&a.analysis.semantic_class)
+}
+
+/// `hint2 eval toy-squares`: the paper's Toy Squares experiment.
+pub(crate) struct EvalArgs {
+    pub env: String,
+    pub bundle: PathBuf,
+    pub episodes: usize,
+    pub seed: u64,
+    pub guides: String,
+    pub out: PathBuf,
+    pub table: PathBuf,
+    pub figure: PathBuf,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EvalRow {
+    pub spec: String,
+    pub distance: Option<usize>,
+    pub max_steps: usize,
+    pub guide: String,
+    pub episodes: usize,
+    pub satisfied: usize,
+    pub violated: usize,
+    pub undecided: usize,
+    pub rate: f64,
+    pub ci95: [f64; 2],
+    pub mean_steps: f64,
+    pub decision_ms: f64,
+}
+
+pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
+    if a.env != toy::ID {
+        return Err(Failure::usage(format!(
+            "unknown experiment `{}` (available: {})",
+            a.env,
+            toy::ID
+        )));
+    }
+    let guides: Vec<&str> = a
+        .guides
+        .split(',')
+        .map(str::trim)
+        .filter(|g| !g.is_empty())
+        .collect();
+    for g in &guides {
+        if Guide::parse(g).is_none() {
+            return Err(Failure::usage(format!(
+                "--guides: `{g}` is not hint2, none or stl-gpc"
+            )));
+        }
+    }
+    let bundle = load_bundle(&a.bundle)?;
+    let root = crate_root();
+    let hint2c = std::env::current_exe()
+        .ok()
+        .and_then(|p| p.parent().map(|d| d.join("hint2c")))
+        .filter(|p| p.exists())
+        .ok_or_else(|| Failure::usage("cannot find the `hint2c` binary next to `hint2` (build both: cargo build --release)"))?;
+    let work = std::env::temp_dir().join(format!("hint2-eval-{}", std::process::id()));
+    std::fs::create_dir_all(&work)
+        .map_err(|e| Failure::usage(format!("cannot create `{}`: {e}", work.display())))?;
+    let env_file = root.join("specs/toy-squares/env.json");
+    let specs: Vec<String> = (1..=8)
+        .map(|d| format!("chain-{d}"))
+        .chain(["rich".to_string()])
+        .collect();
+    let mut rows = Vec::new();
+    for name in &specs {
+        let spec = root.join(format!("specs/toy-squares/{name}.spec"));
+        let art_path = work.join(format!("{name}.json"));
+        let status = std::process::Command::new(&hint2c)
+            .arg("compile")
+            .arg(&spec)
+            .arg("--env")
+            .arg(&env_file)
+            .arg("-o")
+            .arg(&art_path)
+            .status()
+            .map_err(|e| Failure::usage(format!("cannot run `{}`: {e}", hint2c.display())))?;
+        if !status.success() {
+            return Err(Failure::usage(format!(
+                "`hint2c compile {}` failed",
+                spec.display()
+            )));
+        }
+        let artifact = load_artifact(&art_path)?;
+        bundle
+            .check_artifact(&artifact)
+            .map_err(|e| Failure::usage(format!("{name}: {e}")))?;
+        let max_steps = auto_max_steps(&artifact);
+        for g in &guides {
+            let run_args = RunArgs {
+                artifact: art_path.clone(),
+                bundle: a.bundle.clone(),
+                episodes: a.episodes,
+                seed: a.seed,
+                guide: g.to_string(),
+                mode: "select".into(),
+                candidates: 32,
+                max_steps: Some(max_steps),
+                out: None,
+                plot: None,
+                quiet: false,
+            };
+            let opts = options(&run_args, &bundle)?;
+            let label = format!("{name:<8} {g:<7}");
+            let (eps, timings) = run_episodes(
+                &artifact,
+                &bundle,
+                &opts,
+                Batch {
+                    episodes: a.episodes,
+                    seed: a.seed,
+                    max_steps,
+                },
+                &label,
+                false,
+            )?;
+            let r = summarize(&run_args, &artifact, &bundle, &eps, timings);
+            if *name == "rich" || *name == "chain-8" {
+                let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
+                    .iter()
+                    .take(20)
+                    .map(|(_, e)| (e.states.clone(), outcome_colour(e.outcome)))
+                    .collect();
+                let png = a
+                    .figure
+                    .with_file_name(format!("toy-squares-{name}-{g}.png"));
+                crate::plot::toy_squares(&trajs, 400)
+                    .write_png(&png)
+                    .map_err(|e| {
+                        Failure::usage(format!("cannot write `{}`: {e}", png.display()))
+                    })?;
+            }
+            rows.push(EvalRow {
+                spec: name.clone(),
+                distance: automaton_distance(&artifact),
+                max_steps,
+                guide: g.to_string(),
+                episodes: r.episodes,
+                satisfied: r.satisfied,
+                violated: r.violated,
+                undecided: r.undecided,
+                rate: r.rate,
+                ci95: r.ci95,
+                mean_steps: r.mean_steps,
+                decision_ms: if timings.decisions == 0 {
+                    0.0
+                } else {
+                    1000.0 * (timings.sampling + timings.scoring + timings.low_level)
+                        / timings.decisions as f64
+                },
+            });
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    // JSON, the Markdown table, the figure.
+    let doc = serde_json::json!({
+        "experiment": "toy-squares",
+        "command": format!("hint2 eval toy-squares --episodes {} --seed {} --guides {}", a.episodes, a.seed, a.guides),
+        "bundle": a.bundle.display().to_string(),
+        "rows": rows,
+    });
+    let mut text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::usage(e.to_string()))?;
+    text.push('\n');
+    super::write_atomic(&a.out, text.as_bytes())?;
+    let mut md = String::from("| spec | automaton distance | step limit |");
+    for g in &guides {
+        md += &format!(" {g} |");
+    }
+    md += "\n|---|---:|---:|";
+    for _ in &guides {
+        md += "---|";
+    }
+    md += "\n";
+    for name in &specs {
+        let rs: Vec<&EvalRow> = rows.iter().filter(|r| &r.spec == name).collect();
+        let d = rs
+            .first()
+            .and_then(|r| r.distance)
+            .map_or("–".into(), |d| d.to_string());
+        md += &format!(
+            "| {name} | {d} | {} |",
+            rs.first().map_or(0, |r| r.max_steps)
+        );
+        for r in rs {
+            md += &format!(" {}/{} ({:.0}%) |", r.satisfied, r.episodes, 100.0 * r.rate);
+        }
+        md += "\n";
+    }
+    super::write_atomic(&a.table, md.as_bytes())?;
+    let colours = ["#1f77b4", "#7f7f7f", "#d62728"];
+    let series: Vec<(String, Vec<f64>, &str)> = guides
+        .iter()
+        .enumerate()
+        .map(|(k, g)| {
+            (
+                g.to_string(),
+                specs
+                    .iter()
+                    .map(|n| {
+                        rows.iter()
+                            .find(|r| &r.spec == n && r.guide == *g)
+                            .map_or(0.0, |r| r.rate)
+                    })
+                    .collect(),
+                colours[k % colours.len()],
+            )
+        })
+        .collect();
+    let cats: Vec<String> = (1..=8)
+        .map(|d| d.to_string())
+        .chain(["rich".to_string()])
+        .collect();
+    let svg = crate::plot::rates_svg(
+        &format!(
+            "Toy Squares: satisfaction over {} episodes per spec",
+            a.episodes
+        ),
+        &cats,
+        &series,
+    );
+    super::write_atomic(&a.figure, svg.as_bytes())?;
+    print!("{md}");
+    eprintln!(
+        "wrote {}, {} and {}",
+        a.out.display(),
+        a.table.display(),
+        a.figure.display()
+    );
+    Ok(())
+}
+
+/// The repository root (where `specs/` is): `$HINT2_ROOT`, else the source
+/// tree this binary was built from.
+pub fn crate_root() -> PathBuf {
+    std::env::var_os("HINT2_ROOT")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
+}
+
+/// `hint2 bench-guide`: time per guided decision and per model forward pass.
+pub(crate) fn bench_guide(
+    artifact: &Path,
+    bundle: &Path,
+    decisions: usize,
+    seed: u64,
+    json: Option<&Path>,
+) -> Result<(), Failure> {
+    let art = load_artifact(artifact)?;
+    let b = load_bundle(bundle)?;
+    b.check_artifact(&art)
+        .map_err(|e| Failure::usage(e.to_string()))?;
+    let opts = Options::new(Guide::Hint2, &b);
+    let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
+    let mut rng = Rng::new(seed);
+    let mut per: Vec<[f64; 3]> = Vec::with_capacity(decisions);
+    let mut env = toy::ToySquares::reset(&mut rng);
+    let mut ctrl = Controller::new(&b, &art, opts.clone(), Some(&labeler));
+    use crate::runtime::episode::Env;
+    ctrl.observe(&env.state(), Env::labels(&env))
+        .map_err(Failure::usage)?;
+    for i in 0..decisions {
+        if i % 20 == 0 {
+            env = toy::ToySquares::reset(&mut rng);
+            ctrl = Controller::new(&b, &art, opts.clone(), Some(&labeler));
+            ctrl.observe(&env.state(), Env::labels(&env))
+                .map_err(Failure::usage)?;
+        }
+        let before = ctrl.timings;
+        let plan = ctrl.decide(&mut rng).map_err(|e| Failure::usage(e.0))?;
+        let t = ctrl.timings;
+        per.push([
+            t.sampling - before.sampling,
+            t.scoring - before.scoring,
+            t.low_level - before.low_level,
+        ]);
+        for act in &plan {
+            Env::step(&mut env, act);
+            ctrl.observe(&env.state(), Env::labels(&env))
+                .map_err(Failure::usage)?;
+        }
+    }
+    let median = |k: usize| -> f64 {
+        let mut v: Vec<f64> = per.iter().map(|x| x[k]).collect();
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            0.0
+        } else {
+            v[v.len() / 2] * 1000.0
+        }
+    };
+    let (samp, score, low) = (median(0), median(1), median(2));
+    // Forward passes on zero-mean random inputs.
+    let m = &b.manifest;
+    let time_forward = |g: &crate::nn::Graph, batch: usize| -> f64 {
+        let mut r = Rng::new(7);
+        let ins: Vec<crate::nn::Tensor> = g
+            .inputs
+            .iter()
+            .map(|p| {
+                let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
+                let n = shape.iter().product();
+                crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
+            })
+            .collect();
+        let mut ts = Vec::new();
+        for _ in 0..300 {
+            let t = std::time::Instant::now();
+            let _ = std::hint::black_box(g.run(ins.clone()));
+            ts.push(t.elapsed().as_secs_f64() * 1000.0);
+        }
+        ts.sort_by(f64::total_cmp);
+        ts[ts.len() / 2]
+    };
+    let k = opts.candidates;
+    let forward = serde_json::json!({
+        "policy_b32_ms": time_forward(&b.policy, k),
+        "hi_b32_ms": time_forward(&b.hi, k),
+        "lo_b1_ms": time_forward(&b.lo, 1),
+        "lo_b32_ms": time_forward(&b.lo, k),
+    });
+    let doc = serde_json::json!({
+        "artifact": artifact.display().to_string(),
+        "bundle": bundle.display().to_string(),
+        "candidates": k,
+        "denoise_steps": opts.denoise_steps,
+        "method": opts.method,
+        "decisions": decisions,
+        "median_ms": {"sampling": samp, "scoring": score, "low_level": low, "total": samp + score + low},
+        "scoring_over_sampling": if samp > 0.0 { score / samp } else { 0.0 },
+        "forward_median_ms": forward,
+        "files": {"policy": b.dir.join(&m.models.policy.file).display().to_string(),
+                  "hi": b.dir.join(&m.models.hi.file).display().to_string(),
+                  "lo": b.dir.join(&m.models.lo.file).display().to_string()},
+    });
+    println!(
+        "one guided decision (K = {k}, {:?} {} steps), median over {decisions}:",
+        opts.method, opts.denoise_steps
+    );
+    println!("  policy sampling   {samp:8.3} ms");
+    println!(
+        "  high-level score  {score:8.3} ms  ({:.2}% of sampling)",
+        100.0 * score / samp.max(1e-12)
+    );
+    println!("  low-level steps   {low:8.3} ms");
+    println!(
+        "forward passes (median of 300): policy B={k} {:.3} ms, hi B={k} {:.3} ms, lo B=1 {:.4} ms, lo B={k} {:.4} ms",
+        forward["policy_b32_ms"].as_f64().unwrap_or(0.0),
+        forward["hi_b32_ms"].as_f64().unwrap_or(0.0),
+        forward["lo_b1_ms"].as_f64().unwrap_or(0.0),
+        forward["lo_b32_ms"].as_f64().unwrap_or(0.0)
+    );
+    if let Some(p) = json {
+        let mut text =
+            serde_json::to_string_pretty(&doc).map_err(|e| Failure::usage(e.to_string()))?;
+        text.push('\n');
+        super::write_atomic(p, text.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,521 @@
+//! The guided runtime (the paper's §4): automaton tracking from real labels,
+//! candidate chunks from the unconditioned diffusion policy, the high-level
+//! score of Proposition 1 through the high-level world model, low-level
+//! safety guidance through the dynamics model, and the baselines on the same
+//! policy.
+//!
+//! Depends on the artifact and the bundle only (never on the compiler).
+//!
+//! One decision (every `exec_horizon` steps): sample K chunks of
+//! `pred_horizon` actions; with `--guide hint2`, score each by J = Σ_k vᵀα_k
+//! from f_hi's predicted label probabilities and keep the best (selection), or
+//! steer the denoising by ∇ log J (gradient mode, Eq. 3); then take up to
+//! `safety_steps` gradient steps λ·∇ min(ρ − ε, 0) on the executed actions,
+//! ρ the safety robustness of the f_lo rollout along the automaton. `none`
+//! takes the first sample; `stl-gpc` keeps the sample whose f_lo rollout has
+//! the highest STL robustness of the whole spec.
+
+pub mod episode;
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::artifact::Artifact;
+use crate::artifact::safety::hinge;
+use crate::bundle::{Bundle, Manifest};
+use crate::diffusion::Method;
+use crate::diffusion::sampler::Sampler;
+use crate::nn::{NnError, Tensor};
+use crate::rng::Rng;
+use crate::stl::robustness::{Semantics, Trace, robustness};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Guide {
+    Hint2,
+    None,
+    StlGpc,
+}
+
+impl Guide {
+    pub fn parse(s: &str) -> Option<Guide> {
+        match s {
+            "hint2" => Some(Guide::Hint2),
+            "none" => Some(Guide::None),
+            "stl-gpc" => Some(Guide::StlGpc),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Guide::Hint2 => "hint2",
+            Guide::None => "none",
+            Guide::StlGpc => "stl-gpc",
+        }
+    }
+}
+
+/// How hint2 uses the high-level score.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// Sample K chunks, keep the highest J (the paper's experiments).
+    Select,
+    /// Add ∇ log J (and the safety gradient) to the predicted clean chunk
+    /// at every denoising step (Eq. 3), then select among the K.
+    Gradient,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Options {
+    pub guide: Guide,
+    pub mode: Mode,
+    /// Candidates per decision (K).
+    pub candidates: usize,
+    pub method: Method,
+    /// Denoising steps (DDIM).
+    pub denoise_steps: usize,
+    /// Post-denoising safety gradient steps.
+    pub safety_steps: usize,
+    /// Safety step scale λ: 1 takes the first-order step to ρ = ε.
+    pub lambda: f64,
+    /// Largest change of one normalized action in one safety step.
+    pub max_action_change: f64,
+    /// Hinge margin ε of the safety robustness.
+    pub epsilon: f64,
+    /// Temperature of the smooth robustness used for safety gradients.
+    pub temperature: f64,
+    /// Gradient mode: scale of ∇ log J on x̂₀.
+    pub guidance_scale: f64,
+}
+
+impl Options {
+    pub fn new(guide: Guide, b: &Bundle) -> Options {
+        Options {
+            guide,
+            mode: Mode::Select,
+            candidates: 32,
+            method: b.manifest.scheduler.inference,
+            denoise_steps: b.manifest.scheduler.inference_steps,
+            safety_steps: 10,
+            lambda: 1.0,
+            max_action_change: 0.5,
+            epsilon: 0.05,
+            temperature: 0.02,
+            guidance_scale: 0.1,
+        }
+    }
+}
+
+/// Where the time of decisions went (seconds, summed).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    pub decisions: u64,
+    /// Denoising the K candidates (policy forward passes and sampler).
+    pub sampling: f64,
+    /// f_hi on the K candidates and J (or the STL ranking for stl-gpc).
+    pub scoring: f64,
+    /// Safety gradient steps (f_lo rollouts forward and backward).
+    pub low_level: f64,
+}
+
+/// The runtime state of one episode.
+/// Labels of a (denormalized) state, as a bit set in the artifact's label order.
+pub type Labeler<'a> = &'a dyn Fn(&[f64]) -> u64;
+
+/// Per candidate, per segment, per label: the probabilities f_hi predicts.
+pub type SegmentProbs = Vec<Vec<Vec<f64>>>;
+
+pub struct Controller<'a> {
+    pub bundle: &'a Bundle,
+    pub artifact: &'a Artifact,
+    pub opts: Options,
+    pub q: u32,
+    /// Normalized recent states (oldest first), `obs_horizon` of them.
+    history: Vec<Vec<f32>>,
+    state: Vec<f64>,
+    labels: u64,
+    pub timings: Timings,
+    /// Labels of a predicted state, for the stl-gpc baseline.
+    labeler: Option<Labeler<'a>>,
+}
+
+impl<'a> Controller<'a> {
+    pub fn new(
+        bundle: &'a Bundle,
+        artifact: &'a Artifact,
+        opts: Options,
+        labeler: Option<Labeler<'a>>,
+    ) -> Controller<'a> {
+        Controller {
+            bundle,
+            artifact,
+            opts,
+            q: artifact.automaton.initial,
+            history: Vec::new(),
+            state: Vec::new(),
+            labels: 0,
+            timings: Timings::default(),
+            labeler,
+        }
+    }
+
+    fn m(&self) -> &Manifest {
+        &self.bundle.manifest
+    }
+
+    /// Reads the real state and labels: advances the automaton and the
+    /// observation history. Errors on a label set outside Σ_M.
+    pub fn observe(&mut self, state: &[f64], labels: u64) -> Result<(), String> {
+        let h = self.artifact.sigma_index(labels).ok_or_else(|| {
+            format!(
+                "the env produced the label set {:?}, which is not in the artifact's Σ_M",
+                self.artifact
+                    .labels
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| labels >> i & 1 == 1)
+                    .map(|(_, l)| l.as_str())
+                    .collect::<Vec<_>>()
+            )
+        })?;
+        self.q = self.artifact.step(self.q, h, self.artifact.low_bits(state));
+        let s = Manifest::normalize(&self.m().normalization.state, state);
+        if self.history.is_empty() {
+            self.history = vec![s; self.m().obs_horizon];
+        } else {
+            self.history.remove(0);
+            self.history.push(s);
+        }
+        self.state = state.to_vec();
+        self.labels = labels;
+        Ok(())
+    }
+
+    fn obs_batch(&self, k: usize) -> Tensor {
+        let flat: Vec<f32> = self.history.concat();
+        let mut d = Vec::with_capacity(k * flat.len());
+        for _ in 0..k {
+            d.extend_from_slice(&flat);
+        }
+        Tensor::new(vec![k, self.m().obs_horizon, self.m().state_dim], d)
+    }
+
+    fn label_vec(&self) -> Vec<f32> {
+        (0..self.m().labels.len())
+            .map(|i| (self.labels >> i & 1) as f32)
+            .collect()
+    }
+
+    /// f_hi on chunks [K, H, A] (normalized): per candidate, the segment
+    /// probabilities ℓ [N][L] and the tape for gradients.
+    fn hi_probs(&self, chunks: &Tensor) -> Result<(SegmentProbs, crate::nn::exec::Tape), NnError> {
+        let m = self.m();
+        let k = chunks.shape[0];
+        let (c, a, l, n) = (m.hi_chunk, m.action_dim, m.labels.len(), m.hi_segments);
+        let s = Manifest::normalize(&m.normalization.state, &self.state);
+        let lab = self.label_vec();
+        let mut st = Vec::with_capacity(k * s.len());
+        let mut lb = Vec::with_capacity(k * l);
+        let mut ac = Vec::with_capacity(k * c * a);
+        let h = m.pred_horizon;
+        for i in 0..k {
+            st.extend_from_slice(&s);
+            lb.extend_from_slice(&lab);
+            ac.extend_from_slice(&chunks.data[i * h * a..(i * h + c) * a]);
+        }
+        let tape = self.bundle.hi.forward_tape(vec![
+            Tensor::new(vec![k, s.len()], st),
+            Tensor::new(vec![k, l], lb),
+            Tensor::new(vec![k, c, a], ac),
+        ])?;
+        let logits = self.bundle.hi.outputs(&tape)[0];
+        let probs = (0..k)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        (0..l)
+                            .map(|x| {
+                                let z = f64::from(logits.data[(i * n + j) * l + x]);
+                                1.0 / (1.0 + (-z).exp())
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok((probs, tape))
+    }
+
+    /// J of each candidate chunk [K, H, A] (normalized actions).
+    pub fn scores(&self, chunks: &Tensor) -> Result<Vec<f64>, NnError> {
+        let (probs, _) = self.hi_probs(chunks)?;
+        Ok(probs
+            .iter()
+            .map(|p| self.artifact.score(self.q, p))
+            .collect())
+    }
+
+    /// ∇ log J with respect to the chunks' first `hi_chunk` actions, per candidate.
+    pub fn log_j_grad(&self, chunks: &Tensor) -> Result<Tensor, NnError> {
+        let m = self.m();
+        let (probs, tape) = self.hi_probs(chunks)?;
+        let (k, n, l) = (chunks.shape[0], m.hi_segments, m.labels.len());
+        let mut gl = vec![0f32; k * n * l];
+        for i in 0..k {
+            let (j, g) = self.artifact.score_grad(self.q, &probs[i]);
+            let j = j.max(1e-6);
+            for s in 0..n {
+                for x in 0..l {
+                    let p = probs[i][s][x];
+                    gl[(i * n + s) * l + x] = (g[s][x] / j * p * (1.0 - p)) as f32;
+                }
+            }
+        }
+        let grads = self.bundle.hi.backward(
+            &tape,
+            vec![Some(Tensor::new(vec![k, n, l], gl))],
+            &[false, false, true],
+            false,
+        );
+        let ga = grads.inputs[2].clone().unwrap();
+        let (h, a, c) = (m.pred_horizon, m.action_dim, m.hi_chunk);
+        let mut out = Tensor::zeros(&chunks.shape);
+        for i in 0..k {
+            out.data[i * h * a..(i * h + c) * a]
+                .copy_from_slice(&ga.data[i * c * a..(i + 1) * c * a]);
+        }
+        Ok(out)
+    }
+
+    /// The f_lo rollout of the first `exec_horizon` actions of one chunk
+    /// (normalized actions): raw predicted states s₁ … s_E and the tapes.
+    fn rollout(
+        &self,
+        actions: &[f32],
+    ) -> Result<(Vec<Vec<f64>>, Vec<crate::nn::exec::Tape>), NnError> {
+        let m = self.m();
+        let (sd, a) = (m.state_dim, m.action_dim);
+        let mut s = self.state.clone();
+        let mut states = Vec::new();
+        let mut tapes = Vec::new();
+        for k in 0..m.exec_horizon {
+            let sn = Manifest::normalize(&m.normalization.state, &s);
+            let tape = self.bundle.lo.forward_tape(vec![
+                Tensor::new(vec![1, sd], sn),
+                Tensor::new(vec![1, a], actions[k * a..(k + 1) * a].to_vec()),
+            ])?;
+            let d = Manifest::denormalize(
+                &m.normalization.delta,
+                &self.bundle.lo.outputs(&tape)[0].data,
+            );
+            s = s.iter().zip(&d).map(|(x, y)| x + y).collect();
+            states.push(s.clone());
+            tapes.push(tape);
+        }
+        Ok((states, tapes))
+    }
+
+    /// ρ (smooth) of one chunk's executed actions and dρ/d(actions) (normalized).
+    pub fn safety_grad(&self, actions: &[f32]) -> Result<(f64, Vec<f32>), NnError> {
+        let m = self.m();
+        let (sd, a) = (m.state_dim, m.action_dim);
+        let h = self.artifact.sigma_index(self.labels).unwrap_or(0);
+        let (traj, tapes) = self.rollout(actions)?;
+        let sem = Semantics::Smooth {
+            temperature: self.opts.temperature,
+        };
+        let (rho, gs) = self.artifact.safety_robustness(self.q, h, &traj, sem);
+        // Backward through s_{k+1} = s_k + D(lo(N(s_k), a_k)).
+        let s_scale = Manifest::scale(&m.normalization.state);
+        let d_scale = Manifest::scale(&m.normalization.delta);
+        let mut ga = vec![0f32; m.exec_horizon * a];
+        let mut carry = vec![0.0f64; sd]; // dρ/ds_{k+1} from later steps
+        for k in (0..m.exec_horizon).rev() {
+            let g_next: Vec<f64> = (0..sd).map(|i| gs[k][i] + carry[i]).collect();
+            let g_out: Vec<f32> = (0..sd).map(|i| (g_next[i] * d_scale[i]) as f32).collect();
+            let grads = self.bundle.lo.backward(
+                &tapes[k],
+                vec![Some(Tensor::new(vec![1, sd], g_out))],
+                &[true, true],
+                false,
+            );
+            let g_sn = grads.inputs[0].as_ref().unwrap();
+            let g_an = grads.inputs[1].as_ref().unwrap();
+            ga[k * a..(k + 1) * a].copy_from_slice(&g_an.data);
+            carry = (0..sd)
+                .map(|i| {
+                    let through = if s_scale[i] > 0.0 {
+                        f64::from(g_sn.data[i]) / s_scale[i]
+                    } else {
+                        0.0
+                    };
+                    g_next[i] + through
+                })
+                .collect();
+        }
+        Ok((rho, ga))
+    }
+
+    /// Does the artifact constrain the low level at all?
+    fn has_safety(&self) -> bool {
+        !self.artifact.atoms.is_empty()
+    }
+
+    /// STL robustness of the whole spec on a chunk's f_lo rollout.
+    fn stl_score(&self, actions: &[f32]) -> Result<f64, NnError> {
+        let (mut traj, _) = self.rollout(actions)?;
+        traj.insert(0, self.state.clone());
+        let labels: Vec<u64> = match self.labeler {
+            Some(f) => traj.iter().map(|s| f(s)).collect(),
+            None => vec![self.labels; traj.len()],
+        };
+        let progs: Vec<_> = self
+            .artifact
+            .atoms
+            .iter()
+            .map(|a| a.margin.clone())
+            .collect();
+        let r = robustness(
+            &self.artifact.stl,
+            &progs,
+            &Trace {
+                states: &traj,
+                labels: Some(&labels),
+            },
+            Semantics::Exact,
+        );
+        Ok(r.first().copied().unwrap_or(f64::NEG_INFINITY))
+    }
+
+    /// One decision: the next `exec_horizon` raw actions.
+    pub fn decide(&mut self, rng: &mut Rng) -> Result<Vec<Vec<f64>>, NnError> {
+        let (m, opts) = (self.m().clone(), self.opts.clone());
+        let (h, a) = (m.pred_horizon, m.action_dim);
+        let k = if opts.guide == Guide::None {
+            1
+        } else {
+            opts.candidates.max(1)
+        };
+        let sampler = Sampler {
+            policy: &self.bundle.policy,
+            schedule: &self.bundle.schedule,
+            method: opts.method,
+            steps: opts.denoise_steps,
+        };
+        let obs = self.obs_batch(k);
+        let t0 = Instant::now();
+        let chunks = if opts.guide == Guide::Hint2 && opts.mode == Mode::Gradient {
+            let mut err = None;
+            let mut hook = |_: usize, x0: &Tensor| -> Option<Tensor> {
+                match self.log_j_grad(x0) {
+                    Ok(mut g) => {
+                        for v in &mut g.data {
+                            *v *= opts.guidance_scale as f32;
+                        }
+                        if self.has_safety() {
+                            for i in 0..k {
+                                let acts = &x0.data[i * h * a..(i * h + m.exec_horizon) * a];
+                                if let Ok((rho, gr)) = self.safety_grad(acts) {
+                                    if let Some(step) = safety_step(rho, &gr, &opts) {
+                                        for (j, d) in gr.iter().enumerate() {
+                                            g.data[i * h * a + j] += (step * f64::from(*d)) as f32;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                        Some(g)
+                    }
+                    Err(e) => {
+                        err = Some(e);
+                        None
+                    }
+                }
+            };
+            let c = sampler.sample(&obs, h, a, rng, Some(&mut hook))?;
+            if let Some(e) = err {
+                return Err(e);
+            }
+            c
+        } else {
+            sampler.sample(&obs, h, a, rng, None)?
+        };
+        let t1 = Instant::now();
+        let best = match opts.guide {
+            Guide::None => 0,
+            Guide::Hint2 => {
+                let (probs, _) = self.hi_probs(&chunks)?;
+                let scores: Vec<f64> = probs
+                    .iter()
+                    .map(|p| self.artifact.score(self.q, p))
+                    .collect();
+                argmax(&scores)
+            }
+            Guide::StlGpc => {
+                let mut scores = Vec::with_capacity(k);
+                for i in 0..k {
+                    scores.push(self.stl_score(&chunks.data[i * h * a..(i + 1) * h * a])?);
+                }
+                argmax(&scores)
+            }
+        };
+        let t2 = Instant::now();
+        let mut acts: Vec<f32> =
+            chunks.data[best * h * a..(best * h + m.exec_horizon) * a].to_vec();
+        if opts.guide == Guide::Hint2 && self.has_safety() {
+            for _ in 0..opts.safety_steps {
+                let (rho, g) = self.safety_grad(&acts)?;
+                let Some(step) = safety_step(rho, &g, &opts) else {
+                    break;
+                };
+                for (x, d) in acts.iter_mut().zip(&g) {
+                    *x = (f64::from(*x) + step * f64::from(*d)).clamp(-1.0, 1.0) as f32;
+                }
+            }
+        }
+        let t3 = Instant::now();
+        self.timings.decisions += 1;
+        self.timings.sampling += (t1 - t0).as_secs_f64();
+        self.timings.scoring += (t2 - t1).as_secs_f64();
+        self.timings.low_level += (t3 - t2).as_secs_f64();
+        Ok((0..m.exec_horizon)
+            .map(|j| Manifest::denormalize(&m.normalization.action, &acts[j * a..(j + 1) * a]))
+            .collect())
+    }
+}
+
+/// The step size of one safety gradient step, or None when the chunk is
+/// already safe by the margin (the hinge min(ρ − ε, 0) is 0). The step is
+/// λ·(ε − ρ)/‖∇ρ‖²: λ = 1 is the first-order step onto ρ = ε (a fixed λ
+/// would scale with the units of the state, and the action's effect on ρ
+/// through the dynamics is small: a step moves the agent 0.05). The change of
+/// any action is capped at `max_action_change` per step.
+fn safety_step(rho: f64, g: &[f32], opts: &Options) -> Option<f64> {
+    if hinge(rho, opts.epsilon) >= 0.0 || !rho.is_finite() {
+        return None;
+    }
+    let n2: f64 = g.iter().map(|&x| f64::from(x) * f64::from(x)).sum();
+    if n2 <= 1e-18 {
+        return None;
+    }
+    let mut step = opts.lambda * (opts.epsilon - rho) / n2;
+    let gmax = g.iter().fold(0.0f64, |m, &x| m.max(f64::from(x).abs()));
+    if step * gmax > opts.max_action_change {
+        step = opts.max_action_change / gmax;
+    }
+    Some(step)
+}
+
+/// Index of the largest score (the first on ties; NaN never wins).
+fn argmax(xs: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &x) in xs.iter().enumerate() {
+        if x > xs[best] || xs[best].is_nan() {
+            best = i;
+        }
+    }
+    best
+}

@@ -1,0 +1,492 @@
+//! The runtime: bundles (training is deterministic, bad bundles are refused
+//! naming the problem, the committed models run like onnxruntime), the
+//! guidance gradients (∇ log J through f_hi, ∇ρ through the f_lo rollout)
+//! against finite differences, and guided rollouts on the committed bundle
+//! (hint2 beats the unguided policy on the same episodes; safety guidance
+//! avoids the unsafe discs).
+
+use std::path::{Path, PathBuf};
+
+use hint2::artifact::Artifact;
+use hint2::bundle::Bundle;
+use hint2::nn::Tensor;
+use hint2::rng::Rng;
+use hint2::runtime::episode::{self, Env, Outcome};
+use hint2::runtime::{Controller, Guide, Options};
+use hint2::sim::toy;
+use serde_json::{Value, json};
+
+use crate::common::{oracle, path_str, root, run, tempdir};
+
+fn committed() -> PathBuf {
+    root().join("models/toy-squares")
+}
+
+fn artifact(spec: &str) -> Artifact {
+    let s = root().join(format!("specs/toy-squares/{spec}.spec"));
+    let env = root().join("specs/toy-squares/env.json");
+    let (code, out, err) = run(
+        "hint2c",
+        &["compile", &path_str(&s), "--env", &path_str(&env)],
+    );
+    assert_eq!(code, 0, "{err}");
+    Artifact::from_json(&out).unwrap()
+}
+
+fn tiny_bundle(name: &str) -> PathBuf {
+    let dir = tempdir(name);
+    hint2::train::toy_squares(&hint2::train::Config::tiny(), &dir, &mut |_| {}).unwrap();
+    dir
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    let _ = std::fs::remove_dir_all(to);
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+    }
+}
+
+/// Training twice with one seed gives the same bytes; another seed differs.
+#[test]
+fn training_is_deterministic() {
+    let a = tiny_bundle("rt-train-a");
+    let b = tiny_bundle("rt-train-b");
+    for f in ["manifest.json", "policy.onnx", "hi.onnx", "lo.onnx"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let c = tempdir("rt-train-c");
+    let cfg = hint2::train::Config {
+        seed: 1,
+        ..hint2::train::Config::tiny()
+    };
+    hint2::train::toy_squares(&cfg, &c, &mut |_| {}).unwrap();
+    assert_ne!(
+        std::fs::read(a.join("policy.onnx")).unwrap(),
+        std::fs::read(c.join("policy.onnx")).unwrap()
+    );
+    Bundle::load(&a).unwrap();
+}
+
+/// Each kind of bad bundle is refused with a message naming the file and the problem.
+#[test]
+fn bad_bundles_are_refused_naming_the_problem() {
+    let good = tiny_bundle("rt-bad-good");
+    let manifest: Value =
+        serde_json::from_str(&std::fs::read_to_string(good.join("manifest.json")).unwrap())
+            .unwrap();
+    type Edit = Box<dyn Fn(&Path, &mut Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "missing model file",
+            Box::new(|d, _| std::fs::remove_file(d.join("hi.onnx")).unwrap()),
+            "hi.onnx: cannot read",
+        ),
+        (
+            "changed model file",
+            Box::new(|d, _| {
+                let mut b = std::fs::read(d.join("lo.onnx")).unwrap();
+                let n = b.len();
+                b[n - 3] ^= 1;
+                std::fs::write(d.join("lo.onnx"), b).unwrap();
+            }),
+            "lo.onnx: SHA-256",
+        ),
+        (
+            "not ONNX",
+            Box::new(|d, m| {
+                std::fs::write(d.join("lo.onnx"), b"\x08\x08garbage\xff").unwrap();
+                m["models"]["lo"]["sha256"] =
+                    json!(hint2::bundle::sha256_hex(b"\x08\x08garbage\xff"));
+            }),
+            "lo.onnx: not a valid ONNX model",
+        ),
+        (
+            "wrong declared shape",
+            Box::new(|_, m| m["models"]["policy"]["inputs"][1]["shape"] = json!(["batch", 8, 2])),
+            "models.policy`.inputs[1]",
+        ),
+        (
+            "wrong input name",
+            Box::new(|_, m| m["models"]["hi"]["inputs"][0]["name"] = json!("obs")),
+            "the contract needs `state`",
+        ),
+        (
+            "model of another shape",
+            Box::new(|d, m| {
+                // The policy's file put where the low-level model should be.
+                std::fs::copy(d.join("policy.onnx"), d.join("lo.onnx")).unwrap();
+                m["models"]["lo"]["sha256"] = m["models"]["policy"]["sha256"].clone();
+            }),
+            "lo.onnx: the model has no input `state`",
+        ),
+        (
+            "state_dim mismatch",
+            Box::new(|_, m| m["state_dim"] = json!(3)),
+            "normalization.state",
+        ),
+        (
+            "hi_chunk too long",
+            Box::new(|_, m| m["hi_chunk"] = json!(32)),
+            "hi_chunk",
+        ),
+        (
+            "another version",
+            Box::new(|_, m| m["version"] = json!(2)),
+            "unsupported version 2",
+        ),
+        (
+            "another format",
+            Box::new(|_, m| m["format"] = json!("hint2-guidance")),
+            "field `format`",
+        ),
+        (
+            "unknown field",
+            Box::new(|_, m| m["extra"] = json!(1)),
+            "unknown field `extra`",
+        ),
+        (
+            "bad scheduler",
+            Box::new(|_, m| m["scheduler"]["beta_schedule"] = json!("linear")),
+            "squaredcos_cap_v2",
+        ),
+        (
+            "file outside the folder",
+            Box::new(|_, m| m["models"]["hi"]["file"] = json!("../hi.onnx")),
+            "plain file name",
+        ),
+        (
+            "repeated label",
+            Box::new(|_, m| m["labels"][1] = json!("at_green")),
+            "labels[1]",
+        ),
+        (
+            "bad sigma",
+            Box::new(|_, m| m["sigma_m"][1] = json!([9])),
+            "sigma_m[1]",
+        ),
+        (
+            "missing manifest",
+            Box::new(|d, _| std::fs::remove_file(d.join("manifest.json")).unwrap()),
+            "manifest.json: cannot read",
+        ),
+    ];
+    for (what, edit, expect) in cases {
+        let d = tempdir("rt-bad-case");
+        copy_dir(&good, &d);
+        let mut m = manifest.clone();
+        edit(&d, &mut m);
+        if d.join("manifest.json").exists() {
+            std::fs::write(
+                d.join("manifest.json"),
+                serde_json::to_string_pretty(&m).unwrap(),
+            )
+            .unwrap();
+        }
+        let e = Bundle::load(&d).expect_err(what).to_string();
+        assert!(e.contains(expect), "{what}: {e}");
+    }
+    // Truncated manifest JSON.
+    let d = tempdir("rt-bad-json");
+    copy_dir(&good, &d);
+    let text = std::fs::read_to_string(d.join("manifest.json")).unwrap();
+    std::fs::write(d.join("manifest.json"), &text[..text.len() / 2]).unwrap();
+    assert!(
+        Bundle::load(&d)
+            .unwrap_err()
+            .to_string()
+            .contains("invalid JSON at line")
+    );
+    // An artifact of another env: the labels differ.
+    let b = Bundle::load(&good).unwrap();
+    let spec = root().join("specs/calvin/chained.spec");
+    let env = root().join("specs/calvin/env.json");
+    let (_, out, _) = run(
+        "hint2c",
+        &["compile", &path_str(&spec), "--env", &path_str(&env)],
+    );
+    let calvin = Artifact::from_json(&out).unwrap();
+    let e = b.check_artifact(&calvin).unwrap_err().to_string();
+    assert!(e.contains("labels differ"), "{e}");
+    // Through the CLI: exit 2 and the message.
+    let art = d.join("calvin.json");
+    std::fs::write(&art, &out).unwrap();
+    let (code, _, err) = run(
+        "hint2",
+        &[
+            "run",
+            "--artifact",
+            &path_str(&art),
+            "--bundle",
+            &path_str(&good),
+            "--episodes",
+            "1",
+        ],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("labels differ"), "{err}");
+}
+
+/// The committed models compute what onnxruntime computes on the same files.
+#[test]
+fn committed_models_match_onnxruntime() {
+    let b = Bundle::load(&committed()).unwrap();
+    let mut rng = Rng::new(4);
+    let mut cases = Vec::new();
+    let mut ours = Vec::new();
+    for (which, g) in [("policy", &b.policy), ("hi", &b.hi), ("lo", &b.lo)] {
+        let ins: Vec<Tensor> = g
+            .inputs
+            .iter()
+            .map(|p| {
+                let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(7)).collect();
+                let n = shape.iter().product();
+                Tensor::new(shape, (0..n).map(|_| rng.range(-1.0, 1.0) as f32).collect())
+            })
+            .collect();
+        let inputs: serde_json::Map<String, Value> = g
+            .inputs
+            .iter()
+            .zip(&ins)
+            .map(|(p, t)| (p.name.clone(), json!({"shape": t.shape, "data": t.data})))
+            .collect();
+        cases.push(json!({"model": path_str(&committed().join(format!("{which}.onnx"))), "inputs": inputs}));
+        ours.push((which, g.run(ins).unwrap()));
+    }
+    let reply = oracle(
+        "scripts/onnx_oracle.py",
+        &["run"],
+        &json!({"cases": cases}).to_string(),
+    );
+    for ((which, y), r) in ours.iter().zip(reply["results"].as_array().unwrap()) {
+        let (name, o) = r["outputs"].as_object().unwrap().iter().next().unwrap();
+        let theirs: Vec<f64> = o["data"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(y[0].numel(), theirs.len(), "{which} {name}");
+        for (a, b) in y[0].data.iter().zip(&theirs) {
+            assert!(
+                (f64::from(*a) - b).abs() < 1e-4 * (1.0 + b.abs()),
+                "{which}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+/// ∇ log J through f_hi and ∇ρ through the f_lo rollout equal finite differences.
+#[test]
+fn guidance_gradients_equal_finite_differences() {
+    let b = Bundle::load(&committed()).unwrap();
+    let m = &b.manifest;
+    let (h, a) = (m.pred_horizon, m.action_dim);
+    let mut rng = Rng::new(8);
+    for spec in ["chain-3", "rich"] {
+        let art = artifact(spec);
+        let opts = Options::new(Guide::Hint2, &b);
+        let mut c = Controller::new(&b, &art, opts, None);
+        let env = toy::ToySquares::at([0.1, 0.3]);
+        c.observe(&env.state(), Env::labels(&env)).unwrap();
+        let chunk = Tensor::new(
+            vec![1, h, a],
+            (0..h * a).map(|_| rng.range(-0.8, 0.8) as f32).collect(),
+        );
+        let g = c.log_j_grad(&chunk).unwrap();
+        let lj = |x: &Tensor| c.scores(x).unwrap()[0].ln();
+        let mut checked = 0;
+        for i in 0..h * a {
+            let e = 1e-2f32;
+            let mut up = chunk.clone();
+            up.data[i] += e;
+            let mut dn = chunk.clone();
+            dn.data[i] -= e;
+            let fd = (lj(&up) - lj(&dn)) / (2.0 * f64::from(e));
+            let an = f64::from(g.data[i]);
+            assert!(
+                (fd - an).abs() < 0.02 * (1.0 + an.abs()),
+                "{spec}: ∂logJ/∂a[{i}] analytic {an}, finite differences {fd}"
+            );
+            if i >= m.hi_chunk * a {
+                assert_eq!(an, 0.0, "actions past hi_chunk do not reach f_hi");
+            }
+            checked += usize::from(an != 0.0);
+        }
+        assert!(checked > 0, "{spec}: a non-zero gradient somewhere");
+        if spec == "rich" {
+            // Near the upper disc, heading into it.
+            let acts: Vec<f32> = (0..m.exec_horizon).flat_map(|_| [-0.1f32, 0.3]).collect();
+            let (rho, gr) = c.safety_grad(&acts).unwrap();
+            for i in 0..acts.len() {
+                let e = 1e-2f32;
+                let mut up = acts.clone();
+                up[i] += e;
+                let mut dn = acts.clone();
+                dn[i] -= e;
+                let fd = (c.safety_grad(&up).unwrap().0 - c.safety_grad(&dn).unwrap().0)
+                    / (2.0 * f64::from(e));
+                assert!(
+                    (fd - f64::from(gr[i])).abs() < 0.02 * (1.0 + fd.abs()),
+                    "∂ρ/∂a[{i}]: analytic {}, finite differences {fd}",
+                    gr[i]
+                );
+            }
+            assert!(rho < 0.1, "the test chunk approaches the disc: ρ {rho}");
+        }
+    }
+}
+
+fn rollouts(
+    spec: &str,
+    guide: Guide,
+    episodes: u64,
+    tweak: impl Fn(&mut Options),
+) -> Vec<episode::Episode> {
+    let b = Bundle::load(&committed()).unwrap();
+    let art = artifact(spec);
+    let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
+    let steps = 100
+        * (art.potentials[art.automaton.initial as usize].ln() / art.gamma.ln()).round() as usize;
+    (0..episodes)
+        .map(|i| {
+            let base = Rng::new(1000 + i);
+            let mut env = toy::ToySquares::reset(&mut base.fork(1));
+            let mut opts = Options::new(guide, &b);
+            tweak(&mut opts);
+            let mut c = Controller::new(&b, &art, opts, Some(&labeler));
+            episode::run(&mut c, &mut env, steps, &mut base.fork(2)).unwrap()
+        })
+        .collect()
+}
+
+fn satisfied(eps: &[episode::Episode]) -> usize {
+    eps.iter()
+        .filter(|e| e.outcome == Outcome::Satisfied)
+        .count()
+}
+
+/// On the same episodes, hint2 completes a three-step sequence that the
+/// unguided policy does not, and every satisfied episode visited the squares
+/// in order (checked on the trajectory, independently of the automaton).
+#[test]
+fn hint2_completes_sequences_the_base_policy_does_not() {
+    let guided = rollouts("chain-3", Guide::Hint2, 8, |_| {});
+    let base = rollouts("chain-3", Guide::None, 8, |_| {});
+    let (g, n) = (satisfied(&guided), satisfied(&base));
+    assert!(g >= 7, "hint2 satisfied {g}/8");
+    assert!(g > n + 2, "hint2 {g}/8 against the base policy's {n}/8");
+    // chain-3: blue, then yellow, then green.
+    for e in guided.iter().filter(|e| e.outcome == Outcome::Satisfied) {
+        let mut want = [3usize, 2, 0].into_iter().peekable();
+        for s in &e.states {
+            if toy::square_at([s[0], s[1]]) == want.peek().copied() {
+                want.next();
+            }
+        }
+        assert!(
+            want.peek().is_none(),
+            "the trajectory visits blue, yellow, green in order"
+        );
+    }
+}
+
+/// The safety half of the rich spec: with the low-level guidance, no episode
+/// enters an unsafe disc; without it (no safety steps), some do.
+#[test]
+fn safety_guidance_keeps_out_of_the_discs() {
+    let spec = "rich";
+    let guided = rollouts(spec, Guide::Hint2, 6, |_| {});
+    let unsafe_steps = |eps: &[episode::Episode]| -> usize {
+        eps.iter()
+            .map(|e| {
+                e.states
+                    .iter()
+                    .filter(|s| toy::disc_margin([s[0], s[1]]) < 0.0)
+                    .count()
+            })
+            .sum()
+    };
+    let blind = rollouts(spec, Guide::Hint2, 6, |o| o.safety_steps = 0);
+    assert_eq!(unsafe_steps(&guided), 0, "with safety guidance");
+    assert!(guided.iter().all(|e| e.outcome != Outcome::Violated));
+    assert!(unsafe_steps(&blind) > 0, "without it the discs are entered");
+    assert!(blind.iter().any(|e| e.outcome == Outcome::Violated));
+}
+
+/// `hint2 run`: the results file, the plot, and bad flags.
+#[test]
+fn run_writes_results_and_a_plot() {
+    let dir = tempdir("rt-cli");
+    let art = dir.join("chain-1.json");
+    let spec = root().join("specs/toy-squares/chain-1.spec");
+    let env = root().join("specs/toy-squares/env.json");
+    let (code, _, err) = run(
+        "hint2c",
+        &[
+            "compile",
+            &path_str(&spec),
+            "--env",
+            &path_str(&env),
+            "-o",
+            &path_str(&art),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let out = dir.join("results.json");
+    let png = dir.join("plot.png");
+    let bundle = path_str(&committed());
+    let (code, stdout, err) = run(
+        "hint2",
+        &[
+            "run",
+            "--artifact",
+            &path_str(&art),
+            "--bundle",
+            &bundle,
+            "--episodes",
+            "3",
+            "--seed",
+            "5",
+            "--out",
+            &path_str(&out),
+            "--plot",
+            &path_str(&png),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(r["episodes"], 3);
+    let sat = r["satisfied"].as_u64().unwrap();
+    assert!((r["rate"].as_f64().unwrap() - sat as f64 / 3.0).abs() < 1e-12);
+    assert_eq!(r["per_episode"].as_array().unwrap().len(), 3);
+    assert!(stdout.contains(&format!("{sat}/3 satisfied")), "{stdout}");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    for (flags, expect) in [
+        (vec!["--guide", "magic"], "--guide `magic`"),
+        (vec!["--mode", "sideways"], "--mode `sideways`"),
+        (vec!["--candidates", "0"], "--candidates 0"),
+        (vec!["--max-steps", "0"], "--max-steps"),
+    ] {
+        let art_s = path_str(&art);
+        let mut args = vec![
+            "run",
+            "--artifact",
+            &art_s,
+            "--bundle",
+            &bundle,
+            "--episodes",
+            "1",
+        ];
+        args.extend(flags.iter().copied());
+        let (code, _, err) = run("hint2", &args);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        assert!(err.contains(expect), "{flags:?}: {err}");
+    }
+}
