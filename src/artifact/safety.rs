@@ -17,48 +17,63 @@
 use super::Artifact;
 use crate::stl::robustness::{Semantics, extreme};
 
-/// Robustness of one constraint (index into `low_level.constraints`) on a state,
-/// and its gradient with respect to the state.
-fn constraint_robustness(a: &Artifact, c: usize, s: &[f64], sem: Semantics) -> (f64, Vec<f64>) {
+/// Robustness of one constraint (index into `low_level.constraints`) on a
+/// state, from the atoms' margins there (value and, when `want_grad`, the
+/// gradient with respect to the state; otherwise the gradient is empty).
+fn constraint_robustness(
+    a: &Artifact,
+    c: usize,
+    margins: &[(f64, Vec<f64>)],
+    dim: usize,
+    sem: Semantics,
+    want_grad: bool,
+) -> (f64, Vec<f64>) {
     let cubes = &a.low_level.constraints[c];
-    let dim = s.len();
+    let gdim = if want_grad { dim } else { 0 };
     if cubes.is_empty() {
-        return (f64::NEG_INFINITY, vec![0.0; dim]);
+        return (f64::NEG_INFINITY, vec![0.0; gdim]);
     }
-    let margins: Vec<(f64, Vec<f64>)> = a.atoms.iter().map(|at| at.margin.grad(s)).collect();
     let mut cube_vals = Vec::with_capacity(cubes.len());
-    let mut cube_grads = Vec::with_capacity(cubes.len());
+    let mut cube_grads = Vec::with_capacity(if want_grad { cubes.len() } else { 0 });
+    let mut lits: Vec<f64> = Vec::with_capacity(margins.len());
+    let mut signs: Vec<(usize, f64)> = Vec::with_capacity(margins.len());
     for &[care, value] in cubes {
-        let mut lits: Vec<f64> = Vec::new();
-        let mut lit_grads: Vec<Vec<f64>> = Vec::new();
-        for (j, (m, g)) in margins.iter().enumerate() {
+        lits.clear();
+        signs.clear();
+        for (j, (m, _)) in margins.iter().enumerate() {
             if care >> j & 1 == 0 {
                 continue;
             }
             let sign = if value >> j & 1 == 1 { 1.0 } else { -1.0 };
             lits.push(sign * m);
-            lit_grads.push(g.iter().map(|x| sign * x).collect());
+            signs.push((j, sign));
         }
         if lits.is_empty() {
             cube_vals.push(f64::INFINITY);
-            cube_grads.push(vec![0.0; dim]);
+            if want_grad {
+                cube_grads.push(vec![0.0; dim]);
+            }
             continue;
         }
         let (v, w) = extreme(&lits, true, sem);
-        let mut g = vec![0.0; dim];
-        for (wi, lg) in w.iter().zip(&lit_grads) {
-            for (gi, x) in g.iter_mut().zip(lg) {
-                *gi += wi * x;
-            }
-        }
         cube_vals.push(v);
-        cube_grads.push(g);
+        if want_grad {
+            let mut g = vec![0.0; dim];
+            for (wi, &(j, sign)) in w.iter().zip(&signs) {
+                for (gi, x) in g.iter_mut().zip(&margins[j].1) {
+                    *gi += wi * sign * x;
+                }
+            }
+            cube_grads.push(g);
+        }
     }
     let (v, w) = extreme(&cube_vals, false, sem);
-    let mut g = vec![0.0; dim];
-    for (wi, cg) in w.iter().zip(&cube_grads) {
-        for (gi, x) in g.iter_mut().zip(cg) {
-            *gi += wi * x;
+    let mut g = vec![0.0; gdim];
+    if want_grad {
+        for (wi, cg) in w.iter().zip(&cube_grads) {
+            for (gi, x) in g.iter_mut().zip(cg) {
+                *gi += wi * x;
+            }
         }
     }
     (v, g)
@@ -82,15 +97,52 @@ impl Artifact {
         traj: &[Vec<f64>],
         sem: Semantics,
     ) -> (f64, Vec<Vec<f64>>) {
+        self.safety_run(q0, h, traj, sem, true)
+    }
+
+    /// ρ alone, as [`Self::safety_robustness`] computes it (no gradient work).
+    pub fn safety_value(&self, q0: u32, h: usize, traj: &[Vec<f64>], sem: Semantics) -> f64 {
+        self.safety_run(q0, h, traj, sem, false).0
+    }
+
+    fn safety_run(
+        &self,
+        q0: u32,
+        h: usize,
+        traj: &[Vec<f64>],
+        sem: Semantics,
+        want_grad: bool,
+    ) -> (f64, Vec<Vec<f64>>) {
         let mut q = q0;
         let mut vals = Vec::with_capacity(traj.len());
         let mut grads = Vec::with_capacity(traj.len());
         for s in traj {
             let c = self.low_level.allowed[q as usize][h] as usize;
-            let (v, g) = constraint_robustness(self, c, s, sem);
+            // Each atom's margin once per state: for the constraint's
+            // robustness and for the valuation the automaton reads.
+            let margins: Vec<(f64, Vec<f64>)> = self
+                .atoms
+                .iter()
+                .map(|at| {
+                    if want_grad {
+                        at.margin.grad(s)
+                    } else {
+                        (at.margin.eval(s), Vec::new())
+                    }
+                })
+                .collect();
+            let (v, g) = constraint_robustness(self, c, &margins, s.len(), sem, want_grad);
             vals.push(v);
             grads.push(g);
-            let lo = self.low_bits(s);
+            let lo =
+                self.atoms
+                    .iter()
+                    .zip(&margins)
+                    .enumerate()
+                    .fold(0u64, |m, (j, (at, (x, _)))| {
+                        let holds = if at.strict { *x > 0.0 } else { *x >= 0.0 };
+                        if holds { m | 1 << j } else { m }
+                    });
             q = if self.admits(c, lo) {
                 self.step(q, h, lo)
             } else {
@@ -98,11 +150,15 @@ impl Artifact {
             };
         }
         let (v, w) = extreme(&vals, true, sem);
-        let grad = grads
-            .into_iter()
-            .zip(w)
-            .map(|(g, wi)| g.into_iter().map(|x| x * wi).collect())
-            .collect();
+        let grad = if want_grad {
+            grads
+                .into_iter()
+                .zip(w)
+                .map(|(g, wi)| g.into_iter().map(|x| x * wi).collect())
+                .collect()
+        } else {
+            Vec::new()
+        };
         (v, grad)
     }
 }

@@ -114,6 +114,12 @@ enum Command {
         /// Candidate chunks per decision (K).
         #[arg(long, default_value_t = 32)]
         candidates: usize,
+        /// Post-denoising safety gradient steps on the executed actions (0: none).
+        #[arg(long, default_value_t = 10)]
+        safety_steps: usize,
+        /// No safety guidance inside denoising (only the post-denoising steps).
+        #[arg(long)]
+        no_denoise_safety: bool,
         /// Step limit of an episode (undecided beyond it); default 100 per
         /// unit of automaton distance (twice for recurrence specs).
         #[arg(long)]
@@ -129,8 +135,8 @@ enum Command {
         quiet: bool,
     },
     /// The paper's Toy Squares experiment: chain specs of automaton distance
-    /// 1–8 and the rich spec, each guide on the same episodes; writes JSON, a
-    /// Markdown table and an SVG figure.
+    /// 1–8 and the rich spec (plus the recurrence spec `patrol`), each guide
+    /// on the same episodes; writes JSON, a Markdown table and an SVG figure.
     Eval {
         /// The experiment (toy-squares).
         env: String,
@@ -220,6 +226,8 @@ pub fn main() -> i32 {
                 guide,
                 mode,
                 candidates,
+                safety_steps,
+                no_denoise_safety,
                 max_steps,
                 out,
                 plot,
@@ -232,6 +240,8 @@ pub fn main() -> i32 {
                 guide,
                 mode,
                 candidates,
+                safety_steps,
+                denoise_safety: !no_denoise_safety,
                 max_steps,
                 out,
                 plot,

@@ -73,6 +73,8 @@ pub(crate) struct RunArgs {
     pub guide: String,
     pub mode: String,
     pub candidates: usize,
+    pub safety_steps: usize,
+    pub denoise_safety: bool,
     /// None: [`auto_max_steps`].
     pub max_steps: Option<usize>,
     pub out: Option<PathBuf>,
@@ -91,6 +93,8 @@ pub struct RunResults {
     pub env: String,
     pub seed: u64,
     pub candidates: usize,
+    pub safety_steps: usize,
+    pub denoise_safety: bool,
     pub max_steps: usize,
     pub episodes: usize,
     pub satisfied: usize,
@@ -242,6 +246,8 @@ pub(crate) fn summarize(
         env: bundle.manifest.env_id.clone(),
         seed: a.seed,
         candidates: a.candidates,
+        safety_steps: a.safety_steps,
+        denoise_safety: a.denoise_safety,
         max_steps: a.max_steps.unwrap_or(0),
         episodes: n,
         satisfied,
@@ -294,6 +300,14 @@ pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> 
         )));
     }
     opts.candidates = a.candidates;
+    if a.safety_steps > 1000 {
+        return Err(Failure::usage(format!(
+            "--safety-steps {}: expected 0..=1000",
+            a.safety_steps
+        )));
+    }
+    opts.safety_steps = a.safety_steps;
+    opts.denoise_safety = a.denoise_safety;
     Ok(opts)
 }
 
@@ -455,7 +469,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
     let env_file = root.join("specs/toy-squares/env.json");
     let specs: Vec<String> = (1..=8)
         .map(|d| format!("chain-{d}"))
-        .chain(["rich".to_string()])
+        .chain(["rich".to_string(), "patrol".to_string()])
         .collect();
     let mut rows = Vec::new();
     for name in &specs {
@@ -490,6 +504,8 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 guide: g.to_string(),
                 mode: "select".into(),
                 candidates: 32,
+                safety_steps: 10,
+                denoise_safety: true,
                 max_steps: Some(max_steps),
                 out: None,
                 plot: None,
@@ -603,7 +619,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
         .collect();
     let cats: Vec<String> = (1..=8)
         .map(|d| d.to_string())
-        .chain(["rich".to_string()])
+        .chain(["rich".to_string(), "patrol".to_string()])
         .collect();
     let svg = crate::plot::rates_svg(
         &format!(
@@ -683,7 +699,15 @@ pub(crate) fn bench_guide(
             v[v.len() / 2] * 1000.0
         }
     };
+    let mean = |k: usize| -> f64 {
+        if per.is_empty() {
+            0.0
+        } else {
+            per.iter().map(|x| x[k]).sum::<f64>() / per.len() as f64 * 1000.0
+        }
+    };
     let (samp, score, low) = (median(0), median(1), median(2));
+    let (samp_mean, score_mean, low_mean) = (mean(0), mean(1), mean(2));
     // Forward passes on zero-mean random inputs.
     let m = &b.manifest;
     let time_forward = |g: &crate::nn::Graph, batch: usize| -> f64 {
@@ -721,6 +745,7 @@ pub(crate) fn bench_guide(
         "method": opts.method,
         "decisions": decisions,
         "median_ms": {"sampling": samp, "scoring": score, "low_level": low, "total": samp + score + low},
+        "mean_ms": {"sampling": samp_mean, "scoring": score_mean, "low_level": low_mean, "total": samp_mean + score_mean + low_mean},
         "scoring_over_sampling": if samp > 0.0 { score / samp } else { 0.0 },
         "forward_median_ms": forward,
         "files": {"policy": b.dir.join(&m.models.policy.file).display().to_string(),
@@ -728,15 +753,17 @@ pub(crate) fn bench_guide(
                   "lo": b.dir.join(&m.models.lo.file).display().to_string()},
     });
     println!(
-        "one guided decision (K = {k}, {:?} {} steps), median over {decisions}:",
-        opts.method, opts.denoise_steps
+        "one guided decision (K = {k}, {} {} steps), over {decisions} decisions:",
+        opts.method.name(),
+        opts.denoise_steps
     );
-    println!("  policy sampling   {samp:8.3} ms");
+    println!("                    median      mean");
+    println!("  policy sampling   {samp:8.3}  {samp_mean:8.3} ms");
     println!(
-        "  high-level score  {score:8.3} ms  ({:.2}% of sampling)",
+        "  high-level score  {score:8.3}  {score_mean:8.3} ms  ({:.2}% of sampling, median)",
         100.0 * score / samp.max(1e-12)
     );
-    println!("  low-level steps   {low:8.3} ms");
+    println!("  low-level steps   {low:8.3}  {low_mean:8.3} ms");
     println!(
         "forward passes (median of 300): policy B={k} {:.3} ms, hi B={k} {:.3} ms, lo B=1 {:.4} ms, lo B={k} {:.4} ms",
         forward["policy_b32_ms"].as_f64().unwrap_or(0.0),

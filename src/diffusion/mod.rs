@@ -29,6 +29,15 @@ pub enum Method {
     Ddim,
 }
 
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Ddpm => "DDPM",
+            Method::Ddim => "DDIM",
+        }
+    }
+}
+
 impl Schedule {
     /// `squaredcos_cap_v2`: β_t = min(1 − ā(t+1)/ā(t), 0.999) with
     /// ā(t) = cos²(((t/T) + 0.008)/1.008 · π/2).

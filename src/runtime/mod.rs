@@ -9,9 +9,12 @@
 //! One decision (every `exec_horizon` steps): sample K chunks of
 //! `pred_horizon` actions; with `--guide hint2`, score each by J = Σ_k vᵀα_k
 //! from f_hi's predicted label probabilities and keep the best (selection), or
-//! steer the denoising by ∇ log J (gradient mode, Eq. 3); then take up to
-//! `safety_steps` gradient steps λ·∇ min(ρ − ε, 0) on the executed actions,
-//! ρ the safety robustness of the f_lo rollout along the automaton. `none`
+//! steer the denoising by ∇ log J (gradient mode, Eq. 3). Safety guidance,
+//! when the artifact has low-level atoms: at every denoising step, one step
+//! along ∇ min(ρ − ε, 0) on each candidate's x̂₀ (batched over the K
+//! candidates), then up to `safety_steps` such steps on the executed actions
+//! of the chosen chunk; ρ is the safety robustness of the f_lo rollout along
+//! the automaton. `none`
 //! takes the first sample; `stl-gpc` keeps the sample whose f_lo rollout has
 //! the highest STL robustness of the whole spec.
 
@@ -79,6 +82,9 @@ pub struct Options {
     pub denoise_steps: usize,
     /// Post-denoising safety gradient steps.
     pub safety_steps: usize,
+    /// Safety guidance inside denoising: one step on every candidate's x̂₀
+    /// at every denoising step.
+    pub denoise_safety: bool,
     /// Safety step scale λ: 1 takes the first-order step to ρ = ε.
     pub lambda: f64,
     /// Largest change of one normalized action in one safety step.
@@ -100,6 +106,7 @@ impl Options {
             method: b.manifest.scheduler.inference,
             denoise_steps: b.manifest.scheduler.inference_steps,
             safety_steps: 10,
+            denoise_safety: true,
             lambda: 1.0,
             max_action_change: 0.5,
             epsilon: 0.05,
@@ -113,21 +120,27 @@ impl Options {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
     pub decisions: u64,
-    /// Denoising the K candidates (policy forward passes and sampler).
+    /// Denoising the K candidates (policy forward passes and sampler), less
+    /// the guidance inside it.
     pub sampling: f64,
-    /// f_hi on the K candidates and J (or the STL ranking for stl-gpc).
+    /// f_hi on the K candidates, J and the choice (or the STL ranking for
+    /// stl-gpc); in gradient mode also ∇ log J inside denoising.
     pub scoring: f64,
-    /// Safety gradient steps (f_lo rollouts forward and backward).
+    /// Safety guidance inside denoising and after it (f_lo rollouts forward
+    /// and backward).
     pub low_level: f64,
 }
 
-/// The runtime state of one episode.
 /// Labels of a (denormalized) state, as a bit set in the artifact's label order.
 pub type Labeler<'a> = &'a dyn Fn(&[f64]) -> u64;
 
 /// Per candidate, per segment, per label: the probabilities f_hi predicts.
 pub type SegmentProbs = Vec<Vec<Vec<f64>>>;
 
+/// Predicted raw states of B rollouts: [B][E][S].
+pub type Rollouts = Vec<Vec<Vec<f64>>>;
+
+/// The runtime state of one episode.
 pub struct Controller<'a> {
     pub bundle: &'a Bundle,
     pub artifact: &'a Artifact,
@@ -290,73 +303,128 @@ impl<'a> Controller<'a> {
         Ok(out)
     }
 
-    /// The f_lo rollout of the first `exec_horizon` actions of one chunk
-    /// (normalized actions): raw predicted states s₁ … s_E and the tapes.
-    fn rollout(
+    /// The f_lo rollouts of the first `exec_horizon` actions of B chunks at
+    /// once (`actions` holds B chunks of `stride` normalized actions each, the
+    /// executed ones first): raw predicted states [B][E][S], and the tapes.
+    fn rollouts(
         &self,
         actions: &[f32],
-    ) -> Result<(Vec<Vec<f64>>, Vec<crate::nn::exec::Tape>), NnError> {
+        stride: usize,
+    ) -> Result<(Rollouts, Vec<crate::nn::exec::Tape>), NnError> {
         let m = self.m();
-        let (sd, a) = (m.state_dim, m.action_dim);
-        let mut s = self.state.clone();
-        let mut states = Vec::new();
-        let mut tapes = Vec::new();
-        for k in 0..m.exec_horizon {
-            let sn = Manifest::normalize(&m.normalization.state, &s);
+        let (sd, a, e) = (m.state_dim, m.action_dim, m.exec_horizon);
+        let b = actions.len() / (stride * a);
+        let mut s: Vec<Vec<f64>> = vec![self.state.clone(); b];
+        let mut states = vec![Vec::with_capacity(e); b];
+        let mut tapes = Vec::with_capacity(e);
+        for k in 0..e {
+            let mut sn = Vec::with_capacity(b * sd);
+            let mut ak = Vec::with_capacity(b * a);
+            for (i, si) in s.iter().enumerate() {
+                sn.extend(Manifest::normalize(&m.normalization.state, si));
+                ak.extend_from_slice(&actions[(i * stride + k) * a..(i * stride + k + 1) * a]);
+            }
             let tape = self.bundle.lo.forward_tape(vec![
-                Tensor::new(vec![1, sd], sn),
-                Tensor::new(vec![1, a], actions[k * a..(k + 1) * a].to_vec()),
+                Tensor::new(vec![b, sd], sn),
+                Tensor::new(vec![b, a], ak),
             ])?;
-            let d = Manifest::denormalize(
-                &m.normalization.delta,
-                &self.bundle.lo.outputs(&tape)[0].data,
-            );
-            s = s.iter().zip(&d).map(|(x, y)| x + y).collect();
-            states.push(s.clone());
+            let out = &self.bundle.lo.outputs(&tape)[0].data;
+            for (i, si) in s.iter_mut().enumerate() {
+                let d = Manifest::denormalize(&m.normalization.delta, &out[i * sd..(i + 1) * sd]);
+                for (x, y) in si.iter_mut().zip(&d) {
+                    *x += y;
+                }
+                states[i].push(si.clone());
+            }
             tapes.push(tape);
         }
         Ok((states, tapes))
     }
 
-    /// ρ (smooth) of one chunk's executed actions and dρ/d(actions) (normalized).
+    /// ρ (smooth) of one chunk's executed actions and dρ/d(actions)
+    /// (normalized); the gradient is zero when the chunk is safe by the
+    /// margin ε (ρ ≥ ε: no step follows, so it is not computed).
     pub fn safety_grad(&self, actions: &[f32]) -> Result<(f64, Vec<f32>), NnError> {
+        let e = self.m().exec_horizon;
+        let mut r = self.safety_grads(&actions[..e * self.m().action_dim], e)?;
+        Ok(r.pop().expect("one chunk"))
+    }
+
+    /// [`Self::safety_grad`] for B chunks at once (B chunks of `stride`
+    /// normalized actions, the executed ones first); the gradients cover the
+    /// executed actions, `exec_horizon × action_dim` per chunk. The chunks
+    /// are independent rows of one batched f_lo rollout, so its reverse pass
+    /// gives every chunk's gradient at once.
+    pub fn safety_grads(
+        &self,
+        actions: &[f32],
+        stride: usize,
+    ) -> Result<Vec<(f64, Vec<f32>)>, NnError> {
         let m = self.m();
-        let (sd, a) = (m.state_dim, m.action_dim);
+        let (sd, a, e) = (m.state_dim, m.action_dim, m.exec_horizon);
         let h = self.artifact.sigma_index(self.labels).unwrap_or(0);
-        let (traj, tapes) = self.rollout(actions)?;
+        let (trajs, tapes) = self.rollouts(actions, stride)?;
+        let b = trajs.len();
         let sem = Semantics::Smooth {
             temperature: self.opts.temperature,
         };
-        let (rho, gs) = self.artifact.safety_robustness(self.q, h, &traj, sem);
-        // Backward through s_{k+1} = s_k + D(lo(N(s_k), a_k)).
+        // ρ of every chunk first; the gradient only where a step will follow
+        // (ρ < ε), the others get zero output gradients in the reverse pass.
+        let rhos: Vec<f64> = trajs
+            .iter()
+            .map(|t| self.artifact.safety_value(self.q, h, t, sem))
+            .collect();
+        let needs = |r: f64| r.is_finite() && hinge(r, self.opts.epsilon) < 0.0;
+        if !rhos.iter().any(|&r| needs(r)) {
+            return Ok(rhos.into_iter().map(|r| (r, vec![0f32; e * a])).collect());
+        }
+        let gs: Vec<Vec<Vec<f64>>> = trajs
+            .iter()
+            .zip(&rhos)
+            .map(|(t, &r)| {
+                if needs(r) {
+                    self.artifact.safety_robustness(self.q, h, t, sem).1
+                } else {
+                    vec![vec![0.0; sd]; e]
+                }
+            })
+            .collect();
+        // Backward through s_{k+1} = s_k + D(lo(N(s_k), a_k)), all rows at once.
         let s_scale = Manifest::scale(&m.normalization.state);
         let d_scale = Manifest::scale(&m.normalization.delta);
-        let mut ga = vec![0f32; m.exec_horizon * a];
-        let mut carry = vec![0.0f64; sd]; // dρ/ds_{k+1} from later steps
-        for k in (0..m.exec_horizon).rev() {
-            let g_next: Vec<f64> = (0..sd).map(|i| gs[k][i] + carry[i]).collect();
-            let g_out: Vec<f32> = (0..sd).map(|i| (g_next[i] * d_scale[i]) as f32).collect();
+        let mut ga = vec![vec![0f32; e * a]; b];
+        let mut carry = vec![vec![0.0f64; sd]; b]; // dρ/ds_{k+1} from later steps
+        for k in (0..e).rev() {
+            let g_next: Vec<Vec<f64>> = (0..b)
+                .map(|r| (0..sd).map(|i| gs[r][k][i] + carry[r][i]).collect())
+                .collect();
+            let g_out: Vec<f32> = g_next
+                .iter()
+                .flat_map(|g| (0..sd).map(|i| (g[i] * d_scale[i]) as f32))
+                .collect();
             let grads = self.bundle.lo.backward(
                 &tapes[k],
-                vec![Some(Tensor::new(vec![1, sd], g_out))],
+                vec![Some(Tensor::new(vec![b, sd], g_out))],
                 &[true, true],
                 false,
             );
-            let g_sn = grads.inputs[0].as_ref().unwrap();
-            let g_an = grads.inputs[1].as_ref().unwrap();
-            ga[k * a..(k + 1) * a].copy_from_slice(&g_an.data);
-            carry = (0..sd)
-                .map(|i| {
-                    let through = if s_scale[i] > 0.0 {
-                        f64::from(g_sn.data[i]) / s_scale[i]
-                    } else {
-                        0.0
-                    };
-                    g_next[i] + through
-                })
-                .collect();
+            let g_sn = grads.inputs[0].as_ref().expect("requested");
+            let g_an = grads.inputs[1].as_ref().expect("requested");
+            for r in 0..b {
+                ga[r][k * a..(k + 1) * a].copy_from_slice(&g_an.data[r * a..(r + 1) * a]);
+                carry[r] = (0..sd)
+                    .map(|i| {
+                        let through = if s_scale[i] > 0.0 {
+                            f64::from(g_sn.data[r * sd + i]) / s_scale[i]
+                        } else {
+                            0.0
+                        };
+                        g_next[r][i] + through
+                    })
+                    .collect();
+            }
         }
-        Ok((rho, ga))
+        Ok(rhos.into_iter().zip(ga).collect())
     }
 
     /// Does the artifact constrain the low level at all?
@@ -364,30 +432,52 @@ impl<'a> Controller<'a> {
         !self.artifact.atoms.is_empty()
     }
 
-    /// STL robustness of the whole spec on a chunk's f_lo rollout.
-    fn stl_score(&self, actions: &[f32]) -> Result<f64, NnError> {
-        let (mut traj, _) = self.rollout(actions)?;
-        traj.insert(0, self.state.clone());
-        let labels: Vec<u64> = match self.labeler {
-            Some(f) => traj.iter().map(|s| f(s)).collect(),
-            None => vec![self.labels; traj.len()],
-        };
+    /// STL robustness of the whole spec on each chunk's f_lo rollout
+    /// (chunks [K, H, A], normalized), for the stl-gpc baseline.
+    fn stl_scores(&self, chunks: &Tensor) -> Result<Vec<f64>, NnError> {
+        let stride = chunks.shape[1];
+        let (trajs, _) = self.rollouts(&chunks.data, stride)?;
         let progs: Vec<_> = self
             .artifact
             .atoms
             .iter()
             .map(|a| a.margin.clone())
             .collect();
-        let r = robustness(
-            &self.artifact.stl,
-            &progs,
-            &Trace {
-                states: &traj,
-                labels: Some(&labels),
-            },
-            Semantics::Exact,
-        );
-        Ok(r.first().copied().unwrap_or(f64::NEG_INFINITY))
+        Ok(trajs
+            .into_iter()
+            .map(|mut traj| {
+                traj.insert(0, self.state.clone());
+                let labels: Vec<u64> = match self.labeler {
+                    Some(f) => traj.iter().map(|s| f(s)).collect(),
+                    None => vec![self.labels; traj.len()],
+                };
+                let r = robustness(
+                    &self.artifact.stl,
+                    &progs,
+                    &Trace {
+                        states: &traj,
+                        labels: Some(&labels),
+                    },
+                    Semantics::Exact,
+                );
+                r.first().copied().unwrap_or(f64::NEG_INFINITY)
+            })
+            .collect())
+    }
+
+    /// One safety step on every candidate of x̂₀ [K, H, A] that is not safe
+    /// by the margin: the change to add (zero elsewhere).
+    fn denoise_safety_step(&self, x0: &Tensor) -> Result<Tensor, NnError> {
+        let (h, a) = (x0.shape[1], x0.shape[2]);
+        let mut d = Tensor::zeros(&x0.shape);
+        for (i, (rho, g)) in self.safety_grads(&x0.data, h)?.into_iter().enumerate() {
+            if let Some(step) = safety_step(rho, &g, &self.opts) {
+                for (j, v) in g.iter().enumerate() {
+                    d.data[i * h * a + j] = (step * f64::from(*v)) as f32;
+                }
+            }
+        }
+        Ok(d)
     }
 
     /// One decision: the next `exec_horizon` raw actions.
@@ -407,28 +497,37 @@ impl<'a> Controller<'a> {
         };
         let obs = self.obs_batch(k);
         let t0 = Instant::now();
-        let chunks = if opts.guide == Guide::Hint2 && opts.mode == Mode::Gradient {
+        let gradient = opts.guide == Guide::Hint2 && opts.mode == Mode::Gradient;
+        let safety = opts.guide == Guide::Hint2 && opts.denoise_safety && self.has_safety();
+        // Time inside the hook: high-level (∇ log J) and low-level (safety).
+        let (mut hook_hi, mut hook_lo) = (0.0f64, 0.0f64);
+        let chunks = if gradient || safety {
             let mut err = None;
             let mut hook = |_: usize, x0: &Tensor| -> Option<Tensor> {
-                match self.log_j_grad(x0) {
-                    Ok(mut g) => {
+                let mut step = || -> Result<Tensor, NnError> {
+                    let t = Instant::now();
+                    let mut g = if gradient {
+                        let mut g = self.log_j_grad(x0)?;
                         for v in &mut g.data {
                             *v *= opts.guidance_scale as f32;
                         }
-                        if self.has_safety() {
-                            for i in 0..k {
-                                let acts = &x0.data[i * h * a..(i * h + m.exec_horizon) * a];
-                                if let Ok((rho, gr)) = self.safety_grad(acts) {
-                                    if let Some(step) = safety_step(rho, &gr, &opts) {
-                                        for (j, d) in gr.iter().enumerate() {
-                                            g.data[i * h * a + j] += (step * f64::from(*d)) as f32;
-                                        }
-                                    }
-                                }
-                            }
+                        g
+                    } else {
+                        Tensor::zeros(&x0.shape)
+                    };
+                    let t_hi = Instant::now();
+                    hook_hi += (t_hi - t).as_secs_f64();
+                    if safety {
+                        let d = self.denoise_safety_step(x0)?;
+                        for (x, y) in g.data.iter_mut().zip(&d.data) {
+                            *x += y;
                         }
-                        Some(g)
                     }
+                    hook_lo += t_hi.elapsed().as_secs_f64();
+                    Ok(g)
+                };
+                match step() {
+                    Ok(g) => Some(g),
                     Err(e) => {
                         err = Some(e);
                         None
@@ -454,13 +553,7 @@ impl<'a> Controller<'a> {
                     .collect();
                 argmax(&scores)
             }
-            Guide::StlGpc => {
-                let mut scores = Vec::with_capacity(k);
-                for i in 0..k {
-                    scores.push(self.stl_score(&chunks.data[i * h * a..(i + 1) * h * a])?);
-                }
-                argmax(&scores)
-            }
+            Guide::StlGpc => argmax(&self.stl_scores(&chunks)?),
         };
         let t2 = Instant::now();
         let mut acts: Vec<f32> =
@@ -478,9 +571,9 @@ impl<'a> Controller<'a> {
         }
         let t3 = Instant::now();
         self.timings.decisions += 1;
-        self.timings.sampling += (t1 - t0).as_secs_f64();
-        self.timings.scoring += (t2 - t1).as_secs_f64();
-        self.timings.low_level += (t3 - t2).as_secs_f64();
+        self.timings.sampling += ((t1 - t0).as_secs_f64() - hook_hi - hook_lo).max(0.0);
+        self.timings.scoring += (t2 - t1).as_secs_f64() + hook_hi;
+        self.timings.low_level += (t3 - t2).as_secs_f64() + hook_lo;
         Ok((0..m.exec_horizon)
             .map(|j| Manifest::denormalize(&m.normalization.action, &acts[j * a..(j + 1) * a]))
             .collect())

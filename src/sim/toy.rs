@@ -103,7 +103,8 @@ pub fn demo(rng: &mut Rng) -> Demo {
 }
 
 /// A demonstration's start: a third inside a random square, the rest
-/// anywhere else in [−0.95, 0.95]².
+/// anywhere else in the map [−1, 1]² (walls and corners included, so that
+/// the policy knows its way back from wherever a chunk may leave it).
 pub fn demo_start(rng: &mut Rng) -> [f64; 2] {
     let start_in = if rng.unit() < 1.0 / 3.0 {
         Some(rng.below(4))
@@ -116,7 +117,7 @@ pub fn demo_start(rng: &mut Rng) -> [f64; 2] {
             CENTRES[i][1] + rng.range(-HALF, HALF) * 0.9,
         ],
         None => loop {
-            let p = [rng.range(-0.95, 0.95), rng.range(-0.95, 0.95)];
+            let p = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
             if square_at(p).is_none() {
                 break p;
             }

@@ -418,6 +418,11 @@ fn safety_robustness_of_a_trajectory_follows_the_geometry() {
         // Smooth: the gradient of every state is its finite difference.
         let sem = Semantics::Smooth { temperature: 0.05 };
         let (_, g) = a.safety_robustness(a.automaton.initial, h, &traj, sem);
+        for sem in [sem, Semantics::Exact] {
+            let v = a.safety_value(a.automaton.initial, h, &traj, sem);
+            let r = a.safety_robustness(a.automaton.initial, h, &traj, sem).0;
+            assert_eq!(v.to_bits(), r.to_bits(), "the value-only path agrees");
+        }
         for k in 0..traj.len() {
             for i in 0..2 {
                 let e = 1e-6;

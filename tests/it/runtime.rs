@@ -338,6 +338,45 @@ fn guidance_gradients_equal_finite_differences() {
                 );
             }
             assert!(rho < 0.1, "the test chunk approaches the disc: ρ {rho}");
+            // Batched over candidates (as inside denoising): each row equals
+            // its own single-chunk result, safe rows included.
+            let chunks: Vec<Vec<f32>> = (0..5)
+                .map(|j| {
+                    if j == 2 {
+                        acts.clone()
+                    } else {
+                        (0..h * a).map(|_| rng.range(-1.0, 1.0) as f32).collect()
+                    }
+                })
+                .collect();
+            let flat: Vec<f32> = chunks
+                .iter()
+                .flat_map(|c| {
+                    let mut c = c.clone();
+                    c.resize(h * a, 0.0);
+                    c
+                })
+                .collect();
+            let batched = c.safety_grads(&flat, h).unwrap();
+            assert_eq!(batched.len(), 5);
+            let mut compared = 0;
+            for (j, (rb, gb)) in batched.iter().enumerate() {
+                let (r1, g1) = c.safety_grad(&flat[j * h * a..(j + 1) * h * a]).unwrap();
+                assert!(
+                    (rb - r1).abs() < 1e-9,
+                    "row {j}: ρ {rb} batched, {r1} alone"
+                );
+                if r1 < Options::new(Guide::Hint2, &b).epsilon {
+                    compared += 1;
+                    for (x, y) in gb.iter().zip(&g1) {
+                        assert!(
+                            (x - y).abs() < 1e-5,
+                            "row {j}: gradient {x} batched, {y} alone"
+                        );
+                    }
+                }
+            }
+            assert!(compared >= 1, "an unsafe row among the batch");
         }
     }
 }
@@ -397,7 +436,7 @@ fn hint2_completes_sequences_the_base_policy_does_not() {
 }
 
 /// The safety half of the rich spec: with the low-level guidance, no episode
-/// enters an unsafe disc; without it (no safety steps), some do.
+/// enters an unsafe disc; without it (neither inside denoising nor after), some do.
 #[test]
 fn safety_guidance_keeps_out_of_the_discs() {
     let spec = "rich";
@@ -412,7 +451,10 @@ fn safety_guidance_keeps_out_of_the_discs() {
             })
             .sum()
     };
-    let blind = rollouts(spec, Guide::Hint2, 6, |o| o.safety_steps = 0);
+    let blind = rollouts(spec, Guide::Hint2, 6, |o| {
+        o.safety_steps = 0;
+        o.denoise_safety = false;
+    });
     assert_eq!(unsafe_steps(&guided), 0, "with safety guidance");
     assert!(guided.iter().all(|e| e.outcome != Outcome::Violated));
     assert!(unsafe_steps(&blind) > 0, "without it the discs are entered");
