@@ -44,6 +44,28 @@ def ort_median(path, batch, reps=300):
     return ts[len(ts) // 2]
 
 
+def write_wide_mlp(path, sizes):
+    import numpy as np
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
+    rng = np.random.default_rng(3)
+    nodes, inits, x = [], [], "x"
+    for i, (a, b) in enumerate(zip(sizes, sizes[1:])):
+        inits += [numpy_helper.from_array((rng.standard_normal((b, a)) / np.sqrt(a)).astype(np.float32), f"W{i}"),
+                  numpy_helper.from_array(np.zeros(b, np.float32), f"b{i}")]
+        nodes.append(helper.make_node("Gemm", [x, f"W{i}", f"b{i}"], [f"h{i}"], transB=1))
+        x = f"h{i}"
+        if i + 2 < len(sizes):
+            nodes.append(helper.make_node("Relu", [x], [f"r{i}"]))
+            x = f"r{i}"
+    nodes.append(helper.make_node("Identity", [x], ["y"]))
+    g = helper.make_graph(nodes, "wide_mlp", [helper.make_tensor_value_info("x", TensorProto.FLOAT, ["batch", sizes[0]])],
+                          [helper.make_tensor_value_info("y", TensorProto.FLOAT, ["batch", sizes[-1]])], inits)
+    m = helper.make_model(g, opset_imports=[helper.make_opsetid("", 17)])
+    m.ir_version = 8
+    onnx.save(m, path)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bundle", default="models/toy-squares")
@@ -72,6 +94,18 @@ def main():
         theirs = ort_median(files[m], b)
         comp.append({"model": m, "batch": b, "hint2_ms": ours, "onnxruntime_ms": theirs, "ratio": ours / theirs})
         print(f"  {m:<6} B={b:<3}                       {ours:8.4f}   {theirs:10.4f}   {ours / theirs:6.2f}")
+    # A wider MLP (as PyTorch exports nn.Linear + ReLU), beyond the bundle's sizes.
+    with tempfile.TemporaryDirectory() as tmp:
+        wide = os.path.join(tmp, "wide_mlp.onnx")
+        write_wide_mlp(wide, [95, 512, 512, 512, 512, 32])
+        out = subprocess.run([os.path.join(exe, "hint2"), "bench-onnx", wide, "--batch", str(k)],
+                             cwd=ROOT, check=True, capture_output=True, text=True).stdout
+        ours = float(out.split("median ")[1].split(" ms")[0])
+        theirs = ort_median(wide, k)
+    comp.append({"model": "wide-mlp 95-512x4-32 relu", "batch": k, "hint2_ms": ours, "onnxruntime_ms": theirs,
+                 "ratio": ours / theirs})
+    print(f"  {'wide':<6} B={k:<3}                       {ours:8.4f}   {theirs:10.4f}   {ours / theirs:6.2f}"
+          "   (95-512x4-32 ReLU MLP, not in the bundle)")
     r["forward_vs_onnxruntime"] = comp
     if args.out:
         tmp = args.out + ".tmp"

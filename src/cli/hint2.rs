@@ -171,6 +171,15 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// Median time of one forward pass of an ONNX file on hint2's
+    /// interpreter (random inputs in [-1, 1], free dimensions = the batch).
+    BenchOnnx {
+        file: PathBuf,
+        #[arg(long, default_value_t = 32)]
+        batch: usize,
+        #[arg(long, default_value_t = 300)]
+        reps: usize,
+    },
 }
 
 /// Runs `hint2` with the process arguments; returns the exit code.
@@ -273,6 +282,7 @@ pub fn main() -> i32 {
                 seed,
                 json,
             } => runtime::bench_guide(&artifact, &bundle, decisions, seed, json.as_deref()),
+            Command::BenchOnnx { file, batch, reps } => runtime::bench_onnx(&file, batch, reps),
         })
     })
 }

@@ -648,6 +648,46 @@ pub fn crate_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
 }
 
+/// Median ms of `reps` forward passes of `g` on random inputs in [−1, 1]
+/// (free dimensions set to `batch`).
+fn time_forward(g: &crate::nn::Graph, batch: usize, reps: usize) -> f64 {
+    let mut r = Rng::new(7);
+    let ins: Vec<crate::nn::Tensor> = g
+        .inputs
+        .iter()
+        .map(|p| {
+            let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
+            let n = shape.iter().product();
+            crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
+        })
+        .collect();
+    let mut ts = Vec::with_capacity(reps);
+    for _ in 0..reps.max(1) {
+        let t = std::time::Instant::now();
+        let _ = std::hint::black_box(g.run(ins.clone()));
+        ts.push(t.elapsed().as_secs_f64() * 1000.0);
+    }
+    ts.sort_by(f64::total_cmp);
+    ts[ts.len() / 2]
+}
+
+/// `hint2 bench-onnx FILE`: the median forward time of one ONNX file.
+pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), Failure> {
+    if batch == 0 || reps == 0 {
+        return Err(Failure::usage("--batch and --reps must be at least 1"));
+    }
+    let bytes = std::fs::read(file)
+        .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", file.display())))?;
+    let g = crate::nn::Graph::from_onnx_bytes(&bytes)
+        .map_err(|e| Failure::usage(format!("`{}`: {}", file.display(), e.0)))?;
+    let ms = time_forward(&g, batch, reps);
+    println!(
+        "{} B={batch}: median {ms:.4} ms over {reps} runs",
+        file.display()
+    );
+    Ok(())
+}
+
 /// `hint2 bench-guide`: time per guided decision and per model forward pass.
 pub(crate) fn bench_guide(
     artifact: &Path,
@@ -710,26 +750,7 @@ pub(crate) fn bench_guide(
     let (samp_mean, score_mean, low_mean) = (mean(0), mean(1), mean(2));
     // Forward passes on zero-mean random inputs.
     let m = &b.manifest;
-    let time_forward = |g: &crate::nn::Graph, batch: usize| -> f64 {
-        let mut r = Rng::new(7);
-        let ins: Vec<crate::nn::Tensor> = g
-            .inputs
-            .iter()
-            .map(|p| {
-                let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
-                let n = shape.iter().product();
-                crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
-            })
-            .collect();
-        let mut ts = Vec::new();
-        for _ in 0..300 {
-            let t = std::time::Instant::now();
-            let _ = std::hint::black_box(g.run(ins.clone()));
-            ts.push(t.elapsed().as_secs_f64() * 1000.0);
-        }
-        ts.sort_by(f64::total_cmp);
-        ts[ts.len() / 2]
-    };
+    let time_forward = |g: &crate::nn::Graph, batch: usize| -> f64 { time_forward(g, batch, 300) };
     let k = opts.candidates;
     let forward = serde_json::json!({
         "policy_b32_ms": time_forward(&b.policy, k),
