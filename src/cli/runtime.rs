@@ -685,6 +685,44 @@ pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), F
         "{} B={batch}: median {ms:.4} ms over {reps} runs",
         file.display()
     );
+    // Forward with the tape, then the gradient with respect to every input
+    // (not the weights), as guidance uses it; the output gradient is all ones.
+    let mut r = Rng::new(7);
+    let ins: Vec<crate::nn::Tensor> = g
+        .inputs
+        .iter()
+        .map(|p| {
+            let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
+            let n = shape.iter().product();
+            crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
+        })
+        .collect();
+    let want = vec![true; ins.len()];
+    let mut ts = Vec::with_capacity(reps);
+    for _ in 0..reps {
+        let t = std::time::Instant::now();
+        let tape = g
+            .forward_tape(ins.clone())
+            .map_err(|e| Failure::usage(format!("`{}`: {}", file.display(), e.0)))?;
+        let og: Vec<Option<crate::nn::Tensor>> = g
+            .outputs(&tape)
+            .iter()
+            .map(|o| {
+                Some(crate::nn::Tensor::new(
+                    o.shape.clone(),
+                    vec![1.0; o.data.len()],
+                ))
+            })
+            .collect();
+        std::hint::black_box(g.backward(&tape, og, &want, false));
+        ts.push(t.elapsed().as_secs_f64() * 1000.0);
+    }
+    ts.sort_by(f64::total_cmp);
+    let gms = ts[ts.len() / 2];
+    println!(
+        "  forward + gradient w.r.t. the inputs: median {gms:.4} ms ({:.2}x the forward)",
+        gms / ms
+    );
     Ok(())
 }
 
