@@ -94,3 +94,81 @@ pub fn translate(data: &[u8]) {
         }
     }
 }
+
+/// Any bytes as an ONNX model: loading never panics, and a model that loads
+/// runs forward and backward (inputs and weights) on a batch of two without
+/// panicking (errors are fine). Inputs larger than 2^20 values are skipped.
+pub fn onnx(data: &[u8]) {
+    use crate::nn::{Graph, Tensor};
+    let Ok(g) = Graph::from_onnx_bytes(data) else {
+        return;
+    };
+    let mut total = 0usize;
+    let mut ins = Vec::with_capacity(g.inputs.len());
+    for p in &g.inputs {
+        let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(2)).collect();
+        let Some(n) = shape.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) else {
+            return;
+        };
+        total = total.saturating_add(n);
+        if total > 1 << 20 {
+            return;
+        }
+        ins.push(Tensor::new(
+            shape,
+            (0..n).map(|i| (i % 7) as f32 / 3.0 - 1.0).collect(),
+        ));
+    }
+    let Ok(tape) = g.forward_tape(ins) else {
+        return;
+    };
+    let og: Vec<Option<Tensor>> = g
+        .outputs(&tape)
+        .iter()
+        .map(|o| Some(Tensor::new(o.shape.clone(), vec![1.0; o.data.len()])))
+        .collect();
+    let want = vec![true; g.inputs.len()];
+    let _ = g.backward(&tape, og, &want, true);
+    let _ = g.to_onnx("fuzz").encode();
+}
+
+/// Any bytes as a guidance artifact: loading never panics, and an artifact
+/// that loads answers the runtime's questions (tracking, scoring, safety) on
+/// a few label sets and states without panicking.
+pub fn artifact(data: &[u8]) {
+    use crate::artifact::Artifact;
+    use crate::stl::robustness::Semantics;
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(a) = Artifact::from_json(text) else {
+        return;
+    };
+    use crate::stl::program::Instr;
+    let dim = a
+        .atoms
+        .iter()
+        .flat_map(|at| at.margin.0.iter())
+        .filter_map(|i| match i {
+            Instr::State(k) => Some(*k as usize + 1),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(2)
+        .min(1024);
+    let states: Vec<Vec<f64>> = (0..4)
+        .map(|k| (0..dim).map(|i| ((i + k) % 5) as f64 / 2.0 - 1.0).collect())
+        .collect();
+    for h in 0..a.sigma_m.len() {
+        let lo = a.low_bits(&states[h % states.len()]);
+        let q = a.step(a.automaton.initial, h, lo);
+        let _ = a.is_accepting(q);
+        let _ = a.safety_robustness(q, h, &states, Semantics::Exact);
+        let _ = a.safety_robustness(q, h, &states, Semantics::Smooth { temperature: 0.1 });
+    }
+    let n = a.labels.len();
+    let ells = vec![vec![0.5; n]; 2];
+    let _ = a.score(a.automaton.initial, &ells);
+    let _ = a.score_grad(a.automaton.initial, &ells);
+    let _ = a.to_json();
+}

@@ -320,8 +320,40 @@ pub(crate) fn outcome_colour(o: Outcome) -> [u8; 3] {
     }
 }
 
+/// Refuses an output path whose folder does not exist, before any work
+/// (a long run should not end in "cannot write").
+fn check_output(flag: &str, p: &Path) -> Result<(), Failure> {
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(Failure::usage(format!(
+            "{flag} `{}`: the folder `{}` does not exist",
+            p.display(),
+            dir.display()
+        )));
+    }
+    if p.is_dir() || p.as_os_str().to_string_lossy().ends_with('/') {
+        return Err(Failure::usage(format!(
+            "{flag} `{}`: a file name is needed, not a folder",
+            p.display()
+        )));
+    }
+    Ok(())
+}
+
 /// `hint2 run`.
 pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
+    if a.episodes == 0 {
+        return Err(Failure::usage("--episodes must be at least 1"));
+    }
+    if let Some(p) = &a.out {
+        check_output("--out", p)?;
+    }
+    if let Some(p) = &a.plot {
+        check_output("--plot", p)?;
+    }
     let artifact = load_artifact(&a.artifact)?;
     let bundle = load_bundle(&a.bundle)?;
     bundle.check_artifact(&artifact).map_err(|e| {
@@ -456,6 +488,15 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
             )));
         }
     }
+    if guides.is_empty() {
+        return Err(Failure::usage("--guides: name at least one guide"));
+    }
+    if a.episodes == 0 {
+        return Err(Failure::usage("--episodes must be at least 1"));
+    }
+    check_output("--out", &a.out)?;
+    check_output("--table", &a.table)?;
+    check_output("--figure", &a.figure)?;
     let bundle = load_bundle(&a.bundle)?;
     let root = crate_root();
     let hint2c = std::env::current_exe()

@@ -298,10 +298,21 @@ fn reshape_target(spec: &[i64], x: &[usize]) -> R<Vec<usize>> {
                 infer = Some(i);
                 out.push(1);
             }
-            d => out.push(d as usize),
+            d if d < -1 => {
+                return Err(format!(
+                    "shape {spec:?}: negative dimension {d} at axis {i}"
+                ));
+            }
+            d => {
+                out.push(usize::try_from(d).map_err(|_| {
+                    format!("shape {spec:?}: dimension {d} at axis {i} is too large")
+                })?)
+            }
         }
     }
-    let known: usize = out.iter().product();
+    let Some(known) = out.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) else {
+        return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));
+    };
     if let Some(i) = infer {
         if known == 0 || total % known != 0 {
             return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));

@@ -515,17 +515,22 @@ fn run_writes_results_and_a_plot() {
         (vec!["--mode", "sideways"], "--mode `sideways`"),
         (vec!["--candidates", "0"], "--candidates 0"),
         (vec!["--max-steps", "0"], "--max-steps"),
+        (vec!["--episodes", "0"], "--episodes must be at least 1"),
+        (vec!["--safety-steps", "5000"], "--safety-steps 5000"),
+        (
+            vec!["--out", "/nonexistent-hint2/r.json"],
+            "the folder `/nonexistent-hint2` does not exist",
+        ),
+        (
+            vec!["--plot", "/nonexistent-hint2/p.png"],
+            "--plot `/nonexistent-hint2/p.png`",
+        ),
     ] {
         let art_s = path_str(&art);
-        let mut args = vec![
-            "run",
-            "--artifact",
-            &art_s,
-            "--bundle",
-            &bundle,
-            "--episodes",
-            "1",
-        ];
+        let mut args = vec!["run", "--artifact", &art_s, "--bundle", &bundle];
+        if !flags.contains(&"--episodes") {
+            args.extend(["--episodes", "1"]);
+        }
         args.extend(flags.iter().copied());
         let (code, _, err) = run("hint2", &args);
         assert_eq!(code, 2, "{flags:?}: {err}");
