@@ -21,10 +21,36 @@ pub const EXIT_USAGE: i32 = 2;
 /// Stack size of the thread that runs a command: deep formulas recurse.
 const STACK: usize = 256 << 20;
 
+/// Set when the command stopped because its standard output was closed
+/// (`hint2c … | head`): not a bug, so no message and exit code 0.
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Is this panic `println!` failing on a closed pipe?
+fn is_broken_pipe(info: &std::panic::PanicHookInfo<'_>) -> bool {
+    let msg = info
+        .payload()
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| info.payload().downcast_ref::<&str>().copied())
+        .unwrap_or("");
+    msg.contains("failed printing to stdout") && msg.contains("Broken pipe")
+}
+
 /// Runs `f` on a thread with a large stack and returns its exit code.
 pub(crate) fn run_with_big_stack(f: impl FnOnce() -> i32 + Send + 'static) -> i32 {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if is_broken_pipe(info) {
+            STDOUT_CLOSED.store(true, std::sync::atomic::Ordering::SeqCst);
+        } else {
+            default_hook(info);
+        }
+    }));
     match std::thread::Builder::new().stack_size(STACK).spawn(f) {
         Ok(h) => h.join().unwrap_or_else(|_| {
+            if STDOUT_CLOSED.load(std::sync::atomic::Ordering::SeqCst) {
+                return EXIT_OK;
+            }
             eprintln!("error: internal error (a bug in hint2); please report it");
             EXIT_USAGE
         }),

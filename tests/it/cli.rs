@@ -447,3 +447,29 @@ fn inspect_reads_artifacts() {
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("field `version`"), "{stderr}");
 }
+
+/// A closed standard output (`hint2c … | head -0`) ends the command quietly
+/// with exit 0, not with an internal-error message.
+#[test]
+fn closed_stdout_is_not_an_internal_error() {
+    use std::process::{Command, Stdio};
+    for (bin_name, args) in [
+        ("hint2c", vec!["inspect", "-f", "G F (a & X F b)", "--hoa"]),
+        ("hint2c", vec!["bench", "--help"]),
+    ] {
+        let mut child = Command::new(crate::common::bin(bin_name))
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !err.contains("internal error"),
+            "{bin_name} {args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{bin_name} {args:?}: {err}");
+    }
+}
