@@ -114,6 +114,12 @@ enum Command {
         /// Candidate chunks per decision (K).
         #[arg(long, default_value_t = 32)]
         candidates: usize,
+        /// ddim or ddpm (default: the bundle's `scheduler.inference`).
+        #[arg(long)]
+        sampler: Option<String>,
+        /// Denoising steps for DDIM (default: the bundle's; DDPM visits all 100).
+        #[arg(long)]
+        denoise_steps: Option<usize>,
         /// Post-denoising safety gradient steps on the executed actions (0: none).
         #[arg(long, default_value_t = 10)]
         safety_steps: usize,
@@ -235,6 +241,8 @@ pub fn main() -> i32 {
                 guide,
                 mode,
                 candidates,
+                sampler,
+                denoise_steps,
                 safety_steps,
                 no_denoise_safety,
                 max_steps,
@@ -249,6 +257,8 @@ pub fn main() -> i32 {
                 guide,
                 mode,
                 candidates,
+                sampler,
+                denoise_steps,
                 safety_steps,
                 denoise_safety: !no_denoise_safety,
                 max_steps,

@@ -73,6 +73,10 @@ pub(crate) struct RunArgs {
     pub guide: String,
     pub mode: String,
     pub candidates: usize,
+    /// None: the bundle's.
+    pub sampler: Option<String>,
+    /// None: the bundle's.
+    pub denoise_steps: Option<usize>,
     pub safety_steps: usize,
     pub denoise_safety: bool,
     /// None: [`auto_max_steps`].
@@ -93,6 +97,8 @@ pub struct RunResults {
     pub env: String,
     pub seed: u64,
     pub candidates: usize,
+    pub sampler: String,
+    pub denoise_steps: usize,
     pub safety_steps: usize,
     pub denoise_safety: bool,
     pub max_steps: usize,
@@ -246,6 +252,22 @@ pub(crate) fn summarize(
         env: bundle.manifest.env_id.clone(),
         seed: a.seed,
         candidates: a.candidates,
+        sampler: a.sampler.clone().unwrap_or_else(|| {
+            bundle
+                .manifest
+                .scheduler
+                .inference
+                .name()
+                .to_ascii_lowercase()
+        }),
+        denoise_steps: match (a.sampler.as_deref(), bundle.manifest.scheduler.inference) {
+            (Some("ddpm"), _) | (None, crate::diffusion::Method::Ddpm) => {
+                bundle.manifest.scheduler.train_steps
+            }
+            _ => a
+                .denoise_steps
+                .unwrap_or(bundle.manifest.scheduler.inference_steps),
+        },
         safety_steps: a.safety_steps,
         denoise_safety: a.denoise_safety,
         max_steps: a.max_steps.unwrap_or(0),
@@ -307,6 +329,25 @@ pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> 
         )));
     }
     opts.safety_steps = a.safety_steps;
+    match a.sampler.as_deref() {
+        None => {}
+        Some("ddim") => opts.method = crate::diffusion::Method::Ddim,
+        Some("ddpm") => opts.method = crate::diffusion::Method::Ddpm,
+        Some(s) => {
+            return Err(Failure::usage(format!(
+                "--sampler `{s}`: expected ddim or ddpm"
+            )));
+        }
+    }
+    if let Some(n) = a.denoise_steps {
+        let t = bundle.manifest.scheduler.train_steps;
+        if n == 0 || n > t {
+            return Err(Failure::usage(format!(
+                "--denoise-steps {n}: expected 1..={t} (the training steps)"
+            )));
+        }
+        opts.denoise_steps = n;
+    }
     opts.denoise_safety = a.denoise_safety;
     Ok(opts)
 }
@@ -545,6 +586,8 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 guide: g.to_string(),
                 mode: "select".into(),
                 candidates: 32,
+                sampler: None,
+                denoise_steps: None,
                 safety_steps: 10,
                 denoise_safety: true,
                 max_steps: Some(max_steps),

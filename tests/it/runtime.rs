@@ -516,6 +516,8 @@ fn run_writes_results_and_a_plot() {
         (vec!["--candidates", "0"], "--candidates 0"),
         (vec!["--max-steps", "0"], "--max-steps"),
         (vec!["--episodes", "0"], "--episodes must be at least 1"),
+        (vec!["--sampler", "euler"], "--sampler `euler`"),
+        (vec!["--denoise-steps", "0"], "--denoise-steps 0"),
         (vec!["--safety-steps", "5000"], "--safety-steps 5000"),
         (
             vec!["--out", "/nonexistent-hint2/r.json"],
