@@ -198,8 +198,92 @@ impl Program {
     /// The value on `state`. The program must be valid ([`Program::check`]);
     /// state indices beyond `state` read as NaN.
     pub fn eval(&self, state: &[f64]) -> f64 {
-        let (vals, _) = self.forward(state);
-        match vals.last() {
+        // A plain stack machine (no record of operands, as `forward` keeps
+        // for the gradient): scalars never allocate. Same arithmetic, in the
+        // same order, as `forward`.
+        let mut stack: Vec<V> = Vec::with_capacity(8);
+        let scalar = |v: &V| v.at(0);
+        for ins in &self.0 {
+            let v = match ins {
+                Instr::State(i) => V::S(state.get(*i as usize).copied().unwrap_or(f64::NAN)),
+                Instr::Const(c) => V::S(*c),
+                Instr::Pack(n) => {
+                    let k = stack.len().saturating_sub(*n as usize);
+                    V::Vec(stack.drain(k..).map(|v| scalar(&v)).collect())
+                }
+                Instr::Index(i) => {
+                    let Some(x) = stack.pop() else {
+                        return f64::NAN;
+                    };
+                    V::S(if (*i as usize) < x.len() {
+                        x.at(*i as usize)
+                    } else {
+                        f64::NAN
+                    })
+                }
+                Instr::Neg | Instr::Abs => {
+                    let Some(x) = stack.pop() else {
+                        return f64::NAN;
+                    };
+                    let f = if matches!(ins, Instr::Neg) {
+                        |x: f64| -x
+                    } else {
+                        f64::abs
+                    };
+                    match x {
+                        V::S(x) => V::S(f(x)),
+                        V::Vec(xs) => V::Vec(xs.into_iter().map(f).collect()),
+                    }
+                }
+                Instr::Norm => match stack.pop() {
+                    Some(V::S(x)) => V::S(x.abs()),
+                    Some(V::Vec(xs)) => V::S(xs.iter().map(|x| x * x).sum::<f64>().sqrt()),
+                    None => return f64::NAN,
+                },
+                Instr::Add | Instr::Sub | Instr::Mul | Instr::Div | Instr::Dot => {
+                    let (Some(y), Some(x)) = (stack.pop(), stack.pop()) else {
+                        return f64::NAN;
+                    };
+                    let f = |a: f64, b: f64| match ins {
+                        Instr::Add => a + b,
+                        Instr::Sub => a - b,
+                        Instr::Mul | Instr::Dot => a * b,
+                        _ => a / b,
+                    };
+                    let len = x.len().max(y.len());
+                    if matches!(ins, Instr::Dot) {
+                        V::S((0..len).map(|j| f(at_bc(&x, j), at_bc(&y, j))).sum())
+                    } else if x.is_scalar() && y.is_scalar() {
+                        V::S(f(x.at(0), y.at(0)))
+                    } else {
+                        V::Vec((0..len).map(|j| f(at_bc(&x, j), at_bc(&y, j))).collect())
+                    }
+                }
+                Instr::Min(n) | Instr::Max(n) => {
+                    let k = stack.len().saturating_sub(*n as usize);
+                    let ops: Vec<V> = stack.drain(k..).collect();
+                    let Some(first) = ops.first() else {
+                        return f64::NAN;
+                    };
+                    let pick = if matches!(ins, Instr::Min(_)) {
+                        f64::min
+                    } else {
+                        f64::max
+                    };
+                    match first {
+                        V::S(x) => V::S(ops[1..].iter().fold(*x, |acc, o| pick(acc, o.at(0)))),
+                        V::Vec(xs) => V::Vec(
+                            xs.iter()
+                                .enumerate()
+                                .map(|(j, &x)| ops[1..].iter().fold(x, |acc, o| pick(acc, o.at(j))))
+                                .collect(),
+                        ),
+                    }
+                }
+            };
+            stack.push(v);
+        }
+        match stack.last() {
             Some(V::S(x)) => *x,
             _ => f64::NAN,
         }
@@ -547,6 +631,102 @@ mod tests {
             let fd = (p.eval(&a) - p.eval(&b)) / (2.0 * h);
             assert!((fd - g[i]).abs() < 1e-6, "component {i}: {fd} vs {}", g[i]);
         }
+    }
+
+    /// A random expression over a 3-D state: a scalar (`vec` false) or a
+    /// 3-vector (`vec` true).
+    fn random_expr(r: &mut crate::rng::Rng, depth: u32, vec: bool) -> Expr {
+        let leaf = depth == 0 || r.below(4) == 0;
+        if vec {
+            return match if leaf { 0 } else { r.below(5) } {
+                0 => Expr::Vector(
+                    (0..3)
+                        .map(|_| random_expr(r, depth.saturating_sub(1), false))
+                        .collect(),
+                ),
+                1 => Expr::Neg(Box::new(random_expr(r, depth - 1, true))),
+                2 => {
+                    let op = [ArithOp::Add, ArithOp::Sub, ArithOp::Mul][r.below(3)];
+                    // Vectors add only to vectors; a product may scale by a scalar.
+                    let rhs_vec = !matches!(op, ArithOp::Mul) || r.coin();
+                    Expr::Bin(
+                        op,
+                        Box::new(random_expr(r, depth - 1, true)),
+                        Box::new(random_expr(r, depth - 1, rhs_vec)),
+                    )
+                }
+                3 => {
+                    let f = [Func::Abs, Func::Min, Func::Max][r.below(3)];
+                    let n = if f == Func::Abs { 1 } else { 2 };
+                    Expr::Call(f, (0..n).map(|_| random_expr(r, depth - 1, true)).collect())
+                }
+                _ => pos(),
+            };
+        }
+        if leaf {
+            return if r.coin() {
+                Expr::State(r.below(3) as u32)
+            } else {
+                Expr::Const(r.range(-2.0, 2.0))
+            };
+        }
+        match r.below(7) {
+            0 => Expr::Neg(Box::new(random_expr(r, depth - 1, false))),
+            1 => Expr::Bin(
+                [ArithOp::Add, ArithOp::Sub, ArithOp::Mul, ArithOp::Div][r.below(4)],
+                Box::new(random_expr(r, depth - 1, false)),
+                Box::new(random_expr(r, depth - 1, false)),
+            ),
+            2 => Expr::Call(Func::Norm, vec![random_expr(r, depth - 1, true)]),
+            3 => Expr::Call(
+                Func::Dot,
+                vec![
+                    random_expr(r, depth - 1, true),
+                    random_expr(r, depth - 1, true),
+                ],
+            ),
+            4 => Expr::Index(Box::new(random_expr(r, depth - 1, true)), r.below(3) as u32),
+            5 => Expr::Call(
+                [Func::Min, Func::Max][r.below(2)],
+                (0..2 + r.below(2))
+                    .map(|_| random_expr(r, depth - 1, false))
+                    .collect(),
+            ),
+            _ => Expr::Call(Func::Abs, vec![random_expr(r, depth - 1, false)]),
+        }
+    }
+
+    /// `eval` (the stack machine) and `grad`'s value (the recorded forward
+    /// pass) are the same arithmetic: equal bit for bit, and equal to the
+    /// expression's own evaluation.
+    #[test]
+    fn eval_and_the_recorded_forward_agree() {
+        let mut r = crate::rng::Rng::new(11);
+        let mut checked = 0;
+        for _ in 0..2000 {
+            let e = random_expr(&mut r, 4, false);
+            let p = Program::compile(&e);
+            assert_eq!(p.check(Some(3)), Ok(()), "{e:?}");
+            for _ in 0..4 {
+                let s = [r.range(-2.0, 2.0), r.range(-2.0, 2.0), r.range(-2.0, 2.0)];
+                let (v, _) = p.grad(&s);
+                let w = p.eval(&s);
+                assert!(
+                    v.to_bits() == w.to_bits() || (v.is_nan() && w.is_nan()),
+                    "{e:?}: {v} vs {w}"
+                );
+                if let super::super::Value::Scalar(x) = e.eval(&s) {
+                    assert!(
+                        x == w
+                            || (x - w).abs() <= 1e-9 * (1.0 + x.abs())
+                            || (x.is_nan() && w.is_nan()),
+                        "{e:?}: {x} vs {w}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 7000);
     }
 
     #[test]
