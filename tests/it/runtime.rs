@@ -539,3 +539,72 @@ fn run_writes_results_and_a_plot() {
         assert!(err.contains(expect), "{flags:?}: {err}");
     }
 }
+
+/// `hint2 eval toy-squares` on one episode per spec: the JSON has a row per
+/// spec with counts that add up, the table a line per spec, the figure is SVG,
+/// and the maps of chain-8 and rich are PNGs; bad flags exit 2 before any work.
+#[test]
+fn eval_writes_the_table_and_the_figure() {
+    let dir = tempdir("rt-eval");
+    let (json_p, md_p, svg_p) = (
+        dir.join("r.json"),
+        dir.join("r.md"),
+        dir.join("img/fig.svg"),
+    );
+    std::fs::create_dir_all(dir.join("img")).unwrap();
+    let bundle = path_str(&committed());
+    let (code, out, err) = run(
+        "hint2",
+        &[
+            "eval",
+            "toy-squares",
+            "--bundle",
+            &bundle,
+            "--episodes",
+            "1",
+            "--guides",
+            "hint2",
+            "--out",
+            &path_str(&json_p),
+            "--table",
+            &path_str(&md_p),
+            "--figure",
+            &path_str(&svg_p),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&json_p).unwrap()).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    let specs: Vec<&str> = rows.iter().map(|x| x["spec"].as_str().unwrap()).collect();
+    let mut want: Vec<String> = (1..=8).map(|d| format!("chain-{d}")).collect();
+    want.extend(["rich".into(), "patrol".into()]);
+    assert_eq!(specs, want);
+    for row in rows {
+        let n = |k: &str| row[k].as_u64().unwrap();
+        assert_eq!(
+            n("satisfied") + n("violated") + n("undecided"),
+            n("episodes")
+        );
+        assert_eq!(n("episodes"), 1);
+    }
+    assert_eq!(rows[7]["distance"], 8, "chain-8 has automaton distance 8");
+    let md = std::fs::read_to_string(&md_p).unwrap();
+    assert_eq!(md.lines().filter(|l| l.starts_with("| chain-")).count(), 8);
+    assert!(out.contains("| rich |"), "{out}");
+    assert!(std::fs::read_to_string(&svg_p).unwrap().starts_with("<svg"));
+    for name in ["chain-8", "rich"] {
+        let png = std::fs::read(dir.join(format!("img/toy-squares-{name}-hint2.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    for (flags, expect) in [
+        (vec!["--guides", "hint2,oracle"], "`oracle` is not"),
+        (vec!["--episodes", "0"], "--episodes must be at least 1"),
+        (vec!["--table", "/nonexistent-hint2/t.md"], "--table"),
+    ] {
+        let mut args = vec!["eval", "toy-squares", "--bundle", &bundle];
+        args.extend(flags.iter().copied());
+        let (code, _, err) = run("hint2", &args);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        assert!(err.contains(expect), "{flags:?}: {err}");
+    }
+}
