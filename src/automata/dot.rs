@@ -6,7 +6,6 @@ use std::fmt::Write;
 
 use super::dba::Dba;
 use super::labels::letters_to_formula;
-use super::letters::LetterSet;
 
 fn escape(s: &str) -> String {
     s.replace('\\', "\\\\").replace('"', "\\\"")
@@ -15,15 +14,12 @@ fn escape(s: &str) -> String {
 /// Writes `dba` as DOT; `title` labels the graph, `state_names` (if given)
 /// label the states under their numbers.
 pub fn write(dba: &Dba, title: Option<&str>, state_names: Option<&[String]>) -> String {
-    let k = dba.aps.len();
-    let n_letters = 1usize << k;
     let mut out = String::from("digraph \"\" {\n  rankdir=LR\n");
     if let Some(t) = title {
         let _ = writeln!(out, "  label=\"{}\"\n  labelloc=\"t\"", escape(t));
     }
     out.push_str("  node [shape=\"circle\"]\n  I [label=\"\", style=invis, width=0]\n");
     let _ = writeln!(out, "  I -> {}", dba.init);
-    let l = dba.num_letters();
     for q in 0..dba.num_states() {
         let label = match state_names.and_then(|n| n.get(q)) {
             Some(name) => format!("{q}\\n{}", escape(name)),
@@ -34,15 +30,7 @@ pub fn write(dba: &Dba, title: Option<&str>, state_names: Option<&[String]>) -> 
             out.push_str(", peripheries=2");
         }
         out.push_str("]\n");
-        let mut groups: Vec<(u32, LetterSet)> = Vec::new();
-        for i in 0..l {
-            let d = dba.next[q * l + i];
-            match groups.iter_mut().find(|(x, _)| *x == d) {
-                Some((_, s)) => s.insert(dba.letters[i]),
-                None => groups.push((d, LetterSet::single(n_letters, dba.letters[i]))),
-            }
-        }
-        for (d, set) in groups {
+        for (d, set) in dba.edge_sets(q) {
             let _ = writeln!(
                 out,
                 "  {q} -> {d} [label=\"{}\"]",
@@ -63,22 +51,13 @@ pub fn write_with(dba: &Dba, title: Option<&str>, label: &dyn Fn(&[usize]) -> St
     }
     out.push_str("  node [shape=\"circle\"]\n  I [label=\"\", style=invis, width=0]\n");
     let _ = writeln!(out, "  I -> {}", dba.init);
-    let l = dba.num_letters();
     for q in 0..dba.num_states() {
         let _ = write!(out, "  {q} [label=\"{q}\"");
         if dba.accepting[q] {
             out.push_str(", peripheries=2");
         }
         out.push_str("]\n");
-        let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
-        for i in 0..l {
-            let d = dba.next[q * l + i];
-            match groups.iter_mut().find(|(x, _)| *x == d) {
-                Some((_, v)) => v.push(i),
-                None => groups.push((d, vec![i])),
-            }
-        }
-        for (d, letters) in groups {
+        for (d, letters) in dba.edges_by_successor(q) {
             let _ = writeln!(out, "  {q} -> {d} [label=\"{}\"]", escape(&label(&letters)));
         }
     }

@@ -39,22 +39,13 @@ pub fn write_with(
     }
     out.push_str("\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n");
     out.push_str("properties: trans-labels explicit-labels state-acc deterministic\n--BODY--\n");
-    let l = dba.num_letters();
     for q in 0..dba.num_states() {
         let _ = write!(out, "State: {q}");
         if dba.accepting[q] {
             out.push_str(" {0}");
         }
         out.push('\n');
-        let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
-        for i in 0..l {
-            let d = dba.next[q * l + i];
-            match groups.iter_mut().find(|(x, _)| *x == d) {
-                Some((_, v)) => v.push(i),
-                None => groups.push((d, vec![i])),
-            }
-        }
-        for (d, letters) in groups {
+        for (d, letters) in dba.edges_by_successor(q) {
             let _ = writeln!(out, "[{}] {d}", label(&letters));
         }
     }
@@ -86,24 +77,13 @@ pub fn write(dba: &Dba, name: Option<&str>) -> String {
     }
     out.push('\n');
     out.push_str("--BODY--\n");
-    let l = dba.num_letters();
     for q in 0..dba.num_states() {
         let _ = write!(out, "State: {q}");
         if dba.accepting[q] {
             out.push_str(" {0}");
         }
         out.push('\n');
-        // Group letters by destination, in order of first appearance.
-        let mut groups: Vec<(u32, LetterSet)> = Vec::new();
-        for i in 0..l {
-            let d = dba.next[q * l + i];
-            let letter = dba.letters[i];
-            match groups.iter_mut().find(|(x, _)| *x == d) {
-                Some((_, s)) => s.insert(letter),
-                None => groups.push((d, LetterSet::single(n_letters, letter))),
-            }
-        }
-        for (d, set) in groups {
+        for (d, set) in dba.edge_sets(q) {
             let _ = writeln!(out, "[{}] {d}", letters_to_hoa(&set, k));
         }
     }

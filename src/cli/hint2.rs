@@ -93,53 +93,7 @@ enum Command {
         lr: Option<f64>,
     },
     /// Guided rollouts of a compiled spec with a model bundle.
-    Run {
-        /// The guidance artifact (from `hint2c compile`).
-        #[arg(long)]
-        artifact: PathBuf,
-        /// The model bundle folder.
-        #[arg(long)]
-        bundle: PathBuf,
-        #[arg(long, default_value_t = 10)]
-        episodes: usize,
-        /// Seed of episode 0 (episode k uses seed + k: the same starts for every guide).
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// hint2, none (the base policy) or stl-gpc (rank K samples by STL robustness).
-        #[arg(long, default_value = "hint2")]
-        guide: String,
-        /// hint2's use of the score: select (best of K) or gradient (Eq. 3).
-        #[arg(long, default_value = "select")]
-        mode: String,
-        /// Candidate chunks per decision (K).
-        #[arg(long, default_value_t = 32)]
-        candidates: usize,
-        /// ddim or ddpm (default: the bundle's `scheduler.inference`).
-        #[arg(long)]
-        sampler: Option<String>,
-        /// Denoising steps for DDIM (default: the bundle's; DDPM visits all 100).
-        #[arg(long)]
-        denoise_steps: Option<usize>,
-        /// Post-denoising safety gradient steps on the executed actions (0: none).
-        #[arg(long, default_value_t = 10)]
-        safety_steps: usize,
-        /// No safety guidance inside denoising (only the post-denoising steps).
-        #[arg(long)]
-        no_denoise_safety: bool,
-        /// Step limit of an episode (undecided beyond it); default 100 per
-        /// unit of automaton distance (twice for recurrence specs).
-        #[arg(long)]
-        max_steps: Option<usize>,
-        /// Write the results as JSON.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Draw the map and the trajectories (PNG).
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Only the summary line.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Run(runtime::RunArgs),
     /// The paper's Toy Squares experiment: chain specs of automaton distance
     /// 1–8 and the rich spec (plus the recurrence spec `patrol`), each guide
     /// on the same episodes; writes JSON, a Markdown table and an SVG figure.
@@ -233,39 +187,7 @@ pub fn main() -> i32 {
                 world_steps,
                 lr,
             } => runtime::train(&env, &out, seed, tiny, policy_steps, world_steps, lr),
-            Command::Run {
-                artifact,
-                bundle,
-                episodes,
-                seed,
-                guide,
-                mode,
-                candidates,
-                sampler,
-                denoise_steps,
-                safety_steps,
-                no_denoise_safety,
-                max_steps,
-                out,
-                plot,
-                quiet,
-            } => runtime::run(runtime::RunArgs {
-                artifact,
-                bundle,
-                episodes,
-                seed,
-                guide,
-                mode,
-                candidates,
-                sampler,
-                denoise_steps,
-                safety_steps,
-                denoise_safety: !no_denoise_safety,
-                max_steps,
-                out,
-                plot,
-                quiet,
-            }),
+            Command::Run(args) => runtime::run(args),
             Command::Eval {
                 env,
                 bundle,

@@ -499,20 +499,9 @@ fn atom_json(r: &Resolved) -> Vec<serde_json::Value> {
 /// edge per (source, destination) with its label over the proposition names.
 pub fn automaton_json(dba: &crate::automata::dba::Dba) -> serde_json::Value {
     use crate::automata::labels::letters_to_formula;
-    use crate::automata::letters::LetterSet;
-    let l = dba.num_letters();
-    let n_letters = 1usize << dba.aps.len();
     let mut edges = Vec::new();
     for q in 0..dba.num_states() {
-        let mut groups: Vec<(u32, LetterSet)> = Vec::new();
-        for i in 0..l {
-            let d = dba.next[q * l + i];
-            match groups.iter_mut().find(|(x, _)| *x == d) {
-                Some((_, s)) => s.insert(dba.letters[i]),
-                None => groups.push((d, LetterSet::single(n_letters, dba.letters[i]))),
-            }
-        }
-        for (d, set) in groups {
+        for (d, set) in dba.edge_sets(q) {
             edges.push(json!({"src": q, "dst": d, "label": letters_to_formula(&set, &dba.aps)}));
         }
     }
@@ -615,7 +604,8 @@ pub fn inspect_text(r: &Resolved, t: &Translation) -> String {
     out
 }
 
-fn split_csv(line: &str) -> Vec<String> {
+/// Splits one CSV line, honouring double quotes (`""` inside quotes is a quote).
+pub fn split_csv(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut quoted = false;

@@ -65,24 +65,52 @@ pub(crate) fn train(
 }
 
 /// `hint2 run` arguments.
-pub(crate) struct RunArgs {
+#[derive(clap::Args, Clone, Debug)]
+pub struct RunArgs {
+    /// The guidance artifact (from `hint2c compile`).
+    #[arg(long)]
     pub artifact: PathBuf,
+    /// The model bundle folder.
+    #[arg(long)]
     pub bundle: PathBuf,
+    #[arg(long, default_value_t = 10)]
     pub episodes: usize,
+    /// Seed of episode 0 (episode k uses seed + k: the same starts for every guide).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// hint2, none (the base policy) or stl-gpc (rank K samples by STL robustness).
+    #[arg(long, default_value = "hint2")]
     pub guide: String,
+    /// hint2's use of the score: select (best of K) or gradient (Eq. 3).
+    #[arg(long, default_value = "select")]
     pub mode: String,
+    /// Candidate chunks per decision (K).
+    #[arg(long, default_value_t = 32)]
     pub candidates: usize,
-    /// None: the bundle's.
+    /// ddim or ddpm (default: the bundle's `scheduler.inference`).
+    #[arg(long)]
     pub sampler: Option<String>,
-    /// None: the bundle's.
+    /// Denoising steps for DDIM (default: the bundle's; DDPM visits all 100).
+    #[arg(long)]
     pub denoise_steps: Option<usize>,
+    /// Post-denoising safety gradient steps on the executed actions (0: none).
+    #[arg(long, default_value_t = 10)]
     pub safety_steps: usize,
-    pub denoise_safety: bool,
-    /// None: [`auto_max_steps`].
+    /// No safety guidance inside denoising (only the post-denoising steps).
+    #[arg(long)]
+    pub no_denoise_safety: bool,
+    /// Step limit of an episode (undecided beyond it); default 100 per
+    /// unit of automaton distance (twice for recurrence specs).
+    #[arg(long)]
     pub max_steps: Option<usize>,
+    /// Write the results as JSON.
+    #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Draw the map and the trajectories (PNG).
+    #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Only the summary line.
+    #[arg(long, short)]
     pub quiet: bool,
 }
 
@@ -269,7 +297,7 @@ pub(crate) fn summarize(
                 .unwrap_or(bundle.manifest.scheduler.inference_steps),
         },
         safety_steps: a.safety_steps,
-        denoise_safety: a.denoise_safety,
+        denoise_safety: !a.no_denoise_safety,
         max_steps: a.max_steps.unwrap_or(0),
         episodes: n,
         satisfied,
@@ -348,7 +376,7 @@ pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> 
         }
         opts.denoise_steps = n;
     }
-    opts.denoise_safety = a.denoise_safety;
+    opts.denoise_safety = !a.no_denoise_safety;
     Ok(opts)
 }
 
@@ -589,7 +617,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 sampler: None,
                 denoise_steps: None,
                 safety_steps: 10,
-                denoise_safety: true,
+                no_denoise_safety: false,
                 max_steps: Some(max_steps),
                 out: None,
                 plot: None,
@@ -732,38 +760,59 @@ pub fn crate_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
 }
 
-/// Median ms of `reps` forward passes of `g` on random inputs in [−1, 1]
-/// (free dimensions set to `batch`).
-fn time_forward(g: &crate::nn::Graph, batch: usize, reps: usize) -> f64 {
+/// The median of `v` (0 for none).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Median wall time in ms of `reps` calls of `f`.
+fn median_ms(reps: usize, mut f: impl FnMut()) -> f64 {
+    median(
+        (0..reps.max(1))
+            .map(|_| {
+                let t = std::time::Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1000.0
+            })
+            .collect(),
+    )
+}
+
+/// Inputs in [−1, 1] for `g` (seeded), free dimensions set to `batch`.
+fn random_inputs(g: &crate::nn::Graph, batch: usize) -> Vec<crate::nn::Tensor> {
     let mut r = Rng::new(7);
-    let ins: Vec<crate::nn::Tensor> = g
-        .inputs
+    g.inputs
         .iter()
         .map(|p| {
             let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
             let n = shape.iter().product();
             crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
         })
-        .collect();
-    let mut ts = Vec::with_capacity(reps);
-    for _ in 0..reps.max(1) {
-        let t = std::time::Instant::now();
-        let _ = std::hint::black_box(g.run(ins.clone()));
-        ts.push(t.elapsed().as_secs_f64() * 1000.0);
-    }
-    ts.sort_by(f64::total_cmp);
-    ts[ts.len() / 2]
+        .collect()
 }
 
-/// `hint2 bench-onnx FILE`: the median forward time of one ONNX file.
+/// Median ms of `reps` forward passes of `g` on [`random_inputs`].
+fn time_forward(g: &crate::nn::Graph, batch: usize, reps: usize) -> f64 {
+    let ins = random_inputs(g, batch);
+    median_ms(reps, || {
+        let _ = std::hint::black_box(g.run(ins.clone()));
+    })
+}
+
+/// `hint2 bench-onnx FILE`: the median forward time of one ONNX file, and of
+/// the forward pass with the gradient with respect to every input.
 pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), Failure> {
     if batch == 0 || reps == 0 {
         return Err(Failure::usage("--batch and --reps must be at least 1"));
     }
     let bytes = std::fs::read(file)
         .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", file.display())))?;
-    let g = crate::nn::Graph::from_onnx_bytes(&bytes)
-        .map_err(|e| Failure::usage(format!("`{}`: {}", file.display(), e.0)))?;
+    let bad = |e: crate::nn::NnError| Failure::usage(format!("`{}`: {}", file.display(), e.0));
+    let g = crate::nn::Graph::from_onnx_bytes(&bytes).map_err(bad)?;
+    let ins = random_inputs(&g, batch);
+    // One checked run, so that the timed ones cannot fail.
+    g.run(ins.clone()).map_err(bad)?;
     let ms = time_forward(&g, batch, reps);
     println!(
         "{} B={batch}: median {ms:.4} ms over {reps} runs",
@@ -771,23 +820,11 @@ pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), F
     );
     // Forward with the tape, then the gradient with respect to every input
     // (not the weights), as guidance uses it; the output gradient is all ones.
-    let mut r = Rng::new(7);
-    let ins: Vec<crate::nn::Tensor> = g
-        .inputs
-        .iter()
-        .map(|p| {
-            let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
-            let n = shape.iter().product();
-            crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
-        })
-        .collect();
     let want = vec![true; ins.len()];
-    let mut ts = Vec::with_capacity(reps);
-    for _ in 0..reps {
-        let t = std::time::Instant::now();
-        let tape = g
-            .forward_tape(ins.clone())
-            .map_err(|e| Failure::usage(format!("`{}`: {}", file.display(), e.0)))?;
+    let gms = median_ms(reps, || {
+        let Ok(tape) = g.forward_tape(ins.clone()) else {
+            return;
+        };
         let og: Vec<Option<crate::nn::Tensor>> = g
             .outputs(&tape)
             .iter()
@@ -799,10 +836,7 @@ pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), F
             })
             .collect();
         std::hint::black_box(g.backward(&tape, og, &want, false));
-        ts.push(t.elapsed().as_secs_f64() * 1000.0);
-    }
-    ts.sort_by(f64::total_cmp);
-    let gms = ts[ts.len() / 2];
+    });
     println!(
         "  forward + gradient w.r.t. the inputs: median {gms:.4} ms ({:.2}x the forward)",
         gms / ms
@@ -852,15 +886,7 @@ pub(crate) fn bench_guide(
                 .map_err(Failure::usage)?;
         }
     }
-    let median = |k: usize| -> f64 {
-        let mut v: Vec<f64> = per.iter().map(|x| x[k]).collect();
-        v.sort_by(f64::total_cmp);
-        if v.is_empty() {
-            0.0
-        } else {
-            v[v.len() / 2] * 1000.0
-        }
-    };
+    let median_of = |k: usize| -> f64 { median(per.iter().map(|x| x[k]).collect()) * 1000.0 };
     let mean = |k: usize| -> f64 {
         if per.is_empty() {
             0.0
@@ -868,17 +894,16 @@ pub(crate) fn bench_guide(
             per.iter().map(|x| x[k]).sum::<f64>() / per.len() as f64 * 1000.0
         }
     };
-    let (samp, score, low) = (median(0), median(1), median(2));
+    let (samp, score, low) = (median_of(0), median_of(1), median_of(2));
     let (samp_mean, score_mean, low_mean) = (mean(0), mean(1), mean(2));
     // Forward passes on zero-mean random inputs.
     let m = &b.manifest;
-    let time_forward = |g: &crate::nn::Graph, batch: usize| -> f64 { time_forward(g, batch, 300) };
     let k = opts.candidates;
     let forward = serde_json::json!({
-        "policy_b32_ms": time_forward(&b.policy, k),
-        "hi_b32_ms": time_forward(&b.hi, k),
-        "lo_b1_ms": time_forward(&b.lo, 1),
-        "lo_b32_ms": time_forward(&b.lo, k),
+        "policy_b32_ms": time_forward(&b.policy, k, 300),
+        "hi_b32_ms": time_forward(&b.hi, k, 300),
+        "lo_b1_ms": time_forward(&b.lo, 1, 300),
+        "lo_b32_ms": time_forward(&b.lo, k, 300),
     });
     let doc = serde_json::json!({
         "artifact": artifact.display().to_string(),

@@ -475,56 +475,30 @@ impl TensorProto {
         })
     }
 
-    /// The values as f32 (float or double tensors).
-    pub fn to_f32(&self) -> R<Vec<f32>> {
-        let n = self.numel().ok_or_else(|| {
-            DecodeError(format!("tensor {}: bad dims {:?}", self.name, self.dims))
-        })?;
-        if self.external {
+    /// The number of values, or an error naming the tensor.
+    fn checked_numel(&self) -> R<usize> {
+        self.numel()
+            .ok_or_else(|| DecodeError(format!("tensor {}: bad dims {:?}", self.name, self.dims)))
+    }
+
+    /// `raw_data` as `n` little-endian values of `W` bytes each.
+    fn raw_values<const W: usize>(&self, n: usize) -> R<impl Iterator<Item = [u8; W]> + '_> {
+        if Some(self.raw_data.len()) != n.checked_mul(W) {
             return bad(format!(
-                "tensor {}: external data is not supported; save the model with the weights inside",
-                self.name
+                "tensor {}: {} raw bytes for {n} values of {W} bytes",
+                self.name,
+                self.raw_data.len()
             ));
         }
-        let v: Vec<f32> = match self.data_type {
-            FLOAT if !self.raw_data.is_empty() => {
-                if self.raw_data.len() != 4 * n {
-                    return bad(format!(
-                        "tensor {}: {} raw bytes for {n} floats",
-                        self.name,
-                        self.raw_data.len()
-                    ));
-                }
-                self.raw_data
-                    .chunks_exact(4)
-                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                    .collect()
-            }
-            FLOAT => self.float_data.clone(),
-            DOUBLE if !self.raw_data.is_empty() => {
-                if self.raw_data.len() != 8 * n {
-                    return bad(format!(
-                        "tensor {}: raw data has the wrong length",
-                        self.name
-                    ));
-                }
-                self.raw_data
-                    .chunks_exact(8)
-                    .map(|c| {
-                        let mut a = [0u8; 8];
-                        a.copy_from_slice(c);
-                        f64::from_le_bytes(a) as f32
-                    })
-                    .collect()
-            }
-            DOUBLE => self.double_data.iter().map(|&x| x as f32).collect(),
-            t => {
-                return bad(format!(
-                    "tensor {}: element type {t} where a float tensor is needed",
-                    self.name
-                ));
-            }
-        };
+        Ok(self.raw_data.chunks_exact(W).map(|c| {
+            let mut a = [0u8; W];
+            a.copy_from_slice(c);
+            a
+        }))
+    }
+
+    /// `v` if it has the `n` values the dims say.
+    fn with_count<T>(&self, v: Vec<T>, n: usize) -> R<Vec<T>> {
         if v.len() != n {
             return bad(format!(
                 "tensor {}: {} values for dims {:?}",
@@ -536,41 +510,45 @@ impl TensorProto {
         Ok(v)
     }
 
+    /// The values as f32 (float or double tensors).
+    pub fn to_f32(&self) -> R<Vec<f32>> {
+        let n = self.checked_numel()?;
+        if self.external {
+            return bad(format!(
+                "tensor {}: external data is not supported; save the model with the weights inside",
+                self.name
+            ));
+        }
+        let raw = !self.raw_data.is_empty();
+        let v: Vec<f32> = match self.data_type {
+            FLOAT if raw => self.raw_values::<4>(n)?.map(f32::from_le_bytes).collect(),
+            FLOAT => self.float_data.clone(),
+            DOUBLE if raw => self
+                .raw_values::<8>(n)?
+                .map(|b| f64::from_le_bytes(b) as f32)
+                .collect(),
+            DOUBLE => self.double_data.iter().map(|&x| x as f32).collect(),
+            t => {
+                return bad(format!(
+                    "tensor {}: element type {t} where a float tensor is needed",
+                    self.name
+                ));
+            }
+        };
+        self.with_count(v, n)
+    }
+
     /// The values as i64 (int64 or int32 tensors).
     pub fn to_i64(&self) -> R<Vec<i64>> {
-        let n = self.numel().ok_or_else(|| {
-            DecodeError(format!("tensor {}: bad dims {:?}", self.name, self.dims))
-        })?;
+        let n = self.checked_numel()?;
+        let raw = !self.raw_data.is_empty();
         let v: Vec<i64> = match self.data_type {
-            INT64 if !self.raw_data.is_empty() => {
-                if self.raw_data.len() != 8 * n {
-                    return bad(format!(
-                        "tensor {}: raw data has the wrong length",
-                        self.name
-                    ));
-                }
-                self.raw_data
-                    .chunks_exact(8)
-                    .map(|c| {
-                        let mut a = [0u8; 8];
-                        a.copy_from_slice(c);
-                        i64::from_le_bytes(a)
-                    })
-                    .collect()
-            }
+            INT64 if raw => self.raw_values::<8>(n)?.map(i64::from_le_bytes).collect(),
             INT64 => self.int64_data.clone(),
-            INT32 if !self.raw_data.is_empty() => {
-                if self.raw_data.len() != 4 * n {
-                    return bad(format!(
-                        "tensor {}: raw data has the wrong length",
-                        self.name
-                    ));
-                }
-                self.raw_data
-                    .chunks_exact(4)
-                    .map(|c| i64::from(i32::from_le_bytes([c[0], c[1], c[2], c[3]])))
-                    .collect()
-            }
+            INT32 if raw => self
+                .raw_values::<4>(n)?
+                .map(|b| i64::from(i32::from_le_bytes(b)))
+                .collect(),
             INT32 => self.int32_data.iter().map(|&x| i64::from(x)).collect(),
             t => {
                 return bad(format!(
@@ -579,15 +557,7 @@ impl TensorProto {
                 ));
             }
         };
-        if v.len() != n {
-            return bad(format!(
-                "tensor {}: {} values for dims {:?}",
-                self.name,
-                v.len(),
-                self.dims
-            ));
-        }
-        Ok(v)
+        self.with_count(v, n)
     }
 
     /// A float tensor with its data as raw little-endian bytes (what hint2 writes).

@@ -414,18 +414,9 @@ pub fn forward(op: &Op, ins: &[&Tensor]) -> R<Tensor> {
                         shape_str(&c.shape)
                     ));
                 }
-                if c.numel() == n && (c.shape == [n] || c.shape == [1, n]) {
-                    // The common bias [N]: row copies, not the general broadcast.
-                    for row in y.data.chunks_exact_mut(n) {
-                        for (v, &b) in row.iter_mut().zip(&c.data) {
-                            *v = beta * b;
-                        }
-                    }
-                } else {
-                    let sc = broadcast_strides(&c.shape, &[m, n]);
-                    let zero = [0, 0];
-                    for_each_broadcast(&[m, n], &sc, &zero, |k, i, _| y.data[k] = beta * c.data[i]);
-                }
+                let sc = broadcast_strides(&c.shape, &[m, n]);
+                let zero = [0, 0];
+                for_each_broadcast(&[m, n], &sc, &zero, |k, i, _| y.data[k] = beta * c.data[i]);
                 cb = 1.0;
             }
             gemm(*alpha, &a.data, av, &b.data, bv, cb, &mut y.data);

@@ -111,7 +111,9 @@ pub fn broadcast_strides(shape: &[usize], out: &[usize]) -> Vec<usize> {
 }
 
 /// Calls `f(out_index, a_offset, b_offset)` for every element of the
-/// broadcast output, in row-major order.
+/// broadcast output, in row-major order. The innermost axis runs as a plain
+/// loop (offsets advance by that axis's strides); the multi-index of the outer
+/// axes is carried only between rows.
 pub fn for_each_broadcast(
     out: &[usize],
     sa: &[usize],
@@ -122,13 +124,24 @@ pub fn for_each_broadcast(
     if n == 0 {
         return;
     }
-    let rank = out.len();
-    let mut idx = vec![0usize; rank];
+    let Some(last) = out.len().checked_sub(1) else {
+        f(0, 0, 0);
+        return;
+    };
+    let (inner, ia, ib) = (out[last], sa[last], sb[last]);
+    let mut idx = vec![0usize; last];
     let (mut oa, mut ob) = (0usize, 0usize);
-    for k in 0..n {
-        f(k, oa, ob);
-        // Increment the multi-index.
-        let mut d = rank;
+    let mut k = 0;
+    loop {
+        for j in 0..inner {
+            f(k + j, oa + j * ia, ob + j * ib);
+        }
+        k += inner;
+        if k >= n {
+            return;
+        }
+        // Next row: increment the multi-index of the outer axes.
+        let mut d = last;
         while d > 0 {
             d -= 1;
             idx[d] += 1;

@@ -482,7 +482,9 @@ impl<'a> Controller<'a> {
 
     /// One decision: the next `exec_horizon` raw actions.
     pub fn decide(&mut self, rng: &mut Rng) -> Result<Vec<Vec<f64>>, NnError> {
-        let (m, opts) = (self.m().clone(), self.opts.clone());
+        // The manifest lives in the bundle (borrowed for 'a), not in `self`.
+        let bundle: &'a Bundle = self.bundle;
+        let (m, opts) = (&bundle.manifest, self.opts.clone());
         let (h, a) = (m.pred_horizon, m.action_dim);
         let k = if opts.guide == Guide::None {
             1

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::bundle::{Bundle, Manifest, ModelFile, Models, Normalization, Range, SchedulerSpec};
 use crate::diffusion::{Method, Schedule};
 use crate::nn::adam::AdamW;
-use crate::nn::{Graph, NnError, Tensor};
+use crate::nn::{Graph, Tensor};
 use crate::rng::Rng;
 use crate::sim::toy;
 
@@ -157,25 +157,41 @@ type Batcher<'a> = dyn FnMut(&Graph, &mut Rng) -> (Vec<Tensor>, Vec<f32>) + 'a;
 
 type Loss<'a> = dyn Fn(&Tensor, &[f32]) -> (f64, Tensor) + 'a;
 
-/// Trains `g` for `steps` AdamW steps on batches from `next`; keeps an
-/// exponential moving average of the weights (decay min(0.999, (1+t)/(10+t)))
-/// and returns it. Reports the mean loss of every tenth of the run.
-fn fit(
-    g: &mut Graph,
+/// What one [`fit`] run is: its length, peak learning rate, and the names in
+/// its progress lines.
+struct Fit<'a> {
     steps: usize,
     lr: f64,
+    label: &'a str,
+    metric: &'a str,
+}
+
+/// Trains `g` for `steps` AdamW steps on batches from `next`; keeps an
+/// exponential moving average of the weights (decay min(0.999, (1+t)/(10+t)))
+/// and returns it with the last reported loss. Reports the mean loss of
+/// every tenth of the run through `log`, as `{label} step N  {metric} L`.
+fn fit(
+    g: &mut Graph,
+    f: Fit<'_>,
     next: &mut Batcher<'_>,
     loss: &Loss<'_>,
     rng: &mut Rng,
-    log: &mut dyn FnMut(usize, f64),
-) -> Result<Graph, NnError> {
+    log: &mut dyn FnMut(&str),
+) -> Result<(Graph, f64), String> {
+    let Fit {
+        steps,
+        lr,
+        label,
+        metric,
+    } = f;
     let mut opt = AdamW::new(g, lr, 1e-6);
     let mut ema = g.clone();
     let mut acc = (0.0, 0usize);
+    let mut last = 0.0;
     let every = (steps / 10).max(1);
     for step in 0..steps {
         let (inputs, targets) = next(g, rng);
-        let tape = g.forward_tape(inputs)?;
+        let tape = g.forward_tape(inputs).map_err(|e| e.0)?;
         let (l, dy) = loss(g.outputs(&tape)[0], &targets);
         let grads = g.backward(&tape, vec![Some(dy)], &vec![false; g.inputs.len()], true);
         opt.lr = lr_at(lr, step, steps);
@@ -191,11 +207,15 @@ fn fit(
         acc.0 += l;
         acc.1 += 1;
         if (step + 1) % every == 0 || step + 1 == steps {
-            log(step + 1, acc.0 / acc.1 as f64);
+            last = acc.0 / acc.1 as f64;
+            log(&format!(
+                "{label:<7} step {:>6}  {metric} {last:.6}",
+                step + 1
+            ));
             acc = (0.0, 0);
         }
     }
-    Ok(ema)
+    Ok((ema, last))
 }
 
 fn mse(y: &Tensor, t: &[f32]) -> (f64, Tensor) {
@@ -402,7 +422,6 @@ pub fn toy_squares(cfg: &Config, out: &Path, log: &mut dyn FnMut(&str)) -> Resul
     let mut losses = serde_json::Map::new();
 
     // The policy: x_t = √ᾱ x₀ + √(1−ᾱ) ε, predict ε.
-    let mut last = 0.0;
     let mut next_policy = |g: &Graph, rng: &mut Rng| {
         let (mut ins, _) = pol.batch(g, cfg.batch, rng);
         let b = cfg.batch;
@@ -422,50 +441,41 @@ pub fn toy_squares(cfg: &Config, out: &Path, log: &mut dyn FnMut(&str)) -> Resul
         ins.push(Tensor::new(vec![b], ts));
         (ins, eps)
     };
-    let policy_ema = fit(
+    let fit_for = |steps, label, metric| Fit {
+        steps,
+        lr: cfg.lr,
+        label,
+        metric,
+    };
+    let (policy_ema, l) = fit(
         &mut policy,
-        cfg.policy_steps,
-        cfg.lr,
+        fit_for(cfg.policy_steps, "policy", "ε-MSE"),
         &mut next_policy,
         &mse,
         &mut rng,
-        &mut |step, l| {
-            last = l;
-            log(&format!("policy  step {step:>6}  ε-MSE {l:.4}"));
-        },
-    )
-    .map_err(|e| e.0)?;
-    losses.insert("policy_eps_mse".into(), last.into());
+        log,
+    )?;
+    losses.insert("policy_eps_mse".into(), l.into());
     let mut next_hi = |g: &Graph, rng: &mut Rng| hi_data.batch(g, cfg.batch, rng);
-    let hi_ema = fit(
+    let (hi_ema, l) = fit(
         &mut hi,
-        cfg.hi_steps,
-        cfg.lr,
+        fit_for(cfg.hi_steps, "hi", "BCE"),
         &mut next_hi,
         &bce_logits,
         &mut rng,
-        &mut |step, l| {
-            last = l;
-            log(&format!("hi      step {step:>6}  BCE {l:.4}"));
-        },
-    )
-    .map_err(|e| e.0)?;
-    losses.insert("hi_bce".into(), last.into());
+        log,
+    )?;
+    losses.insert("hi_bce".into(), l.into());
     let mut next_lo = |g: &Graph, rng: &mut Rng| lo_data.batch(g, cfg.batch, rng);
-    let lo_ema = fit(
+    let (lo_ema, l) = fit(
         &mut lo,
-        cfg.lo_steps,
-        cfg.lr,
+        fit_for(cfg.lo_steps, "lo", "MSE"),
         &mut next_lo,
         &mse,
         &mut rng,
-        &mut |step, l| {
-            last = l;
-            log(&format!("lo      step {step:>6}  MSE {l:.6}"));
-        },
-    )
-    .map_err(|e| e.0)?;
-    losses.insert("lo_mse".into(), last.into());
+        log,
+    )?;
+    losses.insert("lo_mse".into(), l.into());
 
     let seconds = t0.elapsed().as_secs_f64();
     let summary = Summary {

@@ -25,31 +25,10 @@ pub struct BenchRow {
     pub stutter_invariant: bool,
 }
 
-/// Splits one CSV line, honouring double quotes.
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            c => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 pub fn bench_rows() -> Vec<BenchRow> {
     let text = std::fs::read_to_string(data("bench/results.csv")).expect("bench table");
     let mut lines = text.lines();
-    let header = split_csv(lines.next().expect("header"));
+    let header = hint2::cli::hint2c::split_csv(lines.next().expect("header"));
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
     let (ci, co, cf, cp, cs, cfl, cse, crd, crs, cst) = (
         col("index"),
@@ -66,7 +45,7 @@ pub fn bench_rows() -> Vec<BenchRow> {
     lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
-            let f = split_csv(l);
+            let f = hint2::cli::hint2c::split_csv(l);
             BenchRow {
                 index: f[ci].parse().expect("index"),
                 origin: f[co].clone(),

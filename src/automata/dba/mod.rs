@@ -21,7 +21,7 @@ pub mod wdba;
 
 use std::collections::HashMap;
 
-use super::letters::Letter;
+use super::letters::{Letter, LetterSet};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Dba {
@@ -48,6 +48,37 @@ impl Dba {
     /// The index of `letter` in the alphabet, if it is in it.
     pub fn letter_index(&self, letter: Letter) -> Option<usize> {
         self.letters.binary_search(&letter).ok()
+    }
+
+    /// The edges out of `q`: for each successor, in order of first
+    /// appearance, the indices of the letters that lead to it.
+    pub fn edges_by_successor(&self, q: usize) -> Vec<(u32, Vec<usize>)> {
+        let l = self.num_letters();
+        let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
+        for i in 0..l {
+            let d = self.next[q * l + i];
+            match groups.iter_mut().find(|(x, _)| *x == d) {
+                Some((_, v)) => v.push(i),
+                None => groups.push((d, vec![i])),
+            }
+        }
+        groups
+    }
+
+    /// [`Self::edges_by_successor`] with each group as a set of letters over
+    /// all 2^|aps| valuations.
+    pub fn edge_sets(&self, q: usize) -> Vec<(u32, LetterSet)> {
+        let n_letters = 1usize << self.aps.len();
+        self.edges_by_successor(q)
+            .into_iter()
+            .map(|(d, idx)| {
+                let mut set = LetterSet::empty(n_letters);
+                for i in idx {
+                    set.insert(self.letters[i]);
+                }
+                (d, set)
+            })
+            .collect()
     }
 
     pub fn step(&self, q: u32, letter: Letter) -> Option<u32> {
