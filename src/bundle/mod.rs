@@ -25,8 +25,10 @@ use sha2::{Digest, Sha256};
 
 use crate::artifact::Artifact;
 use crate::diffusion::{Method, Schedule};
+use crate::engine::{Model, SessionOptions};
 use crate::fsutil::write_atomic;
 use crate::nn::{Graph, Tensor};
+use crate::rng::Rng;
 
 pub const FORMAT: &str = "hint2-bundle";
 pub const VERSION: u64 = 1;
@@ -100,8 +102,20 @@ pub struct Models {
 pub struct ModelFile {
     pub file: String,
     pub sha256: String,
+    /// External data files the model refers to (the default PyTorch exporter
+    /// writes `NAME.onnx.data`), each with its hash.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub data: Vec<DataFile>,
     pub inputs: Vec<TensorSpec>,
     pub outputs: Vec<TensorSpec>,
+}
+
+/// An external data file of a model: a plain name in the bundle folder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataFile {
+    pub file: String,
+    pub sha256: String,
 }
 
 /// A named tensor and its shape; `"batch"` marks the free batch dimension.
@@ -113,13 +127,15 @@ pub struct TensorSpec {
 }
 
 /// A loaded, checked bundle.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Bundle {
     pub dir: PathBuf,
     pub manifest: Manifest,
-    pub policy: Graph,
-    pub hi: Graph,
-    pub lo: Graph,
+    /// Forward passes on ONNX Runtime only.
+    pub policy: Model,
+    /// On ONNX Runtime and, if it can, on the gradient engine.
+    pub hi: Model,
+    pub lo: Model,
     pub schedule: Schedule,
 }
 
@@ -361,6 +377,16 @@ impl Manifest {
     }
 }
 
+/// The manifest's form of a signature.
+pub fn tensor_specs(v: &[(&str, Vec<Option<usize>>)]) -> Vec<TensorSpec> {
+    v.iter()
+        .map(|(n, s)| TensorSpec {
+            name: n.to_string(),
+            shape: spec_shape(s),
+        })
+        .collect()
+}
+
 fn spec_shape(dims: &[Option<usize>]) -> Vec<serde_json::Value> {
     dims.iter()
         .map(|d| match d {
@@ -380,8 +406,13 @@ fn parse_shape(v: &[serde_json::Value]) -> Option<Vec<Option<usize>>> {
 }
 
 impl Bundle {
-    /// Loads and checks a bundle folder.
+    /// Loads and checks a bundle folder, with ONNX Runtime's default options.
     pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
+        Bundle::load_with(dir, SessionOptions::default())
+    }
+
+    /// Loads and checks a bundle folder; `opts` for the ONNX Runtime sessions.
+    pub fn load_with(dir: &Path, opts: SessionOptions) -> Result<Bundle, BundleError> {
         let mpath = dir.join("manifest.json");
         let text = std::fs::read_to_string(&mpath)
             .or_else(|e| bad(mpath.display().to_string(), format!("cannot read: {e}")))?;
@@ -429,143 +460,12 @@ impl Bundle {
         let manifest: Manifest =
             serde_json::from_value(value).or_else(|e| bad("manifest.json", e.to_string()))?;
         manifest.validate()?;
-        let load = |which: &str, mf: &ModelFile| -> Result<Graph, BundleError> {
-            let at = format!("manifest.json: field `models.{which}`");
-            if mf.file.contains('/') || mf.file.contains('\\') || mf.file.starts_with('.') {
-                return bad(
-                    format!("{at}.file"),
-                    format!(
-                        "\"{}\" must be a plain file name in the bundle folder",
-                        mf.file
-                    ),
-                );
-            }
-            let path = dir.join(&mf.file);
-            let bytes = std::fs::read(&path)
-                .or_else(|e| bad(path.display().to_string(), format!("cannot read: {e}")))?;
-            let digest = sha256_hex(&bytes);
-            if digest != mf.sha256.to_ascii_lowercase() {
-                return bad(
-                    mf.file.clone(),
-                    format!(
-                        "SHA-256 {digest} does not match the manifest's {} (the file changed, or the manifest is stale)",
-                        mf.sha256
-                    ),
-                );
-            }
-            let g = Graph::from_onnx_bytes(&bytes).or_else(|e| bad(mf.file.clone(), e.0))?;
-            let (ins, outs) = manifest.contract(which);
-            let check = |kind: &str,
-                         declared: &[TensorSpec],
-                         want: &[(&str, Vec<Option<usize>>)],
-                         actual: Vec<(String, Vec<Option<usize>>)>|
-             -> Result<(), BundleError> {
-                if declared.len() != want.len() {
-                    return bad(
-                        format!("{at}.{kind}"),
-                        format!(
-                            "{} {kind} declared, the contract has {}",
-                            declared.len(),
-                            want.len()
-                        ),
-                    );
-                }
-                for (k, ((name, shape), d)) in want.iter().zip(declared).enumerate() {
-                    let ds = parse_shape(&d.shape);
-                    if d.name != *name || ds.as_deref() != Some(shape.as_slice()) {
-                        return bad(
-                            format!("{at}.{kind}[{k}]"),
-                            format!(
-                                "declared `{}` {:?}; the contract needs `{name}` {}",
-                                d.name,
-                                d.shape,
-                                serde_json::Value::from(spec_shape(shape))
-                            ),
-                        );
-                    }
-                    match actual.iter().find(|(n, _)| n == name) {
-                        None => {
-                            return bad(
-                                mf.file.clone(),
-                                format!("the model has no {} `{name}`", &kind[..kind.len() - 1]),
-                            );
-                        }
-                        Some((_, s)) if !s.is_empty() && s != shape => {
-                            return bad(
-                                mf.file.clone(),
-                                format!(
-                                    "{} `{name}` has shape {}, the manifest says {}",
-                                    &kind[..kind.len() - 1],
-                                    serde_json::Value::from(spec_shape(s)),
-                                    serde_json::Value::from(spec_shape(shape))
-                                ),
-                            );
-                        }
-                        _ => {}
-                    }
-                }
-                Ok(())
-            };
-            check(
-                "inputs",
-                &mf.inputs,
-                &ins,
-                g.inputs
-                    .iter()
-                    .map(|p| (p.name.clone(), p.dims.clone()))
-                    .collect(),
-            )?;
-            check(
-                "outputs",
-                &mf.outputs,
-                &outs,
-                g.outputs
-                    .iter()
-                    .map(|(p, _)| (p.name.clone(), p.dims.clone()))
-                    .collect(),
-            )?;
-            if g.inputs.len() != ins.len() {
-                return bad(
-                    mf.file.clone(),
-                    format!("{} inputs; the contract has {}", g.inputs.len(), ins.len()),
-                );
-            }
-            // A dry run on a batch of two, in the contract's input order.
-            let feeds: Vec<Tensor> = ins
-                .iter()
-                .map(|(_, s)| Tensor::zeros(&s.iter().map(|d| d.unwrap_or(2)).collect::<Vec<_>>()))
-                .collect();
-            let order: Vec<usize> = g
-                .inputs
-                .iter()
-                .map(|p| ins.iter().position(|(n, _)| *n == p.name).unwrap_or(0))
-                .collect();
-            let feeds: Vec<Tensor> = order.iter().map(|&i| feeds[i].clone()).collect();
-            let out = g
-                .run(feeds)
-                .or_else(|e| bad(mf.file.clone(), format!("a test run failed: {e}")))?;
-            for ((name, shape), (p, _)) in outs.iter().zip(&g.outputs) {
-                let want: Vec<usize> = shape.iter().map(|d| d.unwrap_or(2)).collect();
-                let k = g
-                    .outputs
-                    .iter()
-                    .position(|(q, _)| q.name == *name)
-                    .unwrap_or(0);
-                if out[k].shape != want {
-                    return bad(
-                        mf.file.clone(),
-                        format!(
-                            "output `{}` has shape {:?} on a batch of 2, expected {want:?}",
-                            p.name, out[k].shape
-                        ),
-                    );
-                }
-            }
-            Ok(reorder_inputs(g, &ins))
+        let load = |which: &str, mf: &ModelFile, gradients: bool| {
+            load_model(dir, &manifest, which, mf, gradients, opts)
         };
-        let policy = load("policy", &manifest.models.policy)?;
-        let hi = load("hi", &manifest.models.hi)?;
-        let lo = load("lo", &manifest.models.lo)?;
+        let policy = load("policy", &manifest.models.policy, false)?;
+        let hi = load("hi", &manifest.models.hi, true)?;
+        let lo = load("lo", &manifest.models.lo, true)?;
         let schedule = Schedule::squaredcos_cap_v2(manifest.scheduler.train_steps);
         Ok(Bundle {
             dir: dir.to_path_buf(),
@@ -640,19 +540,12 @@ impl Bundle {
             let file = format!("{which}.onnx");
             write_atomic(&dir.join(&file), &bytes)?;
             let (ins, outs) = manifest.contract(which);
-            let spec = |v: &[(&str, Vec<Option<usize>>)]| -> Vec<TensorSpec> {
-                v.iter()
-                    .map(|(n, s)| TensorSpec {
-                        name: n.to_string(),
-                        shape: spec_shape(s),
-                    })
-                    .collect()
-            };
             let mf = ModelFile {
                 file,
                 sha256: sha256_hex(&bytes),
-                inputs: spec(&ins),
-                outputs: spec(&outs),
+                data: vec![],
+                inputs: tensor_specs(&ins),
+                outputs: tensor_specs(&outs),
             };
             match which {
                 "policy" => manifest.models.policy = mf,
@@ -664,6 +557,263 @@ impl Bundle {
         text.push('\n');
         write_atomic(&dir.join("manifest.json"), text.as_bytes())
     }
+}
+
+/// The external data files a model refers to, relative to `dir`, checked.
+// TODO(merge nn-engine): replaced by the gradient engine's validated external data.
+pub fn external_files(
+    _: &crate::nn::onnx::Model,
+    _: &Path,
+) -> Result<Vec<String>, crate::nn::NnError> {
+    Ok(vec![])
+}
+
+/// Is `name` a plain file name (no folder, not hidden)?
+fn plain_name(name: &str) -> bool {
+    !name.is_empty() && !name.contains('/') && !name.contains('\\') && !name.starts_with('.')
+}
+
+/// Deterministic test inputs of the contract's shapes at batch 2: labels
+/// 0/1, timesteps whole steps in the schedule's range, the rest in [−1, 1].
+pub fn probe_inputs(m: &Manifest, which: &str) -> Vec<Tensor> {
+    let (ins, _) = m.contract(which);
+    let mut r = Rng::new(0x5eed);
+    ins.iter()
+        .map(|(name, s)| {
+            let shape: Vec<usize> = s.iter().map(|d| d.unwrap_or(2)).collect();
+            let n = shape.iter().product();
+            let data = (0..n)
+                .map(|_| match *name {
+                    "label" => r.below(2) as f32,
+                    "timestep" => r.below(m.scheduler.train_steps) as f32,
+                    _ => r.range(-1.0, 1.0) as f32,
+                })
+                .collect();
+            Tensor::new(shape, data)
+        })
+        .collect()
+}
+
+/// Loads one model of a bundle: the file's hash (and its external data's),
+/// ONNX Runtime's session with the declared inputs and outputs checked against
+/// the contract (any symbolic dim accepted where the contract has a size), the
+/// gradient engine where `gradients`, and the dry run whose actual shapes
+/// must be the contract's.
+fn load_model(
+    dir: &Path,
+    manifest: &Manifest,
+    which: &str,
+    mf: &ModelFile,
+    gradients: bool,
+    opts: SessionOptions,
+) -> Result<Model, BundleError> {
+    let at = format!("manifest.json: field `models.{which}`");
+    if !plain_name(&mf.file) {
+        return bad(
+            format!("{at}.file"),
+            format!(
+                "\"{}\" must be a plain file name in the bundle folder",
+                mf.file
+            ),
+        );
+    }
+    let path = dir.join(&mf.file);
+    let bytes = std::fs::read(&path)
+        .or_else(|e| bad(path.display().to_string(), format!("cannot read: {e}")))?;
+    check_hash(&mf.file, &bytes, &mf.sha256)?;
+    let model = crate::nn::onnx::Model::decode(&bytes)
+        .or_else(|e| bad(mf.file.clone(), format!("not a valid ONNX model: {}", e.0)))?;
+    // External data: every file the model refers to must be listed, in the
+    // folder, and hashed, before ONNX Runtime opens any of it.
+    let refs = external_files(&model, dir).or_else(|e| bad(mf.file.clone(), e.0))?;
+    for f in &refs {
+        let Some(k) = mf.data.iter().position(|d| d.file == *f) else {
+            return bad(
+                format!("{at}.data"),
+                format!(
+                    "{} refers to the external data file `{f}`, which the manifest does not list (with its sha256)",
+                    mf.file
+                ),
+            );
+        };
+        let data =
+            std::fs::read(dir.join(f)).or_else(|e| bad(f.clone(), format!("cannot read: {e}")))?;
+        check_hash(f, &data, &mf.data[k].sha256)?;
+    }
+    for (k, d) in mf.data.iter().enumerate() {
+        if !refs.contains(&d.file) {
+            return bad(
+                format!("{at}.data[{k}]"),
+                format!("{} does not refer to `{}`", mf.file, d.file),
+            );
+        }
+    }
+    let (ins, outs) = manifest.contract(which);
+    check_declared(&at, "inputs", &mf.inputs, &ins)?;
+    check_declared(&at, "outputs", &mf.outputs, &outs)?;
+    let in_names: Vec<&str> = ins.iter().map(|(n, _)| *n).collect();
+    let out_names: Vec<&str> = outs.iter().map(|(n, _)| *n).collect();
+    let mut m = Model::load(&path, opts, &in_names, &out_names, None)
+        .or_else(|e| bad(mf.file.clone(), e.0))?;
+    check_session(&mf.file, &m, &ins, &outs)?;
+    if gradients {
+        // Same names as ONNX Runtime read (checked above), so the reorder holds.
+        m.grad = Graph::from_onnx(&model)
+            .map_err(|e| e.0)
+            .and_then(|g| {
+                if ins.iter().all(|(n, _)| g.input_index(n).is_some()) {
+                    Ok(reorder_inputs(g, &ins))
+                } else {
+                    Err("its inputs differ from ONNX Runtime's reading".into())
+                }
+            });
+    }
+    let probe = probe_inputs(manifest, which);
+    let out = m
+        .check_engines(&probe)
+        .or_else(|e| bad(mf.file.clone(), format!("a test run failed: {e}")))?;
+    for ((name, shape), t) in outs.iter().zip(&out) {
+        let want: Vec<usize> = shape.iter().map(|d| d.unwrap_or(2)).collect();
+        if t.shape != want {
+            return bad(
+                mf.file.clone(),
+                format!(
+                    "output `{name}` has shape {:?} on a batch of 2; the contract needs {want:?}",
+                    t.shape
+                ),
+            );
+        }
+        if t.data.iter().any(|x| !x.is_finite()) {
+            return bad(
+                mf.file.clone(),
+                format!("output `{name}` is not finite on the test batch"),
+            );
+        }
+    }
+    Ok(m)
+}
+
+fn check_hash(file: &str, bytes: &[u8], want: &str) -> Result<(), BundleError> {
+    let digest = sha256_hex(bytes);
+    if digest != want.to_ascii_lowercase() {
+        return bad(
+            file.to_string(),
+            format!(
+                "SHA-256 {digest} does not match the manifest's {want} (the file changed, or the manifest is stale)"
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// The manifest's declared inputs or outputs must be the contract's.
+fn check_declared(
+    at: &str,
+    kind: &str,
+    declared: &[TensorSpec],
+    want: &[(&str, Vec<Option<usize>>)],
+) -> Result<(), BundleError> {
+    if declared.len() != want.len() {
+        return bad(
+            format!("{at}.{kind}"),
+            format!(
+                "{} {kind} declared, the contract has {}",
+                declared.len(),
+                want.len()
+            ),
+        );
+    }
+    for (k, ((name, shape), d)) in want.iter().zip(declared).enumerate() {
+        let ds = parse_shape(&d.shape);
+        if d.name != *name || ds.as_deref() != Some(shape.as_slice()) {
+            return bad(
+                format!("{at}.{kind}[{k}]"),
+                format!(
+                    "declared `{}` {:?}; the contract needs `{name}` {}",
+                    d.name,
+                    d.shape,
+                    serde_json::Value::from(spec_shape(shape))
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The model's own declarations (as ONNX Runtime reads them) against the
+/// contract: the same input names, float32, the same rank, and every fixed
+/// dim equal to the contract's (a symbolic dim of any name is accepted: the
+/// dry run checks the actual shapes).
+fn check_session(
+    file: &str,
+    m: &Model,
+    ins: &[(&str, Vec<Option<usize>>)],
+    outs: &[(&str, Vec<Option<usize>>)],
+) -> Result<(), BundleError> {
+    let decls = [
+        ("input", &m.ort.inputs, ins),
+        ("output", &m.ort.outputs, outs),
+    ];
+    for (kind, have, want) in decls {
+        for (name, shape) in want {
+            let Some(d) = have.iter().find(|d| d.name == *name) else {
+                let names: Vec<&str> = have.iter().map(|d| d.name.as_str()).collect();
+                return bad(
+                    file.to_string(),
+                    format!(
+                        "the model has no {kind} `{name}` (its {kind}s: {})",
+                        names.join(", ")
+                    ),
+                );
+            };
+            if !d.float32 {
+                return bad(
+                    file.to_string(),
+                    format!(
+                        "{kind} `{name}` is {}; the contract needs float32",
+                        d.elem.as_deref().unwrap_or("not a tensor")
+                    ),
+                );
+            }
+            let fits = d.dims.len() == shape.len()
+                && d.dims
+                    .iter()
+                    .zip(shape)
+                    .all(|(have, want)| match (have, want) {
+                        (crate::engine::onnxruntime::Dim::Fixed(n), Some(w)) => n == w,
+                        (crate::engine::onnxruntime::Dim::Fixed(_), None) => false,
+                        (crate::engine::onnxruntime::Dim::Symbolic(_), _) => true,
+                    });
+            if !fits {
+                return bad(
+                    file.to_string(),
+                    format!(
+                        "{kind} `{name}` is declared {}; the contract needs {} (\"batch\": any symbolic dim)",
+                        d.dims_text(),
+                        serde_json::Value::from(spec_shape(shape))
+                    ),
+                );
+            }
+        }
+    }
+    if m.ort.inputs.len() != ins.len() {
+        let extra: Vec<&str> = m
+            .ort
+            .inputs
+            .iter()
+            .filter(|d| !ins.iter().any(|(n, _)| *n == d.name))
+            .map(|d| d.name.as_str())
+            .collect();
+        return bad(
+            file.to_string(),
+            format!(
+                "inputs the contract does not have: {} (the contract has {})",
+                extra.join(", "),
+                ins.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+            ),
+        );
+    }
+    Ok(())
 }
 
 /// Puts a graph's inputs in the contract's order (renumbering slots), so

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use super::{finish, load_env, run_with_big_stack, runtime, sim};
+use super::{finish, load_env, models, run_with_big_stack, runtime, sim};
 use crate::env::Env;
 
 #[derive(Parser, Debug)]
@@ -115,6 +115,8 @@ enum Command {
         table: PathBuf,
         #[arg(long, default_value = "docs/img/toy-squares.svg")]
         figure: PathBuf,
+        #[command(flatten)]
+        engine: models::EngineArgs,
     },
     /// Benchmark one guided decision (sampling, scoring, low-level steps) and
     /// the models' forward passes.
@@ -130,16 +132,40 @@ enum Command {
         /// Also write the numbers as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
+        #[command(flatten)]
+        engine: models::EngineArgs,
     },
-    /// Median time of one forward pass of an ONNX file on hint2's
-    /// interpreter (random inputs in [-1, 1], free dimensions = the batch).
-    BenchOnnx {
-        file: PathBuf,
-        #[arg(long, default_value_t = 32)]
-        batch: usize,
-        #[arg(long, default_value_t = 300)]
-        reps: usize,
+    /// Median forward time of ONNX files on ONNX Runtime and on hint2's
+    /// gradient engine, and of the gradient engine's forward + input gradient,
+    /// side by side (seeded inputs, free dimensions = the batch).
+    BenchOnnx(models::BenchOnnxArgs),
+    /// Make or check a model bundle.
+    #[command(subcommand)]
+    Bundle(BundleCommand),
+    /// Run one ONNX file.
+    #[command(subcommand)]
+    Model(ModelCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum BundleCommand {
+    /// Make a bundle from three ONNX exports, the env and normalization
+    /// statistics: copies the files, hashes them, reads the sizes, writes
+    /// manifest.json, and checks the result as `hint2 run` would.
+    New(models::NewArgs),
+    /// Load a bundle as `hint2 run` would and summarize it.
+    Check {
+        dir: PathBuf,
+        #[command(flatten)]
+        engine: models::EngineArgs,
     },
+}
+
+#[derive(Subcommand, Debug)]
+enum ModelCommand {
+    /// Run an ONNX file on .npy inputs and write every output to an .npz
+    /// archive (ONNX Runtime, or `--engine hint2` for the gradient engine).
+    Run(models::ModelRunArgs),
 }
 
 /// Runs `hint2` with the process arguments; returns the exit code.
@@ -197,6 +223,7 @@ pub fn main() -> i32 {
                 out,
                 table,
                 figure,
+                engine,
             } => runtime::eval(runtime::EvalArgs {
                 env,
                 bundle,
@@ -206,6 +233,7 @@ pub fn main() -> i32 {
                 out,
                 table,
                 figure,
+                engine,
             }),
             Command::BenchGuide {
                 artifact,
@@ -213,8 +241,14 @@ pub fn main() -> i32 {
                 decisions,
                 seed,
                 json,
-            } => runtime::bench_guide(&artifact, &bundle, decisions, seed, json.as_deref()),
-            Command::BenchOnnx { file, batch, reps } => runtime::bench_onnx(&file, batch, reps),
+                engine,
+            } => runtime::bench_guide(&artifact, &bundle, decisions, seed, json.as_deref(), engine),
+            Command::BenchOnnx(args) => models::bench_onnx(args),
+            Command::Bundle(BundleCommand::New(args)) => models::bundle_new(args),
+            Command::Bundle(BundleCommand::Check { dir, engine }) => {
+                models::bundle_check(&dir, engine)
+            }
+            Command::Model(ModelCommand::Run(args)) => models::model_run(args),
         })
     })
 }

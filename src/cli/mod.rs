@@ -7,6 +7,7 @@
 
 pub mod hint2;
 pub mod hint2c;
+pub mod models;
 pub mod runtime;
 pub mod sim;
 

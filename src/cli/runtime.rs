@@ -1,6 +1,7 @@
 //! The runtime's commands: `train` (bundle from demonstrations), `run`
 //! (guided rollouts), `eval` (the paper's Toy Squares experiment) and
-//! `bench-guide` (time per guided decision).
+//! `bench-guide` (time per guided decision). Models run on ONNX Runtime
+//! (`--threads`, `--provider`), gradients on hint2's engine.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -8,8 +9,10 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::Failure;
+use super::models::EngineArgs;
 use crate::artifact::Artifact;
 use crate::bundle::Bundle;
+use crate::engine::Forward;
 use crate::rng::Rng;
 use crate::runtime::episode::{self, Episode, Outcome};
 use crate::runtime::{Controller, Guide, Mode, Options, Timings};
@@ -112,6 +115,8 @@ pub struct RunArgs {
     /// Only the summary line.
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub engine: EngineArgs,
 }
 
 /// The results of a batch of episodes (what `--out` writes).
@@ -167,8 +172,9 @@ pub(crate) fn load_artifact(path: &Path) -> Result<Artifact, Failure> {
         .map_err(|e| Failure::usage(format!("artifact `{}`: {e}", path.display())))
 }
 
-pub(crate) fn load_bundle(dir: &Path) -> Result<Bundle, Failure> {
-    Bundle::load(dir).map_err(|e| Failure::usage(format!("bundle `{}`: {e}", dir.display())))
+pub(crate) fn load_bundle(dir: &Path, engine: EngineArgs) -> Result<Bundle, Failure> {
+    Bundle::load_with(dir, engine.session())
+        .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", dir.display())))
 }
 
 /// A progress line on stderr: redrawn in place on a terminal, every tenth otherwise.
@@ -226,6 +232,7 @@ pub(crate) fn run_episodes(
             toy::ID
         )));
     }
+    Controller::check_engines(bundle, artifact, opts).map_err(Failure::usage)?;
     let Batch {
         episodes,
         seed,
@@ -424,7 +431,7 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
         check_output("--plot", p)?;
     }
     let artifact = load_artifact(&a.artifact)?;
-    let bundle = load_bundle(&a.bundle)?;
+    let bundle = load_bundle(&a.bundle, a.engine)?;
     bundle.check_artifact(&artifact).map_err(|e| {
         Failure::usage(format!(
             "`{}` with `{}`: {e}",
@@ -518,6 +525,7 @@ pub(crate) struct EvalArgs {
     pub out: PathBuf,
     pub table: PathBuf,
     pub figure: PathBuf,
+    pub engine: EngineArgs,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -566,7 +574,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
     check_output("--out", &a.out)?;
     check_output("--table", &a.table)?;
     check_output("--figure", &a.figure)?;
-    let bundle = load_bundle(&a.bundle)?;
+    let bundle = load_bundle(&a.bundle, a.engine)?;
     let root = crate_root();
     let hint2c = std::env::current_exe()
         .ok()
@@ -622,6 +630,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 out: None,
                 plot: None,
                 quiet: false,
+                engine: a.engine,
             };
             let opts = options(&run_args, &bundle)?;
             let label = format!("{name:<8} {g:<7}");
@@ -760,88 +769,24 @@ pub fn crate_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
 }
 
-/// The median of `v` (0 for none).
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
-}
-
-/// Median wall time in ms of `reps` calls of `f`.
-fn median_ms(reps: usize, mut f: impl FnMut()) -> f64 {
-    median(
-        (0..reps.max(1))
-            .map(|_| {
-                let t = std::time::Instant::now();
-                f();
-                t.elapsed().as_secs_f64() * 1000.0
-            })
-            .collect(),
-    )
-}
-
-/// Inputs in [−1, 1] for `g` (seeded), free dimensions set to `batch`.
-fn random_inputs(g: &crate::nn::Graph, batch: usize) -> Vec<crate::nn::Tensor> {
-    let mut r = Rng::new(7);
-    g.inputs
+/// Median ms of `reps` forward passes of a bundle model on seeded inputs of
+/// its contract's shapes at `batch`.
+fn time_forward(
+    m: &crate::engine::Model,
+    man: &crate::bundle::Manifest,
+    which: &str,
+    batch: usize,
+    reps: usize,
+) -> f64 {
+    let (ins, _) = man.contract(which);
+    let decls: Vec<(String, Vec<Option<usize>>)> = ins
         .iter()
-        .map(|p| {
-            let shape: Vec<usize> = p.dims.iter().map(|d| d.unwrap_or(batch)).collect();
-            let n = shape.iter().product();
-            crate::nn::Tensor::new(shape, (0..n).map(|_| r.range(-1.0, 1.0) as f32).collect())
-        })
-        .collect()
-}
-
-/// Median ms of `reps` forward passes of `g` on [`random_inputs`].
-fn time_forward(g: &crate::nn::Graph, batch: usize, reps: usize) -> f64 {
-    let ins = random_inputs(g, batch);
-    median_ms(reps, || {
-        let _ = std::hint::black_box(g.run(ins.clone()));
+        .map(|(n, s)| (n.to_string(), s.clone()))
+        .collect();
+    let feeds = super::models::random_feeds(&decls, batch);
+    super::models::median_ms(reps, || {
+        let _ = std::hint::black_box(m.forward(feeds.clone()));
     })
-}
-
-/// `hint2 bench-onnx FILE`: the median forward time of one ONNX file, and of
-/// the forward pass with the gradient with respect to every input.
-pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), Failure> {
-    if batch == 0 || reps == 0 {
-        return Err(Failure::usage("--batch and --reps must be at least 1"));
-    }
-    let bytes = std::fs::read(file)
-        .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", file.display())))?;
-    let bad = |e: crate::nn::NnError| Failure::usage(format!("`{}`: {}", file.display(), e.0));
-    let g = crate::nn::Graph::from_onnx_bytes(&bytes).map_err(bad)?;
-    let ins = random_inputs(&g, batch);
-    // One checked run, so that the timed ones cannot fail.
-    g.run(ins.clone()).map_err(bad)?;
-    let ms = time_forward(&g, batch, reps);
-    println!(
-        "{} B={batch}: median {ms:.4} ms over {reps} runs",
-        file.display()
-    );
-    // Forward with the tape, then the gradient with respect to every input
-    // (not the weights), as guidance uses it; the output gradient is all ones.
-    let want = vec![true; ins.len()];
-    let gms = median_ms(reps, || {
-        let Ok(tape) = g.forward_tape(ins.clone()) else {
-            return;
-        };
-        let og: Vec<Option<crate::nn::Tensor>> = g
-            .outputs(&tape)
-            .iter()
-            .map(|o| {
-                Some(crate::nn::Tensor::new(
-                    o.shape.clone(),
-                    vec![1.0; o.data.len()],
-                ))
-            })
-            .collect();
-        std::hint::black_box(g.backward(&tape, og, &want, false));
-    });
-    println!(
-        "  forward + gradient w.r.t. the inputs: median {gms:.4} ms ({:.2}x the forward)",
-        gms / ms
-    );
-    Ok(())
 }
 
 /// `hint2 bench-guide`: time per guided decision and per model forward pass.
@@ -851,12 +796,14 @@ pub(crate) fn bench_guide(
     decisions: usize,
     seed: u64,
     json: Option<&Path>,
+    engine: EngineArgs,
 ) -> Result<(), Failure> {
     let art = load_artifact(artifact)?;
-    let b = load_bundle(bundle)?;
+    let b = load_bundle(bundle, engine)?;
     b.check_artifact(&art)
         .map_err(|e| Failure::usage(e.to_string()))?;
     let opts = Options::new(Guide::Hint2, &b);
+    Controller::check_engines(&b, &art, &opts).map_err(Failure::usage)?;
     let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
     let mut rng = Rng::new(seed);
     let mut per: Vec<[f64; 3]> = Vec::with_capacity(decisions);
@@ -886,7 +833,8 @@ pub(crate) fn bench_guide(
                 .map_err(Failure::usage)?;
         }
     }
-    let median_of = |k: usize| -> f64 { median(per.iter().map(|x| x[k]).collect()) * 1000.0 };
+    let median_of =
+        |k: usize| -> f64 { super::models::median(per.iter().map(|x| x[k]).collect()) * 1000.0 };
     let mean = |k: usize| -> f64 {
         if per.is_empty() {
             0.0
@@ -900,10 +848,10 @@ pub(crate) fn bench_guide(
     let m = &b.manifest;
     let k = opts.candidates;
     let forward = serde_json::json!({
-        "policy_b32_ms": time_forward(&b.policy, k, 300),
-        "hi_b32_ms": time_forward(&b.hi, k, 300),
-        "lo_b1_ms": time_forward(&b.lo, 1, 300),
-        "lo_b32_ms": time_forward(&b.lo, k, 300),
+        "policy_b32_ms": time_forward(&b.policy, m, "policy", k, 300),
+        "hi_b32_ms": time_forward(&b.hi, m, "hi", k, 300),
+        "lo_b1_ms": time_forward(&b.lo, m, "lo", 1, 300),
+        "lo_b32_ms": time_forward(&b.lo, m, "lo", k, 300),
     });
     let doc = serde_json::json!({
         "artifact": artifact.display().to_string(),

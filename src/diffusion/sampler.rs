@@ -6,7 +6,8 @@
 //! [B, H, act_dim]; everything normalized to [−1, 1].
 
 use super::{Method, Schedule};
-use crate::nn::{Graph, NnError, Tensor};
+use crate::engine::Forward;
+use crate::nn::{NnError, Tensor};
 use crate::rng::Rng;
 
 /// A guidance hook: given the step index and x̂₀ [B, H, A], returns the
@@ -14,7 +15,8 @@ use crate::rng::Rng;
 pub type Guide<'g> = dyn FnMut(usize, &Tensor) -> Option<Tensor> + 'g;
 
 pub struct Sampler<'a> {
-    pub policy: &'a Graph,
+    /// The policy: ONNX Runtime in the runtime, the training graph in tests.
+    pub policy: &'a dyn Forward,
     pub schedule: &'a Schedule,
     pub method: Method,
     /// Denoising steps for DDIM (DDPM visits every training step).
@@ -39,7 +41,7 @@ impl Sampler<'_> {
         let ts = self.schedule.timesteps(self.method, self.steps);
         for (i, &t) in ts.iter().enumerate() {
             let tt = Tensor::new(vec![b], vec![t as f32; b]);
-            let out = self.policy.run(vec![obs.clone(), x.clone(), tt])?;
+            let out = self.policy.forward(vec![obs.clone(), x.clone(), tt])?;
             let eps = &out[0];
             if eps.shape != shape {
                 return Err(NnError(format!(

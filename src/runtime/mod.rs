@@ -29,6 +29,7 @@ use crate::artifact::safety::hinge;
 use crate::bundle::{Bundle, Manifest};
 use crate::diffusion::Method;
 use crate::diffusion::sampler::Sampler;
+use crate::engine::Forward;
 use crate::nn::{NnError, Tensor};
 use crate::rng::Rng;
 use crate::stl::robustness::{Semantics, Trace, robustness};
@@ -175,6 +176,30 @@ impl<'a> Controller<'a> {
         }
     }
 
+    /// Can this bundle serve these options? Gradient mode needs f_hi on the
+    /// gradient engine, safety guidance (a spec with low-level atoms) f_lo.
+    pub fn check_engines(
+        bundle: &Bundle,
+        artifact: &Artifact,
+        opts: &Options,
+    ) -> Result<(), String> {
+        if opts.guide != Guide::Hint2 {
+            return Ok(());
+        }
+        if opts.mode == Mode::Gradient {
+            bundle
+                .hi
+                .graph()
+                .map_err(|e| format!("--mode gradient needs ∇ log J through hi.onnx: {e}"))?;
+        }
+        if !artifact.atoms.is_empty() {
+            bundle.lo.graph().map_err(|e| {
+                format!("the spec's low-level atoms need safety gradients through lo.onnx: {e}")
+            })?;
+        }
+        Ok(())
+    }
+
     fn m(&self) -> &Manifest {
         &self.bundle.manifest
     }
@@ -222,12 +247,12 @@ impl<'a> Controller<'a> {
             .collect()
     }
 
-    /// f_hi on chunks [K, H, A] (normalized): per candidate, the segment
-    /// probabilities ℓ [N][L] and the tape for gradients.
-    fn hi_probs(&self, chunks: &Tensor) -> Result<(SegmentProbs, crate::nn::exec::Tape), NnError> {
+    /// f_hi's inputs for chunks [K, H, A] (normalized): the current state
+    /// and labels, and each chunk's first `hi_chunk` actions.
+    fn hi_inputs(&self, chunks: &Tensor) -> Vec<Tensor> {
         let m = self.m();
         let k = chunks.shape[0];
-        let (c, a, l, n) = (m.hi_chunk, m.action_dim, m.labels.len(), m.hi_segments);
+        let (c, a, l) = (m.hi_chunk, m.action_dim, m.labels.len());
         let s = Manifest::normalize(&m.normalization.state, &self.state);
         let lab = self.label_vec();
         let mut st = Vec::with_capacity(k * s.len());
@@ -239,13 +264,17 @@ impl<'a> Controller<'a> {
             lb.extend_from_slice(&lab);
             ac.extend_from_slice(&chunks.data[i * h * a..(i * h + c) * a]);
         }
-        let tape = self.bundle.hi.forward_tape(vec![
+        vec![
             Tensor::new(vec![k, s.len()], st),
             Tensor::new(vec![k, l], lb),
             Tensor::new(vec![k, c, a], ac),
-        ])?;
-        let logits = self.bundle.hi.outputs(&tape)[0];
-        let probs = (0..k)
+        ]
+    }
+
+    /// Per candidate, the segment probabilities ℓ [N][L] from f_hi's logits [K, N, L].
+    fn segment_probs(&self, logits: &Tensor) -> SegmentProbs {
+        let (k, n, l) = (logits.shape[0], self.m().hi_segments, self.m().labels.len());
+        (0..k)
             .map(|i| {
                 (0..n)
                     .map(|j| {
@@ -258,13 +287,19 @@ impl<'a> Controller<'a> {
                     })
                     .collect()
             })
-            .collect();
-        Ok((probs, tape))
+            .collect()
+    }
+
+    /// f_hi on chunks [K, H, A] (normalized), forward only (ONNX Runtime):
+    /// per candidate, the segment probabilities ℓ [N][L].
+    fn hi_probs(&self, chunks: &Tensor) -> Result<SegmentProbs, NnError> {
+        let out = self.bundle.hi.forward(self.hi_inputs(chunks))?;
+        Ok(self.segment_probs(&out[0]))
     }
 
     /// J of each candidate chunk [K, H, A] (normalized actions).
     pub fn scores(&self, chunks: &Tensor) -> Result<Vec<f64>, NnError> {
-        let (probs, _) = self.hi_probs(chunks)?;
+        let probs = self.hi_probs(chunks)?;
         Ok(probs
             .iter()
             .map(|p| self.artifact.score(self.q, p))
@@ -274,7 +309,9 @@ impl<'a> Controller<'a> {
     /// ∇ log J with respect to the chunks' first `hi_chunk` actions, per candidate.
     pub fn log_j_grad(&self, chunks: &Tensor) -> Result<Tensor, NnError> {
         let m = self.m();
-        let (probs, tape) = self.hi_probs(chunks)?;
+        let hi = self.bundle.hi.graph()?;
+        let tape = hi.forward_tape(self.hi_inputs(chunks))?;
+        let probs = self.segment_probs(hi.outputs(&tape)[0]);
         let (k, n, l) = (chunks.shape[0], m.hi_segments, m.labels.len());
         let mut gl = vec![0f32; k * n * l];
         for i in 0..k {
@@ -287,7 +324,7 @@ impl<'a> Controller<'a> {
                 }
             }
         }
-        let grads = self.bundle.hi.backward(
+        let grads = hi.backward(
             &tape,
             vec![Some(Tensor::new(vec![k, n, l], gl))],
             &[false, false, true],
@@ -305,18 +342,26 @@ impl<'a> Controller<'a> {
 
     /// The f_lo rollouts of the first `exec_horizon` actions of B chunks at
     /// once (`actions` holds B chunks of `stride` normalized actions each, the
-    /// executed ones first): raw predicted states [B][E][S], and the tapes.
+    /// executed ones first): raw predicted states [B][E][S], and, when
+    /// `tapes` (for gradients), the gradient engine's tapes; otherwise the
+    /// steps run on ONNX Runtime.
     fn rollouts(
         &self,
         actions: &[f32],
         stride: usize,
+        tapes: bool,
     ) -> Result<(Rollouts, Vec<crate::nn::exec::Tape>), NnError> {
         let m = self.m();
         let (sd, a, e) = (m.state_dim, m.action_dim, m.exec_horizon);
         let b = actions.len() / (stride * a);
         let mut s: Vec<Vec<f64>> = vec![self.state.clone(); b];
         let mut states = vec![Vec::with_capacity(e); b];
-        let mut tapes = Vec::with_capacity(e);
+        let lo = if tapes {
+            Some(self.bundle.lo.graph()?)
+        } else {
+            None
+        };
+        let mut kept = Vec::with_capacity(e);
         for k in 0..e {
             let mut sn = Vec::with_capacity(b * sd);
             let mut ak = Vec::with_capacity(b * a);
@@ -324,11 +369,15 @@ impl<'a> Controller<'a> {
                 sn.extend(Manifest::normalize(&m.normalization.state, si));
                 ak.extend_from_slice(&actions[(i * stride + k) * a..(i * stride + k + 1) * a]);
             }
-            let tape = self.bundle.lo.forward_tape(vec![
-                Tensor::new(vec![b, sd], sn),
-                Tensor::new(vec![b, a], ak),
-            ])?;
-            let out = &self.bundle.lo.outputs(&tape)[0].data;
+            let ins = vec![Tensor::new(vec![b, sd], sn), Tensor::new(vec![b, a], ak)];
+            let (out, tape) = match lo {
+                Some(g) => {
+                    let tape = g.forward_tape(ins)?;
+                    (g.outputs(&tape)[0].clone(), Some(tape))
+                }
+                None => (self.bundle.lo.forward(ins)?.swap_remove(0), None),
+            };
+            let out = &out.data;
             for (i, si) in s.iter_mut().enumerate() {
                 let d = Manifest::denormalize(&m.normalization.delta, &out[i * sd..(i + 1) * sd]);
                 for (x, y) in si.iter_mut().zip(&d) {
@@ -336,9 +385,9 @@ impl<'a> Controller<'a> {
                 }
                 states[i].push(si.clone());
             }
-            tapes.push(tape);
+            kept.extend(tape);
         }
-        Ok((states, tapes))
+        Ok((states, kept))
     }
 
     /// ρ (smooth) of one chunk's executed actions and dρ/d(actions)
@@ -363,7 +412,8 @@ impl<'a> Controller<'a> {
         let m = self.m();
         let (sd, a, e) = (m.state_dim, m.action_dim, m.exec_horizon);
         let h = self.artifact.sigma_index(self.labels).unwrap_or(0);
-        let (trajs, tapes) = self.rollouts(actions, stride)?;
+        let (trajs, tapes) = self.rollouts(actions, stride, true)?;
+        let lo = self.bundle.lo.graph()?;
         let b = trajs.len();
         let sem = Semantics::Smooth {
             temperature: self.opts.temperature,
@@ -402,7 +452,7 @@ impl<'a> Controller<'a> {
                 .iter()
                 .flat_map(|g| (0..sd).map(|i| (g[i] * d_scale[i]) as f32))
                 .collect();
-            let grads = self.bundle.lo.backward(
+            let grads = lo.backward(
                 &tapes[k],
                 vec![Some(Tensor::new(vec![b, sd], g_out))],
                 &[true, true],
@@ -436,7 +486,7 @@ impl<'a> Controller<'a> {
     /// (chunks [K, H, A], normalized), for the stl-gpc baseline.
     fn stl_scores(&self, chunks: &Tensor) -> Result<Vec<f64>, NnError> {
         let stride = chunks.shape[1];
-        let (trajs, _) = self.rollouts(&chunks.data, stride)?;
+        let (trajs, _) = self.rollouts(&chunks.data, stride, false)?;
         let progs: Vec<_> = self
             .artifact
             .atoms
@@ -492,7 +542,7 @@ impl<'a> Controller<'a> {
             opts.candidates.max(1)
         };
         let sampler = Sampler {
-            policy: &self.bundle.policy,
+            policy: &bundle.policy,
             schedule: &self.bundle.schedule,
             method: opts.method,
             steps: opts.denoise_steps,
@@ -548,7 +598,7 @@ impl<'a> Controller<'a> {
         let best = match opts.guide {
             Guide::None => 0,
             Guide::Hint2 => {
-                let (probs, _) = self.hi_probs(&chunks)?;
+                let probs = self.hi_probs(&chunks)?;
                 let scores: Vec<f64> = probs
                     .iter()
                     .map(|p| self.artifact.score(self.q, p))

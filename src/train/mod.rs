@@ -485,6 +485,7 @@ pub fn toy_squares(cfg: &Config, out: &Path, log: &mut dyn FnMut(&str)) -> Resul
         seconds,
     };
     let placeholder = || ModelFile {
+        data: vec![],
         file: String::new(),
         sha256: String::new(),
         inputs: vec![],

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 use hint2::artifact::Artifact;
 use hint2::bundle::Bundle;
-use hint2::nn::Tensor;
+use hint2::engine::Forward;
+use hint2::nn::{Graph, Tensor};
 use hint2::rng::Rng;
 use hint2::runtime::episode::{self, Env, Outcome};
 use hint2::runtime::{Controller, Guide, Options};
@@ -232,14 +233,18 @@ fn bad_bundles_are_refused_naming_the_problem() {
     assert!(err.contains("labels differ"), "{err}");
 }
 
-/// The committed models compute what onnxruntime computes on the same files.
+/// The committed models compute what onnxruntime (Python) computes on the
+/// same files, on both of hint2's engines: ONNX Runtime through `ort` (the
+/// bundle's forward passes) and the gradient engine.
 #[test]
 fn committed_models_match_onnxruntime() {
     let b = Bundle::load(&committed()).unwrap();
     let mut rng = Rng::new(4);
     let mut cases = Vec::new();
     let mut ours = Vec::new();
-    for (which, g) in [("policy", &b.policy), ("hi", &b.hi), ("lo", &b.lo)] {
+    for (which, m) in [("policy", &b.policy), ("hi", &b.hi), ("lo", &b.lo)] {
+        let file = committed().join(format!("{which}.onnx"));
+        let g = Graph::from_onnx_bytes(&std::fs::read(&file).unwrap()).unwrap();
         let ins: Vec<Tensor> = g
             .inputs
             .iter()
@@ -255,15 +260,21 @@ fn committed_models_match_onnxruntime() {
             .zip(&ins)
             .map(|(p, t)| (p.name.clone(), json!({"shape": t.shape, "data": t.data})))
             .collect();
-        cases.push(json!({"model": path_str(&committed().join(format!("{which}.onnx"))), "inputs": inputs}));
-        ours.push((which, g.run(ins).unwrap()));
+        cases.push(json!({"model": path_str(&file), "inputs": inputs}));
+        let by_contract: Vec<Tensor> = m
+            .input_names
+            .iter()
+            .map(|n| ins[g.input_index(n).unwrap()].clone())
+            .collect();
+        let via_ort = m.forward(by_contract).unwrap();
+        ours.push((which, g.run(ins).unwrap(), via_ort));
     }
     let reply = oracle(
         "scripts/onnx_oracle.py",
         &["run"],
         &json!({"cases": cases}).to_string(),
     );
-    for ((which, y), r) in ours.iter().zip(reply["results"].as_array().unwrap()) {
+    for ((which, y, z), r) in ours.iter().zip(reply["results"].as_array().unwrap()) {
         let (name, o) = r["outputs"].as_object().unwrap().iter().next().unwrap();
         let theirs: Vec<f64> = o["data"]
             .as_array()
@@ -272,10 +283,15 @@ fn committed_models_match_onnxruntime() {
             .map(|x| x.as_f64().unwrap())
             .collect();
         assert_eq!(y[0].numel(), theirs.len(), "{which} {name}");
-        for (a, b) in y[0].data.iter().zip(&theirs) {
+        assert_eq!(z[0].numel(), theirs.len(), "{which} {name}");
+        for ((a, c), b) in y[0].data.iter().zip(&z[0].data).zip(&theirs) {
             assert!(
                 (f64::from(*a) - b).abs() < 1e-4 * (1.0 + b.abs()),
-                "{which}: {a} vs {b}"
+                "{which} (gradient engine): {a} vs {b}"
+            );
+            assert!(
+                (f64::from(*c) - b).abs() < 1e-5 * (1.0 + b.abs()),
+                "{which} (ONNX Runtime via ort): {c} vs {b}"
             );
         }
     }

@@ -1,0 +1,675 @@
+//! The model commands: `bundle new` (ONNX exports + env + statistics → a
+//! checked bundle folder, hashes and shapes filled in), `bundle check`,
+//! `model run` (one ONNX file on `.npy` inputs, every output to `.npz`) and
+//! `bench-onnx` (ONNX Runtime beside the gradient engine).
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::Failure;
+use crate::bundle::{self, Bundle, DataFile, Manifest, ModelFile, Normalization, SchedulerSpec};
+use crate::engine::onnxruntime::{Decl, Dim, OrtModel};
+use crate::engine::{Provider, SessionOptions};
+use crate::nn::{Graph, Tensor};
+use crate::rng::Rng;
+
+/// ONNX Runtime options shared by the commands that run models.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct EngineArgs {
+    /// ONNX Runtime intra-op threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub threads: u16,
+    /// ONNX Runtime execution provider (cuda needs `--features cuda` and a GPU build of the library).
+    #[arg(long, value_enum, default_value_t = Provider::Cpu)]
+    pub provider: Provider,
+}
+
+impl EngineArgs {
+    pub fn session(&self) -> SessionOptions {
+        SessionOptions {
+            threads: usize::from(self.threads),
+            provider: self.provider,
+        }
+    }
+}
+
+/// `stats.json` of `hint2 bundle new`: what the ONNX files do not say.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Stats {
+    normalization: Normalization,
+    /// Actions executed per decision (default: half the prediction horizon).
+    #[serde(default)]
+    exec_horizon: Option<usize>,
+    /// Default: diffusion_policy's (100 steps, squaredcos_cap_v2, ε, clipping, DDIM 10).
+    #[serde(default)]
+    scheduler: Option<SchedulerSpec>,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    training: serde_json::Value,
+}
+
+/// `hint2 bundle new` arguments.
+#[derive(clap::Args, Clone, Debug)]
+pub struct NewArgs {
+    /// The env description the models were trained in (labels, Σ_M, id).
+    #[arg(long)]
+    pub env: PathBuf,
+    #[arg(long)]
+    pub policy: PathBuf,
+    #[arg(long)]
+    pub hi: PathBuf,
+    #[arg(long)]
+    pub lo: PathBuf,
+    /// Normalization statistics and options (docs/bundle.md).
+    #[arg(long)]
+    pub stats: PathBuf,
+    /// The bundle folder to create (must not exist, or be empty).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn fixed(d: &Decl, axis: usize, what: &str, file: &Path) -> Result<usize, Failure> {
+    match d.dims.get(axis) {
+        Some(Dim::Fixed(n)) if *n > 0 => Ok(*n),
+        _ => Err(Failure::usage(format!(
+            "`{}`: {what}: dim {axis} of `{}` {} must be a fixed size",
+            file.display(),
+            d.name,
+            d.dims_text()
+        ))),
+    }
+}
+
+fn find<'a>(m: &'a OrtModel, name: &str, kind: &str) -> Result<&'a Decl, Failure> {
+    let list = if kind == "input" {
+        &m.inputs
+    } else {
+        &m.outputs
+    };
+    list.iter().find(|d| d.name == name).ok_or_else(|| {
+        let names: Vec<&str> = list.iter().map(|d| d.name.as_str()).collect();
+        Failure::usage(format!(
+            "`{}` has no {kind} `{name}` (its {kind}s: {}); docs/bundle.md lists the names of the contract",
+            m.path.display(),
+            names.join(", ")
+        ))
+    })
+}
+
+/// `hint2 bundle new`: copies the three models (and their external data)
+/// into a new folder, reads the sizes from their declared shapes, writes the
+/// manifest with every hash, and loads the result as `hint2 run` would. The
+/// folder appears whole or not at all (built beside it, then renamed).
+pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
+    let env = super::load_env(&a.env)?;
+    let stats_text = super::read_file(&a.stats, "statistics file")?;
+    let stats: Stats = serde_json::from_str(&stats_text)
+        .map_err(|e| Failure::usage(format!("statistics file `{}`: {e}", a.stats.display())))?;
+    if a.out.exists()
+        && !(a.out.is_dir() && std::fs::read_dir(&a.out).is_ok_and(|mut d| d.next().is_none()))
+    {
+        return Err(Failure::usage(format!(
+            "--out `{}` exists and is not an empty folder (the bundle is written whole into a new one)",
+            a.out.display()
+        )));
+    }
+    let opts = SessionOptions::default();
+    let open = |p: &Path| {
+        OrtModel::load(p, opts).map_err(|e| Failure::usage(format!("`{}`: {e}", p.display())))
+    };
+    let (pm, hm) = (open(&a.policy)?, open(&a.hi)?);
+    open(&a.lo)?;
+    let obs = find(&pm, "obs", "input")?;
+    let sample = find(&pm, "sample", "input")?;
+    let (to, s) = (
+        fixed(obs, 1, "obs horizon", &a.policy)?,
+        fixed(obs, 2, "state size", &a.policy)?,
+    );
+    let (h, act) = (
+        fixed(sample, 1, "prediction horizon", &a.policy)?,
+        fixed(sample, 2, "action size", &a.policy)?,
+    );
+    let c = fixed(find(&hm, "actions", "input")?, 1, "hi chunk", &a.hi)?;
+    let logits = find(&hm, "logits", "output")?;
+    let n = match logits.dims.get(1) {
+        Some(Dim::Fixed(n)) => *n,
+        // The TorchScript exporter may name constant dims: run it once.
+        _ => {
+            let l = env.labels.len();
+            let r = hm
+                .run_named(&[
+                    ("state", &Tensor::zeros(&[1, s])),
+                    ("label", &Tensor::zeros(&[1, l])),
+                    ("actions", &Tensor::zeros(&[1, c, act])),
+                ])
+                .map_err(|e| Failure::usage(format!("`{}`: {e}", a.hi.display())))?;
+            let k = hm
+                .outputs
+                .iter()
+                .position(|d| d.name == "logits")
+                .unwrap_or(0);
+            r[k].shape.get(1).copied().unwrap_or(0)
+        }
+    };
+    let sigma = env.feasible_sets(4096).ok_or_else(|| {
+        Failure::usage(format!(
+            "env file `{}`: more than 4096 feasible label sets",
+            a.env.display()
+        ))
+    })?;
+    let sigma_m: Vec<Vec<u32>> = sigma
+        .iter()
+        .map(|&set| (0..64u32).filter(|i| set >> i & 1 == 1).collect())
+        .collect();
+    if let Some(d) = env.state_dim {
+        if d != s {
+            return Err(Failure::usage(format!(
+                "the env's state_dim is {d}, the policy's `obs` has {s} components"
+            )));
+        }
+    }
+    let placeholder = ModelFile {
+        file: String::new(),
+        sha256: String::new(),
+        data: vec![],
+        inputs: vec![],
+        outputs: vec![],
+    };
+    let mut manifest = Manifest {
+        format: bundle::FORMAT.into(),
+        version: bundle::VERSION,
+        env_id: env.id.clone().unwrap_or_default(),
+        description: stats.description,
+        labels: env.labels.clone(),
+        sigma_m,
+        state_dim: s,
+        action_dim: act,
+        obs_horizon: to,
+        pred_horizon: h,
+        exec_horizon: stats.exec_horizon.unwrap_or(h.div_ceil(2)),
+        hi_chunk: c,
+        hi_segments: n,
+        normalization: stats.normalization,
+        scheduler: stats.scheduler.unwrap_or(SchedulerSpec {
+            train_steps: 100,
+            beta_schedule: "squaredcos_cap_v2".into(),
+            prediction: "epsilon".into(),
+            clip_sample: true,
+            inference: crate::diffusion::Method::Ddim,
+            inference_steps: 10,
+        }),
+        models: bundle::Models {
+            policy: placeholder.clone(),
+            hi: placeholder.clone(),
+            lo: placeholder,
+        },
+        training: stats.training,
+    };
+    if manifest.env_id.is_empty() {
+        return Err(Failure::usage(format!(
+            "env file `{}`: an `id` is needed (the bundle records the env it was trained in)",
+            a.env.display()
+        )));
+    }
+    // Build the folder beside the target, then rename it into place.
+    let parent = match a.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let tmp = tempfile::Builder::new()
+        .prefix(".hint2-bundle-")
+        .tempdir_in(&parent)
+        .map_err(|e| {
+            Failure::usage(format!(
+                "cannot create a folder in `{}`: {e}",
+                parent.display()
+            ))
+        })?;
+    let mut taken: Vec<String> = Vec::new();
+    for (which, src) in [("policy", &a.policy), ("hi", &a.hi), ("lo", &a.lo)] {
+        let file = format!("{which}.onnx");
+        let bytes = std::fs::read(src)
+            .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", src.display())))?;
+        let model = crate::nn::onnx::Model::decode(&bytes).map_err(|e| {
+            Failure::usage(format!("`{}`: not a valid ONNX model: {}", src.display(), e.0))
+        })?;
+        let src_dir = src
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let refs = bundle::external_files(&model, src_dir)
+            .map_err(|e| Failure::usage(format!("`{}`: {}", src.display(), e.0)))?;
+        let mut data = Vec::new();
+        for r in refs {
+            if taken.contains(&r) || r == "manifest.json" || r.ends_with(".onnx") {
+                return Err(Failure::usage(format!(
+                    "`{}`: its external data file `{r}` clashes with another file of the bundle; export the models with distinct names",
+                    src.display()
+                )));
+            }
+            let d = std::fs::read(src_dir.join(&r)).map_err(|e| {
+                Failure::usage(format!("cannot read `{}`: {e}", src_dir.join(&r).display()))
+            })?;
+            std::fs::write(tmp.path().join(&r), &d).map_err(|e| {
+                Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display()))
+            })?;
+            data.push(DataFile {
+                file: r.clone(),
+                sha256: bundle::sha256_hex(&d),
+            });
+            taken.push(r);
+        }
+        std::fs::write(tmp.path().join(&file), &bytes).map_err(|e| {
+            Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display()))
+        })?;
+        let (ins, outs) = manifest.contract(which);
+        let mf = ModelFile {
+            file,
+            sha256: bundle::sha256_hex(&bytes),
+            data,
+            inputs: bundle::tensor_specs(&ins),
+            outputs: bundle::tensor_specs(&outs),
+        };
+        match which {
+            "policy" => manifest.models.policy = mf,
+            "hi" => manifest.models.hi = mf,
+            _ => manifest.models.lo = mf,
+        }
+    }
+    let mut text =
+        serde_json::to_string_pretty(&manifest).map_err(|e| Failure::usage(e.to_string()))?;
+    text.push('\n');
+    std::fs::write(tmp.path().join("manifest.json"), text)
+        .map_err(|e| Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display())))?;
+    let b = Bundle::load(tmp.path())
+        .map_err(|e| Failure::usage(format!("the new bundle does not load: {e}")))?;
+    let summary = bundle_summary(&b);
+    if a.out.is_dir() {
+        std::fs::remove_dir(&a.out)
+            .map_err(|e| Failure::usage(format!("cannot replace `{}`: {e}", a.out.display())))?;
+    }
+    let kept = tmp.keep();
+    std::fs::rename(&kept, &a.out).map_err(|e| {
+        let _ = std::fs::remove_dir_all(&kept);
+        Failure::usage(format!("cannot create `{}`: {e}", a.out.display()))
+    })?;
+    println!("wrote the bundle `{}`", a.out.display());
+    print!("{summary}");
+    Ok(())
+}
+
+/// A human summary of a loaded bundle: sizes, files, engines.
+pub fn bundle_summary(b: &Bundle) -> String {
+    let m = &b.manifest;
+    let mut out = format!(
+        "env         {}\nlabels      {} ({} feasible sets)\nsizes       state {}, action {}, obs horizon {}, prediction horizon {}, executed {}, hi chunk {}, hi segments {}\nscheduler   {} steps, {} {} steps at run time\n",
+        m.env_id,
+        m.labels.join(", "),
+        m.sigma_m.len(),
+        m.state_dim,
+        m.action_dim,
+        m.obs_horizon,
+        m.pred_horizon,
+        m.exec_horizon,
+        m.hi_chunk,
+        m.hi_segments,
+        m.scheduler.train_steps,
+        m.scheduler.inference.name(),
+        m.scheduler.inference_steps
+    );
+    for (which, mf, model) in [
+        ("policy", &m.models.policy, &b.policy),
+        ("hi", &m.models.hi, &b.hi),
+        ("lo", &m.models.lo, &b.lo),
+    ] {
+        let data: Vec<&str> = mf.data.iter().map(|d| d.file.as_str()).collect();
+        let grad = match (which, &model.grad) {
+            ("policy", _) => "ONNX Runtime (forward only)".to_string(),
+            (_, Ok(_)) => {
+                "ONNX Runtime; gradients: hint2's engine (matches ONNX Runtime)".to_string()
+            }
+            (_, Err(why)) => format!("ONNX Runtime; no gradients: {why}"),
+        };
+        out.push_str(&format!(
+            "{which:<11} {}{}  {}\n",
+            mf.file,
+            if data.is_empty() {
+                String::new()
+            } else {
+                format!(" + {}", data.join(", "))
+            },
+            grad
+        ));
+    }
+    out
+}
+
+/// `hint2 bundle check DIR`.
+pub(crate) fn bundle_check(dir: &Path, engine: EngineArgs) -> Result<(), Failure> {
+    let b = Bundle::load_with(dir, engine.session())
+        .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", dir.display())))?;
+    println!("bundle `{}`: ok", dir.display());
+    print!("{}", bundle_summary(&b));
+    Ok(())
+}
+
+/// Which engine `model run` uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum EngineKind {
+    /// ONNX Runtime.
+    Ort,
+    /// hint2's gradient engine (the MLP vocabulary of world models).
+    Hint2,
+}
+
+/// `hint2 model run` arguments.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ModelRunArgs {
+    pub file: PathBuf,
+    /// An input: NAME=PATH.npy (repeat for each input).
+    #[arg(long = "input", value_name = "NAME=PATH.npy")]
+    pub inputs: Vec<String>,
+    /// Every output, as an .npz archive.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value_t = EngineKind::Ort)]
+    pub engine: EngineKind,
+    #[command(flatten)]
+    pub ort: EngineArgs,
+}
+
+/// Refuses an output path that is the same file as an input.
+fn refuse_same(out: &Path, inputs: &[&Path]) -> Result<(), Failure> {
+    for i in inputs {
+        if crate::fsutil::same_file(out, i) {
+            return Err(Failure::usage(format!(
+                "--out `{}` is the same file as the input `{}`; choose another output path",
+                out.display(),
+                i.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// `hint2 model run`.
+pub(crate) fn model_run(a: ModelRunArgs) -> Result<(), Failure> {
+    let mut feeds: Vec<(String, PathBuf, Tensor)> = Vec::new();
+    for spec in &a.inputs {
+        let Some((name, path)) = spec.split_once('=') else {
+            return Err(Failure::usage(format!(
+                "--input `{spec}`: expected NAME=PATH.npy"
+            )));
+        };
+        if feeds.iter().any(|(n, _, _)| n == name) {
+            return Err(Failure::usage(format!("--input `{name}` is given twice")));
+        }
+        let path = PathBuf::from(path);
+        let bytes = std::fs::read(&path)
+            .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", path.display())))?;
+        let t = crate::npy::read_npy(&bytes)
+            .map_err(|e| Failure::usage(format!("--input `{name}`: `{}`: {e}", path.display())))?;
+        feeds.push((name.to_string(), path, t));
+    }
+    let mut ins: Vec<&Path> = vec![a.file.as_path()];
+    ins.extend(feeds.iter().map(|(_, p, _)| p.as_path()));
+    refuse_same(&a.out, &ins)?;
+    let bad = |e: &dyn std::fmt::Display| Failure::usage(format!("`{}`: {e}", a.file.display()));
+    let outputs: Vec<(String, Tensor)> = match a.engine {
+        EngineKind::Ort => {
+            let m = OrtModel::load(&a.file, a.ort.session()).map_err(|e| bad(&e))?;
+            check_names(
+                &m.inputs.iter().map(|d| d.name.clone()).collect::<Vec<_>>(),
+                &feeds,
+                &a.file,
+            )?;
+            let named: Vec<(&str, &Tensor)> =
+                feeds.iter().map(|(n, _, t)| (n.as_str(), t)).collect();
+            let out = m.run_named(&named).map_err(|e| bad(&e))?;
+            m.outputs.iter().map(|d| d.name.clone()).zip(out).collect()
+        }
+        EngineKind::Hint2 => {
+            let g = load_graph(&a.file)?;
+            let names: Vec<String> = g.inputs.iter().map(|p| p.name.clone()).collect();
+            check_names(&names, &feeds, &a.file)?;
+            let ordered: Vec<Tensor> = names
+                .iter()
+                .map(|n| {
+                    feeds
+                        .iter()
+                        .find(|(m, _, _)| m == n)
+                        .expect("checked")
+                        .2
+                        .clone()
+                })
+                .collect();
+            let out = g.run(ordered).map_err(|e| bad(&e))?;
+            g.outputs
+                .iter()
+                .map(|(p, _)| p.name.clone())
+                .zip(out)
+                .collect()
+        }
+    };
+    let bytes = crate::npy::write_npz(&outputs).map_err(|e| Failure::usage(e.0))?;
+    super::write_atomic(&a.out, &bytes)?;
+    for (n, t) in &outputs {
+        println!("{n} {:?}", t.shape);
+    }
+    Ok(())
+}
+
+fn check_names(
+    model: &[String],
+    feeds: &[(String, PathBuf, Tensor)],
+    file: &Path,
+) -> Result<(), Failure> {
+    for (n, _, _) in feeds {
+        if !model.contains(n) {
+            return Err(Failure::usage(format!(
+                "--input `{n}`: `{}` has no such input (its inputs: {})",
+                file.display(),
+                model.join(", ")
+            )));
+        }
+    }
+    for n in model {
+        if !feeds.iter().any(|(m, _, _)| m == n) {
+            return Err(Failure::usage(format!(
+                "`{}` needs the input `{n}`: give --input {n}=PATH.npy",
+                file.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A model file on the gradient engine (external data from its folder).
+fn load_graph(file: &Path) -> Result<Graph, Failure> {
+    let bytes = std::fs::read(file)
+        .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", file.display())))?;
+    Graph::from_onnx_bytes(&bytes)
+        .map_err(|e| Failure::usage(format!("`{}`: {}", file.display(), e.0)))
+}
+
+/// The median of `v` (0 for none).
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Median wall time in ms of `reps` calls of `f`.
+pub(crate) fn median_ms(reps: usize, mut f: impl FnMut()) -> f64 {
+    median(
+        (0..reps.max(1))
+            .map(|_| {
+                let t = std::time::Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1000.0
+            })
+            .collect(),
+    )
+}
+
+/// Seeded inputs of the declared shapes, free dims = `batch`: `label`-like
+/// names get 0/1, `timestep` whole steps, the rest values in [−1, 1].
+pub(crate) fn random_feeds(decls: &[(String, Vec<Option<usize>>)], batch: usize) -> Vec<Tensor> {
+    let mut r = Rng::new(7);
+    decls
+        .iter()
+        .map(|(name, dims)| {
+            let shape: Vec<usize> = dims.iter().map(|d| d.unwrap_or(batch)).collect();
+            let n = shape.iter().product();
+            let data = (0..n)
+                .map(|_| match name.as_str() {
+                    "label" => r.below(2) as f32,
+                    "timestep" => r.below(100) as f32,
+                    _ => r.range(-1.0, 1.0) as f32,
+                })
+                .collect();
+            Tensor::new(shape, data)
+        })
+        .collect()
+}
+
+/// `hint2 bench-onnx FILE...` arguments.
+#[derive(clap::Args, Clone, Debug)]
+pub struct BenchOnnxArgs {
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Batch sizes (comma-separated).
+    #[arg(long, default_value = "1,32", value_delimiter = ',')]
+    pub batch: Vec<usize>,
+    #[arg(long, default_value_t = 200)]
+    pub reps: usize,
+    /// Also write the numbers as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub ort: EngineArgs,
+}
+
+/// Largest batch `bench-onnx` runs.
+pub const MAX_BENCH_BATCH: usize = 4096;
+
+/// `hint2 bench-onnx`: per file and batch, the median time of ONNX Runtime's
+/// forward, the gradient engine's forward, and its forward + the gradient
+/// with respect to every input (what guidance uses), side by side.
+pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
+    if a.reps == 0 || a.reps > 1_000_000 {
+        return Err(Failure::usage(format!(
+            "--reps {}: expected 1..=1000000",
+            a.reps
+        )));
+    }
+    if let Some(b) = a.batch.iter().find(|&&b| b == 0 || b > MAX_BENCH_BATCH) {
+        return Err(Failure::usage(format!(
+            "--batch {b}: expected 1..={MAX_BENCH_BATCH}"
+        )));
+    }
+    let mut rows = Vec::new();
+    println!(
+        "{:<40} {:>5} {:>11} {:>11} {:>13} {:>8} {:>8}",
+        "model", "batch", "ORT ms", "hint2 ms", "hint2+VJP ms", "fwd/ORT", "VJP/ORT"
+    );
+    for file in &a.files {
+        let ort = OrtModel::load(file, a.ort.session())
+            .map_err(|e| Failure::usage(format!("`{}`: {e}", file.display())))?;
+        let decls: Vec<(String, Vec<Option<usize>>)> = ort
+            .inputs
+            .iter()
+            .map(|d| {
+                (
+                    d.name.clone(),
+                    d.dims
+                        .iter()
+                        .map(|x| match x {
+                            Dim::Fixed(n) => Some(*n),
+                            Dim::Symbolic(_) => None,
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
+        let graph = load_graph(file);
+        for &batch in &a.batch {
+            let ins = random_feeds(&decls, batch);
+            let named: Vec<(&str, &Tensor)> =
+                decls.iter().map(|(n, _)| n.as_str()).zip(&ins).collect();
+            ort.run_named(&named)
+                .map_err(|e| Failure::usage(format!("`{}`: {e}", file.display())))?;
+            let ort_ms = median_ms(a.reps, || {
+                let _ = std::hint::black_box(ort.run_named(&named));
+            });
+            let (fwd, vjp, note) = match &graph {
+                Err(f) => (None, None, f.message.clone().unwrap_or_default()),
+                Ok(g) => {
+                    let ordered: Vec<Tensor> = g
+                        .inputs
+                        .iter()
+                        .map(|p| {
+                            let k = decls.iter().position(|(n, _)| *n == p.name).unwrap_or(0);
+                            ins[k].clone()
+                        })
+                        .collect();
+                    match g.run(ordered.clone()) {
+                        Err(e) => (None, None, e.0),
+                        Ok(_) => {
+                            let f = median_ms(a.reps, || {
+                                let _ = std::hint::black_box(g.run(ordered.clone()));
+                            });
+                            let want = vec![true; ordered.len()];
+                            let v = median_ms(a.reps, || {
+                                let Ok(tape) = g.forward_tape(ordered.clone()) else {
+                                    return;
+                                };
+                                let og: Vec<Option<Tensor>> = g
+                                    .outputs(&tape)
+                                    .iter()
+                                    .map(|o| {
+                                        Some(Tensor::new(o.shape.clone(), vec![1.0; o.data.len()]))
+                                    })
+                                    .collect();
+                                std::hint::black_box(g.backward(&tape, og, &want, false));
+                            });
+                            (Some(f), Some(v), String::new())
+                        }
+                    }
+                }
+            };
+            let cell = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.4}"));
+            let ratio =
+                |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{:.2}x", v / ort_ms));
+            println!(
+                "{:<40} {batch:>5} {ort_ms:>11.4} {:>11} {:>13} {:>8} {:>8}",
+                file.display().to_string(),
+                cell(fwd),
+                cell(vjp),
+                ratio(fwd),
+                ratio(vjp)
+            );
+            if !note.is_empty() && batch == a.batch[0] {
+                println!("  (gradient engine: {note})");
+            }
+            rows.push(serde_json::json!({
+                "file": file.display().to_string(), "batch": batch, "ort_ms": ort_ms,
+                "hint2_ms": fwd, "hint2_vjp_ms": vjp, "gradient_engine": if note.is_empty() { None } else { Some(note) },
+            }));
+        }
+    }
+    if let Some(p) = &a.json {
+        let doc = serde_json::json!({
+            "threads": a.ort.threads, "reps": a.reps,
+            "onnxruntime": crate::engine::onnxruntime::version().unwrap_or_default(),
+            "rows": rows,
+        });
+        let mut text =
+            serde_json::to_string_pretty(&doc).map_err(|e| Failure::usage(e.to_string()))?;
+        text.push('\n');
+        super::write_atomic(p, text.as_bytes())?;
+    }
+    Ok(())
+}
