@@ -8,6 +8,7 @@ mod cli;
 mod common;
 mod diagnostics;
 mod env;
+mod exports;
 mod fuzz_corpus;
 mod lasso;
 mod nn;

@@ -33,6 +33,8 @@ fn the_runtime_side_does_not_import_the_compiler() {
         "src/stl",
         "src/sim",
         "src/nn",
+        "src/engine",
+        "src/npy.rs",
         "src/diffusion",
         "src/bundle",
         "src/runtime",

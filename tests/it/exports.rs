@@ -1,0 +1,260 @@
+//! Real PyTorch exports (`tests/data/exports/`, written by
+//! `scripts/export_fixtures.py` with both of PyTorch's exporters): every file
+//! runs on ONNX Runtime through hint2 and reproduces the stored reference
+//! outputs; each policy, with the exported world models, forms a bundle
+//! (`hint2 bundle new`) that `hint2 run` steers on Toy Squares; bad files are
+//! refused naming the file.
+
+use std::path::{Path, PathBuf};
+
+use hint2::bundle::Bundle;
+use hint2::engine::onnxruntime::{OrtModel, SessionOptions};
+use hint2::nn::Tensor;
+use serde_json::{Value, json};
+
+use crate::common::{data, path_str, root, run, tempdir};
+
+/// One fixture of `zoo.json`.
+pub struct Fixture {
+    pub name: String,
+    pub exporter: String,
+    pub role: String,
+    pub file: PathBuf,
+    pub data_file: Option<PathBuf>,
+    /// The stored inputs and onnxruntime's outputs, by name.
+    pub inputs: Vec<(String, Tensor)>,
+    pub outputs: Vec<(String, Tensor)>,
+}
+
+pub fn zoo() -> Vec<Fixture> {
+    let dir = data("exports");
+    let z: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("zoo.json")).unwrap()).unwrap();
+    z.as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            let io = hint2::npy::read_npz(
+                &std::fs::read(dir.join(e["io"].as_str().unwrap())).unwrap(),
+            )
+            .unwrap();
+            let part = |prefix: &str| -> Vec<(String, Tensor)> {
+                io.iter()
+                    .filter_map(|(k, t)| k.strip_prefix(prefix).map(|n| (n.to_string(), t.clone())))
+                    .collect()
+            };
+            Fixture {
+                name: e["name"].as_str().unwrap().into(),
+                exporter: e["exporter"].as_str().unwrap().into(),
+                role: e["role"].as_str().unwrap().into(),
+                file: dir.join(e["file"].as_str().unwrap()),
+                data_file: e["data_file"].as_str().map(|f| dir.join(f)),
+                inputs: part("input."),
+                outputs: part("output."),
+            }
+        })
+        .collect()
+}
+
+fn max_abs(a: &Tensor, b: &Tensor) -> f32 {
+    assert_eq!(a.shape, b.shape);
+    a.data
+        .iter()
+        .zip(&b.data)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn the_zoo_covers_both_exporters_and_every_architecture() {
+    let z = zoo();
+    for name in ["unet", "transformer", "mlp_policy", "hi", "lo"] {
+        for exporter in ["torchscript", "dynamo"] {
+            let f = z
+                .iter()
+                .find(|f| f.name == name && f.exporter == exporter)
+                .unwrap_or_else(|| panic!("no {name} {exporter} fixture"));
+            assert!(!f.inputs.is_empty() && !f.outputs.is_empty());
+            // The default exporter writes its weights beside the model.
+            assert_eq!(f.data_file.is_some(), exporter == "dynamo", "{name} {exporter}");
+        }
+    }
+}
+
+/// Every fixture runs on ONNX Runtime through hint2 and reproduces the
+/// reference outputs (computed by onnxruntime in Python at export time).
+#[test]
+fn every_export_runs_on_onnx_runtime_and_matches_the_reference() {
+    for f in zoo() {
+        let m = OrtModel::load(&f.file, SessionOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", f.file.display()));
+        let feeds: Vec<(&str, &Tensor)> = f.inputs.iter().map(|(n, t)| (n.as_str(), t)).collect();
+        let out = m.run_named(&feeds).unwrap();
+        for (name, want) in &f.outputs {
+            let k = m.outputs.iter().position(|d| d.name == *name).unwrap();
+            let d = max_abs(&out[k], want);
+            assert!(d <= 1e-5, "{} output {name}: max |Δ| = {d}", f.file.display());
+        }
+    }
+}
+
+/// Statistics for `hint2 bundle new`: the committed Toy Squares bundle's.
+fn toy_stats(dir: &Path) -> PathBuf {
+    let m: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("models/toy-squares/manifest.json")).unwrap(),
+    )
+    .unwrap();
+    let p = dir.join("stats.json");
+    std::fs::write(
+        &p,
+        json!({"normalization": m["normalization"], "exec_horizon": 8,
+               "description": "export fixtures (untrained weights)"})
+        .to_string(),
+    )
+    .unwrap();
+    p
+}
+
+fn fixture<'a>(z: &'a [Fixture], name: &str, exporter: &str) -> &'a Fixture {
+    z.iter()
+        .find(|f| f.name == name && f.exporter == exporter)
+        .unwrap()
+}
+
+/// `hint2 bundle new` from exports; returns the bundle folder.
+pub fn new_bundle(tag: &str, policy: &Path, hi: &Path, lo: &Path) -> PathBuf {
+    let d = tempdir(&format!("exports-{tag}"));
+    let stats = toy_stats(&d);
+    let out = d.join("bundle");
+    let (code, stdout, err) = run(
+        "hint2",
+        &[
+            "bundle",
+            "new",
+            "--env",
+            &path_str(&root().join("specs/toy-squares/env.json")),
+            "--policy",
+            &path_str(policy),
+            "--hi",
+            &path_str(hi),
+            "--lo",
+            &path_str(lo),
+            "--stats",
+            &path_str(&stats),
+            "--out",
+            &path_str(&out),
+        ],
+    );
+    assert_eq!(code, 0, "bundle new {tag}: {err}");
+    assert!(stdout.contains("wrote the bundle"), "{stdout}");
+    out
+}
+
+/// Each policy export (UNet, transformer, MLP; both exporters), with the
+/// exported world models of the same exporter, is a bundle that loads, whose
+/// world models run on the gradient engine where it can, and that `hint2 run`
+/// steers end to end (a wiring test: the weights are untrained).
+#[test]
+fn exported_models_form_bundles_that_hint2_runs() {
+    let z = zoo();
+    let d = tempdir("exports-run");
+    let art = d.join("rich.json");
+    let (code, _, err) = run(
+        "hint2c",
+        &[
+            "compile",
+            &path_str(&root().join("specs/toy-squares/rich.spec")),
+            "--env",
+            &path_str(&root().join("specs/toy-squares/env.json")),
+            "-o",
+            &path_str(&art),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    for policy in ["unet", "transformer", "mlp_policy"] {
+        for exporter in ["torchscript", "dynamo"] {
+            let tag = format!("{policy}-{exporter}");
+            let dir = new_bundle(
+                &tag,
+                &fixture(&z, policy, exporter).file,
+                &fixture(&z, "hi", exporter).file,
+                &fixture(&z, "lo", exporter).file,
+            );
+            let b = Bundle::load(&dir).unwrap_or_else(|e| panic!("{tag}: {e}"));
+            assert_eq!(b.manifest.pred_horizon, 16);
+            assert_eq!(b.manifest.hi_segments, 2);
+            // The dynamo exports keep their weights in external data files,
+            // listed and hashed in the manifest.
+            let listed = b.manifest.models.policy.data.len();
+            assert_eq!(listed, usize::from(exporter == "dynamo"), "{tag}");
+            let out = d.join(format!("{tag}.json"));
+            let (code, stdout, err) = run(
+                "hint2",
+                &[
+                    "run",
+                    "--artifact",
+                    &path_str(&art),
+                    "--bundle",
+                    &path_str(&dir),
+                    "--episodes",
+                    "1",
+                    "--max-steps",
+                    "16",
+                    "--candidates",
+                    "4",
+                    "--out",
+                    &path_str(&out),
+                ],
+            );
+            assert_eq!(code, 0, "{tag}: {err}");
+            assert!(stdout.contains("hint2: "), "{tag}: {stdout}");
+            let r: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+            assert_eq!(r["episodes"], 1);
+            // Two decisions of 8 steps in 16 steps.
+            assert_eq!(r["timings"]["decisions"], 2, "{tag}");
+        }
+    }
+}
+
+/// `hint2 model run` writes what ONNX Runtime computes, as .npz.
+#[test]
+fn model_run_writes_every_output() {
+    let z = zoo();
+    let f = fixture(&z, "unet", "dynamo");
+    let d = tempdir("exports-model-run");
+    let mut args = vec!["model".to_string(), "run".into(), path_str(&f.file)];
+    for (n, t) in &f.inputs {
+        let p = d.join(format!("{n}.npy"));
+        std::fs::write(&p, hint2::npy::write_npy(t)).unwrap();
+        args.push("--input".into());
+        args.push(format!("{n}={}", path_str(&p)));
+    }
+    let out = d.join("out.npz");
+    args.push("--out".into());
+    args.push(path_str(&out));
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, stdout, err) = run("hint2", &argv);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("noise [3, 16, 2]"), "{stdout}");
+    let got = hint2::npy::read_npz(&std::fs::read(&out).unwrap()).unwrap();
+    assert_eq!(got.len(), 1);
+    assert!(max_abs(&got[0].1, &f.outputs[0].1) <= 1e-5);
+    // The output may not be one of the inputs.
+    let first = args.iter().position(|a| a == "--input").unwrap() + 1;
+    let victim = args[first].split_once('=').unwrap().1.to_string();
+    let before = std::fs::read(&victim).unwrap();
+    let mut same = argv.clone();
+    let n = same.len();
+    same[n - 1] = &victim;
+    let (code, _, err) = run("hint2", &same);
+    assert_eq!(code, 2);
+    assert!(err.contains("is the same file as the input"), "{err}");
+    assert_eq!(std::fs::read(&victim).unwrap(), before);
+    // A missing input is named.
+    let (code, _, err) = run(
+        "hint2",
+        &["model", "run", &path_str(&f.file), "--out", &path_str(&out)],
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("needs the input `obs`"), "{err}");
+}
