@@ -676,23 +676,6 @@ fn reorder_inputs(mut g: Graph, want: &[(&str, Vec<Option<usize>>)]) -> Graph {
     if perm.iter().enumerate().all(|(i, &p)| i == p) {
         return g;
     }
-    // new slot i ← old slot perm[i]; inverse for remapping references.
-    let mut old_to_new = vec![0; perm.len()];
-    for (new, &old) in perm.iter().enumerate() {
-        old_to_new[old] = new;
-    }
-    let ni = g.inputs.len();
-    let remap = |s: usize| if s < ni { old_to_new[s] } else { s };
-    g.inputs = perm.iter().map(|&o| g.inputs[o].clone()).collect();
-    let names: Vec<String> = perm.iter().map(|&o| g.names[o].clone()).collect();
-    g.names.splice(0..ni, names);
-    for s in &mut g.steps {
-        for i in &mut s.inputs {
-            *i = remap(*i);
-        }
-    }
-    for (_, s) in &mut g.outputs {
-        *s = remap(*s);
-    }
+    g.permute_inputs(&perm);
     g
 }

@@ -39,10 +39,7 @@ impl Builder {
     }
 
     pub fn input(&mut self, name: &str, dims: &[Option<usize>]) -> V {
-        self.inputs.push(Port {
-            name: name.into(),
-            dims: dims.to_vec(),
-        });
+        self.inputs.push(Port::batched(name, dims));
         V::Input(self.inputs.len() - 1)
     }
 
@@ -129,13 +126,7 @@ impl Builder {
     }
 
     pub fn output(&mut self, name: &str, v: V, dims: &[Option<usize>]) {
-        self.outputs.push((
-            Port {
-                name: name.into(),
-                dims: dims.to_vec(),
-            },
-            v,
-        ));
+        self.outputs.push((Port::batched(name, dims), v));
     }
 
     /// The graph, with slots numbered inputs, parameters, steps.
@@ -160,24 +151,24 @@ impl Builder {
             }
         }
         names.extend(step_names);
-        Graph {
-            steps: self
-                .steps
-                .into_iter()
-                .map(|(op, ins, name)| Step {
-                    op,
-                    inputs: ins.into_iter().map(slot).collect(),
-                    name,
-                })
-                .collect(),
-            outputs: self
-                .outputs
-                .into_iter()
-                .map(|(p, v)| (p, slot(v)))
-                .collect(),
-            inputs: self.inputs,
-            params: self.params,
-            names,
-        }
+        let mut g = Graph::empty();
+        g.inputs = self.inputs;
+        g.params = self.params;
+        g.names = names;
+        g.steps = self
+            .steps
+            .into_iter()
+            .map(|(op, ins, name)| Step {
+                op,
+                inputs: ins.into_iter().map(slot).collect(),
+                name,
+            })
+            .collect();
+        g.outputs = self
+            .outputs
+            .into_iter()
+            .map(|(p, v)| (p, slot(v)))
+            .collect();
+        g
     }
 }

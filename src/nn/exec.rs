@@ -6,15 +6,77 @@
 //! Cost: a forward is one pass over the steps; a backward with respect to the
 //! inputs only skips every weight gradient, so it costs about one more forward
 //! (two matrix products per layer instead of one, minus the weight product).
+//!
+//! Shape specialization: a graph with a shape program (integer values that
+//! depend on the input shapes, see `shape.rs`) is specialized to each tuple
+//! of input shapes it runs on. The first run on a new tuple evaluates the
+//! program's integer nodes interleaved with the forward pass (a node that
+//! reads the shape of an intermediate value waits for it) and resolves the
+//! shape-dependent steps; the resolved ops are cached per tuple (at most
+//! [`SPEC_CACHE`] tuples, the oldest dropped), so a later run on the same
+//! shapes costs one lock and a comparison of the shapes. A graph without a
+//! shape program (every graph hint2 builds, and static exports) skips all of
+//! this. The tape keeps the ops it ran with, for the backward pass.
 
-use super::graph::{Graph, NnError};
+use std::sync::{Arc, Mutex};
+
+use super::graph::{Graph, NnError, Op};
 use super::ops;
+use super::shape::{self, IntTensor, Src};
 use super::tensor::Tensor;
 
 /// Every value of one forward run: the inputs, then the step outputs.
 pub struct Tape {
     pub inputs: Vec<Tensor>,
     pub steps: Vec<Tensor>,
+    /// The specialized ops of a graph with a shape program.
+    ops: Option<Arc<[Op]>>,
+}
+
+/// How many input-shape tuples a graph keeps specializations for.
+pub const SPEC_CACHE: usize = 16;
+
+/// The specializations of a graph's shape program, per input-shape tuple.
+/// Cloning a graph starts an empty cache; caches never make graphs unequal.
+#[derive(Default)]
+pub(crate) struct SpecCache(Mutex<Vec<(ShapeKey, Arc<[Op]>)>>);
+
+/// The shapes of a graph's inputs, in input order.
+type ShapeKey = Vec<Vec<usize>>;
+
+impl Clone for SpecCache {
+    fn clone(&self) -> SpecCache {
+        SpecCache::default()
+    }
+}
+
+impl PartialEq for SpecCache {
+    fn eq(&self, _: &SpecCache) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for SpecCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.0.lock().map_or(0, |c| c.len());
+        write!(f, "SpecCache({n} shape tuples)")
+    }
+}
+
+impl SpecCache {
+    fn get(&self, key: &[Vec<usize>]) -> Option<Arc<[Op]>> {
+        let c = self.0.lock().ok()?;
+        c.iter().find(|(k, _)| k == key).map(|(_, o)| o.clone())
+    }
+
+    fn put(&self, key: Vec<Vec<usize>>, ops: Arc<[Op]>) {
+        if let Ok(mut c) = self.0.lock() {
+            if c.len() >= SPEC_CACHE {
+                c.remove(0);
+            }
+            c.push((key, ops));
+        }
+    }
 }
 
 /// Gradients from [`Graph::backward`]: per input and per parameter
@@ -61,20 +123,103 @@ impl Graph {
         }
     }
 
+    /// The op step `k` runs with on this tape.
+    fn op_of<'a>(&'a self, tape: &'a Tape, k: usize) -> &'a Op {
+        match &tape.ops {
+            Some(o) => &o[k],
+            None => &self.steps[k].op,
+        }
+    }
+
+    fn step_error(&self, op: &Op, k: usize, e: String) -> NnError {
+        NnError(format!("{} `{}`: {e}", op.op_type(), self.steps[k].name))
+    }
+
     /// Runs the graph and keeps every value.
     pub fn forward_tape(&self, inputs: Vec<Tensor>) -> Result<Tape, NnError> {
         self.check_inputs(&inputs)?;
         let mut tape = Tape {
             inputs,
             steps: Vec::with_capacity(self.steps.len()),
+            ops: None,
         };
-        for s in &self.steps {
+        if !self.shape_program.is_empty() {
+            let key: Vec<Vec<usize>> = tape.inputs.iter().map(|t| t.shape.clone()).collect();
+            match self.spec_cache.get(&key) {
+                Some(ops) => tape.ops = Some(ops),
+                None => {
+                    let ops = self.specialize_run(&mut tape)?;
+                    self.spec_cache.put(key, ops.clone());
+                    tape.ops = Some(ops);
+                    return Ok(tape);
+                }
+            }
+        }
+        for k in 0..self.steps.len() {
+            let s = &self.steps[k];
+            let op = self.op_of(&tape, k);
             let ins: Vec<&Tensor> = s.inputs.iter().map(|&i| self.value(&tape, i)).collect();
-            let y = ops::forward(&s.op, &ins)
-                .map_err(|e| NnError(format!("{} `{}`: {e}", s.op.op_type(), s.name)))?;
+            let y = ops::forward(op, &ins).map_err(|e| self.step_error(op, k, e))?;
             tape.steps.push(y);
         }
         Ok(tape)
+    }
+
+    /// The forward pass of a first run on new input shapes: evaluates the
+    /// shape program as its values become available and resolves the
+    /// shape-dependent steps; returns the resolved ops.
+    fn specialize_run(&self, tape: &mut Tape) -> Result<Arc<[Op]>, NnError> {
+        let p = &self.shape_program;
+        let mut ops: Vec<Op> = self.steps.iter().map(|s| s.op.clone()).collect();
+        let mut vals: Vec<Option<IntTensor>> = vec![None; p.nodes.len()];
+        let (mut next_node, mut next_step) = (0, 0);
+        for k in 0..=self.steps.len() {
+            // Integer nodes that come before step k.
+            while next_node < p.nodes.len() && p.nodes[next_node].at_step <= k {
+                let n = &p.nodes[next_node];
+                let shapes: Vec<Option<&[usize]>> = n
+                    .inputs
+                    .iter()
+                    .map(|s| match s {
+                        Src::Float(x) => Some(&self.value(tape, *x).shape[..]),
+                        _ => None,
+                    })
+                    .collect();
+                let ins: Vec<shape::In<'_>> = n
+                    .inputs
+                    .iter()
+                    .zip(&shapes)
+                    .map(|(s, sh)| match s {
+                        Src::Float(_) => shape::In::ShapeOf(sh.unwrap()),
+                        Src::Node(j) => vals[*j].as_ref().map_or(shape::In::Absent, shape::In::Int),
+                        Src::Const(t) => shape::In::Int(t),
+                        Src::Absent => shape::In::Absent,
+                    })
+                    .collect();
+                let v =
+                    shape::eval(&n.op, &ins).map_err(|e| NnError(format!("{}: {e}", n.label)))?;
+                vals[next_node] = Some(v);
+                next_node += 1;
+            }
+            if k == self.steps.len() {
+                break;
+            }
+            if next_step < p.steps.len() && p.steps[next_step].step == k {
+                let ss = &p.steps[next_step];
+                let value = |s: &Src| match s {
+                    Src::Node(j) => vals[*j].clone(),
+                    Src::Const(t) => Some(t.clone()),
+                    _ => None,
+                };
+                ops[k] = ss.resolve_with(p.opset, &value)?;
+                next_step += 1;
+            }
+            let s = &self.steps[k];
+            let ins: Vec<&Tensor> = s.inputs.iter().map(|&i| self.value(tape, i)).collect();
+            let y = ops::forward(&ops[k], &ins).map_err(|e| self.step_error(&ops[k], k, e))?;
+            tape.steps.push(y);
+        }
+        Ok(ops.into())
     }
 
     /// The output values of a tape, in output order.
@@ -138,7 +283,7 @@ impl Graph {
             let s = &self.steps[k];
             let need: Vec<bool> = s.inputs.iter().map(|&i| live[i]).collect();
             let ins: Vec<&Tensor> = s.inputs.iter().map(|&i| self.value(tape, i)).collect();
-            let gi = ops::backward(&s.op, &ins, &tape.steps[k], &g, &need);
+            let gi = ops::backward(self.op_of(tape, k), &ins, &tape.steps[k], &g, &need);
             for (&i, gt) in s.inputs.iter().zip(gi) {
                 if let Some(gt) = gt {
                     match grads[i].as_mut() {

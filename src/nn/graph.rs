@@ -2,22 +2,34 @@
 //! slots, checked on load, and written back to ONNX.
 //!
 //! Slots: the graph's inputs first, then its parameters (float initializers
-//! and float `Constant`s), then one slot per step, in order. Integer
-//! constants (shapes, axes) are not values: they are folded into the ops that
-//! read them, so every runtime value is an f32 [`Tensor`].
+//! and float `Constant`s), then one slot per step, in order. Every runtime
+//! value is an f32 [`Tensor`]. Integer tensors (shapes, axes, indices) are
+//! not values: those computed from constants are folded into the ops that
+//! read them when the graph is loaded; those computed from the shapes of the
+//! inputs (an exporter's `Shape → Gather → Concat → Reshape` for a dynamic
+//! batch) form the graph's [`ShapeProgram`], evaluated per tuple of input
+//! shapes when the graph runs (see `exec.rs`), and the float steps that read
+//! them hold [`Op::ShapeDependent`] until then.
 //!
 //! Invariants of a loaded graph: steps are in topological order (every input
 //! slot is an input, a parameter or an earlier step); every op is one of the
-//! supported set with its attributes resolved; every output names a slot.
-//! Shapes are checked when the graph runs (each op names itself in its error).
+//! supported set with its attributes resolved (or shape-dependent, with its
+//! ONNX node kept in the program); every output names a slot. Shapes are
+//! checked when the graph runs (each op names itself in its error).
 
 use std::collections::HashMap;
 use std::fmt;
+use std::path::Path;
 
+pub use super::error::NnError;
+use super::error::{LoadError, UnsupportedNode, node_label};
+use super::exec::SpecCache;
 use super::onnx::{self, AttrValue, Dim};
+use super::shape::{self, IntNode, IntOp, IntTensor, ShapeProgram, ShapedStep, Src};
 use super::tensor::Tensor;
 
-/// The supported ONNX operators (listed in `docs/bundle.md`).
+/// The supported ONNX operators (listed in `docs/bundle.md`). Those marked
+/// in [`SHAPE_ONLY`] are supported on integer (shape) values only.
 pub const SUPPORTED: &[&str] = &[
     "Gemm",
     "MatMul",
@@ -38,15 +50,59 @@ pub const SUPPORTED: &[&str] = &[
     "Sin",
     "Cos",
     "Sqrt",
+    "Erf",
     "Identity",
     "Dropout",
+    "Cast",
     "Concat",
     "Reshape",
     "Unsqueeze",
     "Squeeze",
     "Flatten",
     "Transpose",
+    "Expand",
+    "Slice",
+    "Gather",
+    "ConstantOfShape",
     "Constant",
+    "Shape",
+    "Size",
+    "Equal",
+    "Less",
+    "Greater",
+    "LessOrEqual",
+    "GreaterOrEqual",
+    "Not",
+    "And",
+    "Or",
+    "Where",
+    "Mod",
+    "Max",
+    "Min",
+    "Range",
+    "Tile",
+    "ReduceProd",
+];
+
+/// Operators hint2 evaluates on integer (shape) values only.
+pub const SHAPE_ONLY: &[&str] = &[
+    "Shape",
+    "Size",
+    "Equal",
+    "Less",
+    "Greater",
+    "LessOrEqual",
+    "GreaterOrEqual",
+    "Not",
+    "And",
+    "Or",
+    "Where",
+    "Mod",
+    "Max",
+    "Min",
+    "Range",
+    "Tile",
+    "ReduceProd",
 ];
 
 /// The opset hint2 writes.
@@ -67,6 +123,7 @@ pub enum Unary {
     Sin,
     Cos,
     Sqrt,
+    Erf,
     Identity,
 }
 
@@ -87,9 +144,11 @@ pub enum Op {
     Concat {
         axis: i64,
     },
-    /// ONNX Reshape with a constant shape (0 copies a dimension, −1 infers one).
+    /// ONNX Reshape with a constant shape: −1 infers a dimension; 0 copies
+    /// the input's dimension, or with `allowzero` is a literal 0.
     Reshape {
         shape: Vec<i64>,
+        allowzero: bool,
     },
     Unsqueeze {
         axes: Vec<i64>,
@@ -105,9 +164,41 @@ pub enum Op {
     Transpose {
         perm: Option<Vec<usize>>,
     },
+    /// ONNX Expand: broadcast to `shape` (bidirectionally, as numpy).
+    Expand {
+        shape: Vec<i64>,
+    },
+    /// ONNX Slice with constant starts, ends, axes and steps.
+    Slice {
+        starts: Vec<i64>,
+        ends: Vec<i64>,
+        axes: Option<Vec<i64>>,
+        steps: Option<Vec<i64>>,
+    },
+    /// ONNX Gather with constant indices (of shape `shape`) along `axis`.
+    Gather {
+        axis: i64,
+        indices: Vec<i64>,
+        shape: Vec<usize>,
+    },
+    /// A value that needs no input (ConstantOfShape, a Cast of integers).
+    Constant {
+        value: Tensor,
+    },
+    /// A step whose integer arguments depend on the input shapes; replaced
+    /// by the resolved op when the graph is specialized to input shapes.
+    ShapeDependent,
 }
 
 impl Op {
+    /// Reshape to `shape` with ONNX's default convention (0 copies a dimension).
+    pub fn reshape(shape: Vec<i64>) -> Op {
+        Op::Reshape {
+            shape,
+            allowzero: false,
+        }
+    }
+
     pub fn op_type(&self) -> &'static str {
         match self {
             Op::Gemm { .. } => "Gemm",
@@ -130,6 +221,7 @@ impl Op {
                 Unary::Sin => "Sin",
                 Unary::Cos => "Cos",
                 Unary::Sqrt => "Sqrt",
+                Unary::Erf => "Erf",
                 Unary::Identity => "Identity",
             },
             Op::Concat { .. } => "Concat",
@@ -138,24 +230,90 @@ impl Op {
             Op::Squeeze { .. } => "Squeeze",
             Op::Flatten { .. } => "Flatten",
             Op::Transpose { .. } => "Transpose",
+            Op::Expand { .. } => "Expand",
+            Op::Slice { .. } => "Slice",
+            Op::Gather { .. } => "Gather",
+            Op::Constant { .. } => "Constant",
+            Op::ShapeDependent => "ShapeDependent",
         }
     }
 }
 
-/// A graph input or output: its name and dims (`None` = symbolic, e.g. batch).
+/// A graph input or output: its name and dims (`None` = not a constant:
+/// symbolic, e.g. the batch, or unknown), with the symbolic names as the
+/// model declares them (`symbols[i]` is `None` for a constant or unnamed dim).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Port {
     pub name: String,
     pub dims: Vec<Option<usize>>,
+    pub symbols: Vec<Option<String>>,
+}
+
+impl Port {
+    /// A port whose free dims are all called `batch` (as hint2 writes them).
+    pub fn batched(name: &str, dims: &[Option<usize>]) -> Port {
+        Port {
+            name: name.into(),
+            dims: dims.to_vec(),
+            symbols: dims
+                .iter()
+                .map(|d| d.is_none().then(|| "batch".to_string()))
+                .collect(),
+        }
+    }
+
+    /// The declared name of dim `i`: its value, its symbol, or `?`.
+    pub fn dim_name(&self, i: usize) -> String {
+        match (self.dims.get(i), self.symbols.get(i)) {
+            (Some(Some(n)), _) => n.to_string(),
+            (_, Some(Some(s))) => s.clone(),
+            _ => "?".into(),
+        }
+    }
+
+    fn from_value_info(v: &onnx::ValueInfo) -> Option<Port> {
+        let d = v.shape.as_ref()?;
+        Some(Port {
+            name: v.name.clone(),
+            dims: d
+                .iter()
+                .map(|d| match d {
+                    Dim::Value(n) if *n >= 0 => Some(*n as usize),
+                    _ => None,
+                })
+                .collect(),
+            symbols: d
+                .iter()
+                .map(|d| match d {
+                    Dim::Param(s) => Some(s.clone()),
+                    _ => None,
+                })
+                .collect(),
+        })
+    }
+
+    fn value_info(&self) -> onnx::ValueInfo {
+        onnx::ValueInfo {
+            name: self.name.clone(),
+            elem_type: onnx::FLOAT,
+            shape: Some(
+                self.dims
+                    .iter()
+                    .enumerate()
+                    .map(|(i, d)| match (d, self.symbols.get(i)) {
+                        (Some(n), _) => Dim::Value(*n as i64),
+                        (None, Some(Some(s))) => Dim::Param(s.clone()),
+                        (None, _) => Dim::Unknown,
+                    })
+                    .collect(),
+            ),
+        }
+    }
 }
 
 impl fmt::Display for Port {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let d: Vec<String> = self
-            .dims
-            .iter()
-            .map(|d| d.map_or("batch".to_string(), |n| n.to_string()))
-            .collect();
+        let d: Vec<String> = (0..self.dims.len()).map(|i| self.dim_name(i)).collect();
         write!(f, "{} [{}]", self.name, d.join(", "))
     }
 }
@@ -185,25 +343,60 @@ pub struct Graph {
     pub outputs: Vec<(Port, usize)>,
     /// The name of every slot.
     pub names: Vec<String>,
+    /// The integer nodes that depend on input shapes (empty for most graphs).
+    pub shape_program: ShapeProgram,
+    /// Specializations of the shape program, per tuple of input shapes.
+    pub(crate) spec_cache: SpecCache,
 }
 
-/// A problem loading or running a model, with where it is.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NnError(pub String);
+/// Why one node cannot be resolved.
+enum Refusal {
+    /// hint2 does not implement it (the model may still be valid).
+    Unsupported(String),
+    /// The node is malformed.
+    Invalid(String),
+}
 
-impl fmt::Display for NnError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.0)
+impl From<String> for Refusal {
+    fn from(s: String) -> Refusal {
+        Refusal::Invalid(s)
     }
 }
 
-impl std::error::Error for NnError {}
-
-fn err<T>(msg: impl Into<String>) -> Result<T, NnError> {
-    Err(NnError(msg.into()))
+impl From<&str> for Refusal {
+    fn from(s: &str) -> Refusal {
+        Refusal::Invalid(s.into())
+    }
 }
 
+/// What an ONNX value name stands for while a model is loaded.
+#[derive(Clone, Debug)]
+enum Val {
+    /// A float slot.
+    Float(usize),
+    /// A constant integer tensor.
+    Int(IntTensor),
+    /// An integer value of the shape program (node index).
+    Dyn(usize),
+}
+
+/// Bound on the elements of a tensor an op creates from integer arguments.
+const MAX_CONST_ELEMS: usize = 1 << 26;
+
 impl Graph {
+    /// An empty graph (the builder fills it).
+    pub(crate) fn empty() -> Graph {
+        Graph {
+            inputs: Vec::new(),
+            params: Vec::new(),
+            steps: Vec::new(),
+            outputs: Vec::new(),
+            names: Vec::new(),
+            shape_program: ShapeProgram::default(),
+            spec_cache: SpecCache::default(),
+        }
+    }
+
     pub fn num_inputs(&self) -> usize {
         self.inputs.len()
     }
@@ -230,297 +423,82 @@ impl Graph {
             .sum()
     }
 
-    /// Decodes ONNX bytes and loads the graph.
+    /// Puts the inputs in a new order: new input `i` is old input
+    /// `order[i]` (`order` is a permutation), renumbering every reference.
+    pub fn permute_inputs(&mut self, order: &[usize]) {
+        let ni = self.inputs.len();
+        assert_eq!(order.len(), ni, "a permutation of the inputs");
+        let mut old_to_new = vec![0; ni];
+        for (new, &old) in order.iter().enumerate() {
+            old_to_new[old] = new;
+        }
+        let remap = |s: usize| if s < ni { old_to_new[s] } else { s };
+        self.inputs = order.iter().map(|&o| self.inputs[o].clone()).collect();
+        let names: Vec<String> = order.iter().map(|&o| self.names[o].clone()).collect();
+        self.names.splice(0..ni, names);
+        for s in &mut self.steps {
+            for i in &mut s.inputs {
+                *i = remap(*i);
+            }
+        }
+        for (_, s) in &mut self.outputs {
+            *s = remap(*s);
+        }
+        self.shape_program.remap_slots(remap);
+        self.spec_cache = SpecCache::default();
+    }
+
+    /// Decodes ONNX bytes and loads the graph (weights must be inside).
     pub fn from_onnx_bytes(bytes: &[u8]) -> Result<Graph, NnError> {
         let m = onnx::Model::decode(bytes)
             .map_err(|e| NnError(format!("not a valid ONNX model: {e}")))?;
         Graph::from_onnx(&m)
     }
 
-    /// Loads an ONNX model: resolves every node to a supported op, folds
-    /// integer constants, and checks the order of the nodes.
+    /// Reads an ONNX file and the external data beside it (validated by
+    /// [`onnx::external_data`]) and loads the graph.
+    pub fn from_onnx_file(path: &Path) -> Result<Graph, LoadError> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| NnError(format!("cannot read `{}`: {e}", path.display())))?;
+        let mut m = onnx::Model::decode(&bytes).map_err(|e| {
+            NnError(format!(
+                "`{}` is not a valid ONNX model: {e}",
+                path.display()
+            ))
+        })?;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        onnx::load_external_data(&mut m, dir)
+            .map_err(|e| NnError(format!("`{}`: {}", path.display(), e.0)))?;
+        Graph::load(&m)
+    }
+
+    /// Loads an ONNX model (see [`Graph::load`]); every error as a message.
     pub fn from_onnx(m: &onnx::Model) -> Result<Graph, NnError> {
+        Graph::load(m).map_err(NnError::from)
+    }
+
+    /// Loads an ONNX model: resolves every node to a supported op, folds
+    /// integer constants, collects the shape program, and checks the order
+    /// of the nodes. A node the engine cannot run is
+    /// [`LoadError::Unsupported`], naming it.
+    pub fn load(m: &onnx::Model) -> Result<Graph, LoadError> {
         let opset = m
             .opset()
             .ok_or_else(|| NnError("no opset for the default ONNX domain".into()))?;
         if opset < 7 {
-            return err(format!("opset {opset} is too old (7 or newer is needed)"));
+            return Err(NnError(format!("opset {opset} is too old (7 or newer is needed)")).into());
         }
-        let g = &m.graph;
-        let mut slots: HashMap<String, usize> = HashMap::new();
-        let mut ints: HashMap<String, Vec<i64>> = HashMap::new();
-        let mut out = Graph {
-            inputs: Vec::new(),
-            params: Vec::new(),
-            steps: Vec::new(),
-            outputs: Vec::new(),
-            names: Vec::new(),
-        };
-        let init_names: Vec<&str> = g.initializers.iter().map(|t| t.name.as_str()).collect();
-        for v in &g.inputs {
-            if init_names.contains(&v.name.as_str()) {
-                continue; // old-style: initializers listed as inputs
-            }
-            if v.elem_type != onnx::FLOAT {
-                return err(format!(
-                    "input `{}`: element type {} (only float inputs are supported)",
-                    v.name, v.elem_type
-                ));
-            }
-            let dims = match &v.shape {
-                Some(d) => d
-                    .iter()
-                    .map(|d| match d {
-                        Dim::Value(n) if *n >= 0 => Some(*n as usize),
-                        _ => None,
-                    })
-                    .collect(),
-                None => return err(format!("input `{}` has no shape", v.name)),
-            };
-            slots.insert(v.name.clone(), out.names.len());
-            out.names.push(v.name.clone());
-            out.inputs.push(Port {
-                name: v.name.clone(),
-                dims,
-            });
-        }
-        // Float initializers become parameters; integer ones are folded.
-        for t in &g.initializers {
-            match t.data_type {
-                onnx::FLOAT | onnx::DOUBLE => {
-                    let data = t.to_f32().map_err(|e| NnError(e.0))?;
-                    let shape = t.dims.iter().map(|&d| d as usize).collect();
-                    slots.insert(t.name.clone(), out.names.len());
-                    out.names.push(t.name.clone());
-                    out.params.push(Param {
-                        name: t.name.clone(),
-                        tensor: Tensor::new(shape, data),
-                        trainable: true,
-                    });
-                }
-                onnx::INT64 | onnx::INT32 => {
-                    ints.insert(t.name.clone(), t.to_i64().map_err(|e| NnError(e.0))?);
-                }
-                other => {
-                    return err(format!(
-                        "initializer `{}`: element type {other} is not supported",
-                        t.name
-                    ));
-                }
-            }
-        }
-        // Constant nodes first pass: they may appear anywhere but only feed later nodes.
-        let mut pending: Vec<(&onnx::Node, usize)> = Vec::new();
-        for (k, n) in g.nodes.iter().enumerate() {
-            let here = || {
-                if n.name.is_empty() {
-                    format!("node {k} ({})", n.op_type)
-                } else {
-                    format!("node {k} ({} `{}`)", n.op_type, n.name)
-                }
-            };
-            if !(n.domain.is_empty() || n.domain == "ai.onnx") {
-                return err(format!(
-                    "{}: operator domain `{}` is not supported",
-                    here(),
-                    n.domain
-                ));
-            }
-            if n.op_type == "Constant" {
-                let Some(name) = n.outputs.first() else {
-                    return err(format!("{}: no output", here()));
-                };
-                let a = n
-                    .attributes
-                    .first()
-                    .ok_or_else(|| NnError(format!("{}: no value", here())))?;
-                match (&a.name[..], &a.value) {
-                    ("value", AttrValue::Tensor(t))
-                        if matches!(t.data_type, onnx::INT64 | onnx::INT32) =>
-                    {
-                        ints.insert(
-                            name.clone(),
-                            t.to_i64()
-                                .map_err(|e| NnError(format!("{}: {}", here(), e.0)))?,
-                        );
-                    }
-                    ("value", AttrValue::Tensor(t)) => {
-                        let data = t
-                            .to_f32()
-                            .map_err(|e| NnError(format!("{}: {}", here(), e.0)))?;
-                        let shape = t.dims.iter().map(|&d| d as usize).collect();
-                        slots.insert(name.clone(), out.names.len());
-                        out.names.push(name.clone());
-                        out.params.push(Param {
-                            name: name.clone(),
-                            tensor: Tensor::new(shape, data),
-                            trainable: false,
-                        });
-                    }
-                    ("value_float", AttrValue::Float(f)) => {
-                        slots.insert(name.clone(), out.names.len());
-                        out.names.push(name.clone());
-                        out.params.push(Param {
-                            name: name.clone(),
-                            tensor: Tensor::scalar(*f),
-                            trainable: false,
-                        });
-                    }
-                    ("value_floats", AttrValue::Floats(v)) => {
-                        slots.insert(name.clone(), out.names.len());
-                        out.names.push(name.clone());
-                        out.params.push(Param {
-                            name: name.clone(),
-                            tensor: Tensor::new(vec![v.len()], v.clone()),
-                            trainable: false,
-                        });
-                    }
-                    ("value_int", AttrValue::Int(i)) => {
-                        ints.insert(name.clone(), vec![*i]);
-                    }
-                    ("value_ints", AttrValue::Ints(v)) => {
-                        ints.insert(name.clone(), v.clone());
-                    }
-                    (attr, _) => {
-                        return err(format!(
-                            "{}: constant attribute `{attr}` is not supported",
-                            here()
-                        ));
-                    }
-                }
-                continue;
-            }
-            pending.push((n, k));
-        }
-        // The steps, with a peephole fusion of Softplus → Tanh → Mul(x, ·) into Mish.
-        let first_step = out.names.len();
-        let uses = |name: &str| -> usize {
-            g.nodes
-                .iter()
-                .flat_map(|n| &n.inputs)
-                .filter(|i| *i == name)
-                .count()
-                + g.outputs.iter().filter(|o| o.name == name).count()
-        };
-        let mut i = 0;
-        while i < pending.len() {
-            let (n, k) = pending[i];
-            let here = || {
-                if n.name.is_empty() {
-                    format!("node {k} ({})", n.op_type)
-                } else {
-                    format!("node {k} ({} `{}`)", n.op_type, n.name)
-                }
-            };
-            if n.op_type == "Softplus" && i + 2 < pending.len() {
-                let (t, _) = pending[i + 1];
-                let (mul, _) = pending[i + 2];
-                let x = n.inputs.first();
-                let sp = n.outputs.first();
-                let th = t.outputs.first();
-                if t.op_type == "Tanh"
-                    && mul.op_type == "Mul"
-                    && t.inputs.first() == sp
-                    && sp.is_some_and(|s| uses(s) == 1)
-                    && th.is_some_and(|s| uses(s) == 1)
-                    && mul.inputs.len() == 2
-                    && ((Some(&mul.inputs[0]) == x && Some(&mul.inputs[1]) == th)
-                        || (Some(&mul.inputs[1]) == x && Some(&mul.inputs[0]) == th))
-                {
-                    let xs = *slots.get(x.unwrap()).ok_or_else(|| {
-                        NnError(format!(
-                            "{}: input `{}` is not defined before it",
-                            here(),
-                            x.unwrap()
-                        ))
-                    })?;
-                    let name = mul.outputs[0].clone();
-                    slots.insert(name.clone(), out.names.len());
-                    out.names.push(name.clone());
-                    out.steps.push(Step {
-                        op: Op::Unary(Unary::Mish),
-                        inputs: vec![xs],
-                        name,
-                    });
-                    i += 3;
-                    continue;
-                }
-            }
-            let (op, data_inputs) =
-                resolve(n, opset, &ints).map_err(|e| NnError(format!("{}: {e}", here())))?;
-            let mut ins = Vec::with_capacity(data_inputs.len());
-            for name in data_inputs {
-                let s = *slots.get(name).ok_or_else(|| {
-                    if ints.contains_key(name) {
-                        NnError(format!("{}: integer tensor `{name}` used as data", here()))
-                    } else {
-                        NnError(format!(
-                            "{}: input `{name}` is not defined before it",
-                            here()
-                        ))
-                    }
-                })?;
-                ins.push(s);
-            }
-            let Some(name) = n.outputs.first().cloned() else {
-                return err(format!("{}: no output", here()));
-            };
-            // Extra outputs (Dropout's mask) must be unused.
-            for extra in n.outputs.iter().skip(1) {
-                if !extra.is_empty() && uses(extra) > 0 {
-                    return err(format!("{}: output `{extra}` is not supported", here()));
-                }
-            }
-            slots.insert(name.clone(), out.names.len());
-            out.names.push(if name.is_empty() {
-                format!("{}_{k}", n.op_type)
-            } else {
-                name.clone()
-            });
-            out.steps.push(Step {
-                op,
-                inputs: ins,
-                name: if n.name.is_empty() {
-                    name
-                } else {
-                    n.name.clone()
-                },
-            });
-            i += 1;
-        }
-        debug_assert_eq!(first_step + out.steps.len(), out.names.len());
-        for v in &g.outputs {
-            let Some(&s) = slots.get(&v.name) else {
-                return err(format!("output `{}` is not computed by the graph", v.name));
-            };
-            let dims = v
-                .shape
-                .as_ref()
-                .map(|d| {
-                    d.iter()
-                        .map(|d| match d {
-                            Dim::Value(n) if *n >= 0 => Some(*n as usize),
-                            _ => None,
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            out.outputs.push((
-                Port {
-                    name: v.name.clone(),
-                    dims,
-                },
-                s,
-            ));
-        }
-        if out.outputs.is_empty() {
-            return err("the graph has no outputs");
-        }
-        Ok(out)
+        Loader::new(m, opset).run()
     }
 
     /// The graph as an ONNX model (opset 18, IR 8; parameters as raw-data
-    /// initializers, constant shapes and axes as int64 initializers).
+    /// initializers, constant shapes and axes as int64 initializers). A
+    /// graph with a shape program (loaded from a dynamic-shape export) is
+    /// not written faithfully: its shape-dependent steps have no ONNX form
+    /// here; write graphs built in Rust.
     pub fn to_onnx(&self, doc: &str) -> onnx::Model {
         let mut nodes = Vec::new();
         let mut inits: Vec<onnx::TensorProto> = self
@@ -572,7 +550,52 @@ impl Graph {
                     name: "axis".into(),
                     value: AttrValue::Int(*axis),
                 }),
-                Op::Reshape { shape } => int_input(&mut inits, &mut inputs, "shape", shape),
+                Op::Reshape { shape, allowzero } => {
+                    int_input(&mut inits, &mut inputs, "shape", shape);
+                    if *allowzero {
+                        attrs.push(onnx::Attribute {
+                            name: "allowzero".into(),
+                            value: AttrValue::Int(1),
+                        });
+                    }
+                }
+                Op::Expand { shape } => int_input(&mut inits, &mut inputs, "shape", shape),
+                Op::Slice {
+                    starts,
+                    ends,
+                    axes,
+                    steps,
+                } => {
+                    int_input(&mut inits, &mut inputs, "starts", starts);
+                    int_input(&mut inits, &mut inputs, "ends", ends);
+                    let all: Vec<i64> = (0..starts.len() as i64).collect();
+                    let axes = axes.clone().unwrap_or(all);
+                    int_input(&mut inits, &mut inputs, "axes", &axes);
+                    if let Some(st) = steps {
+                        int_input(&mut inits, &mut inputs, "steps", st);
+                    }
+                }
+                Op::Gather {
+                    axis,
+                    indices,
+                    shape,
+                } => {
+                    let name = format!("{}_indices", self.names[first + k]);
+                    inits.push(onnx::TensorProto::from_i64(&name, shape, indices));
+                    inputs.push(name);
+                    attrs.push(onnx::Attribute {
+                        name: "axis".into(),
+                        value: AttrValue::Int(*axis),
+                    });
+                }
+                Op::Constant { value } => attrs.push(onnx::Attribute {
+                    name: "value".into(),
+                    value: AttrValue::Tensor(onnx::TensorProto::from_f32(
+                        "",
+                        &value.shape,
+                        &value.data,
+                    )),
+                }),
                 Op::Unsqueeze { axes } => int_input(&mut inits, &mut inputs, "axes", axes),
                 Op::Squeeze { axes: Some(axes) } => {
                     int_input(&mut inits, &mut inputs, "axes", axes)
@@ -605,7 +628,7 @@ impl Graph {
                     attributes: vec![],
                 });
             }
-            outputs.push(onnx::ValueInfo::float(&p.name, &p.dims));
+            outputs.push(p.value_info());
         }
         onnx::Model {
             ir_version: 8,
@@ -617,13 +640,481 @@ impl Graph {
                 name: "hint2".into(),
                 nodes,
                 initializers: inits,
-                inputs: self
-                    .inputs
-                    .iter()
-                    .map(|p| onnx::ValueInfo::float(&p.name, &p.dims))
-                    .collect(),
+                inputs: self.inputs.iter().map(Port::value_info).collect(),
                 outputs,
             },
+        }
+    }
+}
+
+/// Loading one model: the state between the passes of [`Graph::load`].
+struct Loader<'m> {
+    m: &'m onnx::Model,
+    opset: i64,
+    vals: HashMap<String, Val>,
+    out: Graph,
+    /// The shape of a float slot when it is known before the graph runs.
+    static_shapes: Vec<Option<Vec<usize>>>,
+}
+
+fn unsupported(k: usize, n: &onnx::Node, reason: impl Into<String>) -> LoadError {
+    LoadError::Unsupported(UnsupportedNode {
+        index: k,
+        name: n.name.clone(),
+        op_type: n.op_type.clone(),
+        reason: reason.into(),
+    })
+}
+
+fn invalid(k: usize, n: &onnx::Node, msg: impl fmt::Display) -> LoadError {
+    LoadError::Invalid(NnError(format!(
+        "{}: {msg}",
+        node_label(k, &n.op_type, &n.name)
+    )))
+}
+
+fn refusal(k: usize, n: &onnx::Node, r: Refusal) -> LoadError {
+    match r {
+        Refusal::Unsupported(s) => unsupported(k, n, s),
+        Refusal::Invalid(s) => invalid(k, n, s),
+    }
+}
+
+/// Float ops whose integer inputs may depend on the input shapes.
+const SHAPE_ARG_OPS: &[&str] = &[
+    "Reshape",
+    "Expand",
+    "Unsqueeze",
+    "Squeeze",
+    "Slice",
+    "Gather",
+    "ConstantOfShape",
+    "Cast",
+];
+
+impl<'m> Loader<'m> {
+    fn new(m: &'m onnx::Model, opset: i64) -> Loader<'m> {
+        let mut out = Graph::empty();
+        out.shape_program.opset = opset;
+        Loader {
+            m,
+            opset,
+            vals: HashMap::new(),
+            out,
+            static_shapes: Vec::new(),
+        }
+    }
+
+    fn new_slot(&mut self, name: &str, shape: Option<Vec<usize>>) -> usize {
+        let s = self.out.names.len();
+        self.vals.insert(name.to_string(), Val::Float(s));
+        self.out.names.push(name.to_string());
+        self.static_shapes.push(shape);
+        s
+    }
+
+    fn param(&mut self, name: &str, tensor: Tensor, trainable: bool) {
+        self.new_slot(name, Some(tensor.shape.clone()));
+        self.out.params.push(Param {
+            name: name.to_string(),
+            tensor,
+            trainable,
+        });
+    }
+
+    /// Uses of a value name by nodes and graph outputs.
+    fn uses(&self, name: &str) -> usize {
+        let g = &self.m.graph;
+        g.nodes
+            .iter()
+            .flat_map(|n| &n.inputs)
+            .filter(|i| *i == name)
+            .count()
+            + g.outputs.iter().filter(|o| o.name == name).count()
+    }
+
+    fn run(mut self) -> Result<Graph, LoadError> {
+        let m = self.m;
+        let g = &m.graph;
+        let init_names: Vec<&str> = g.initializers.iter().map(|t| t.name.as_str()).collect();
+        for v in &g.inputs {
+            if init_names.contains(&v.name.as_str()) {
+                continue; // old-style: initializers listed as inputs
+            }
+            if v.elem_type != onnx::FLOAT {
+                return Err(NnError(format!(
+                    "input `{}`: element type {} (only float inputs are supported)",
+                    v.name, v.elem_type
+                ))
+                .into());
+            }
+            let Some(port) = Port::from_value_info(v) else {
+                return Err(NnError(format!("input `{}` has no shape", v.name)).into());
+            };
+            let stat = port.dims.iter().copied().collect::<Option<Vec<usize>>>();
+            self.new_slot(&v.name, stat);
+            self.out.inputs.push(port);
+        }
+        // Float initializers become parameters; integer ones are folded.
+        for t in &g.initializers {
+            if shape::is_float_type(t.data_type) {
+                let data = t.to_f32().map_err(|e| NnError(e.0))?;
+                let shape = t.dims.iter().map(|&d| d as usize).collect();
+                self.param(&t.name, Tensor::new(shape, data), true);
+            } else if shape::is_int_type(t.data_type) {
+                let v = int_tensor(t).map_err(NnError)?;
+                self.vals.insert(t.name.clone(), Val::Int(v));
+            } else {
+                return Err(NnError(format!(
+                    "initializer `{}`: element type {} is not supported",
+                    t.name, t.data_type
+                ))
+                .into());
+            }
+        }
+        // Constant nodes first: they may appear anywhere but only feed later nodes.
+        let mut pending: Vec<(&onnx::Node, usize)> = Vec::new();
+        for (k, n) in g.nodes.iter().enumerate() {
+            if !(n.domain.is_empty() || n.domain == "ai.onnx") {
+                return Err(unsupported(
+                    k,
+                    n,
+                    format!("operator domain `{}` is not supported", n.domain),
+                ));
+            }
+            if n.op_type == "Constant" {
+                self.constant(k, n)?;
+            } else {
+                pending.push((n, k));
+            }
+        }
+        let mut i = 0;
+        while i < pending.len() {
+            if self.fuse_mish(&pending[i..])? {
+                i += 3;
+                continue;
+            }
+            let (n, k) = pending[i];
+            for name in n.inputs.iter().filter(|s| !s.is_empty()) {
+                if !self.vals.contains_key(name) {
+                    return Err(invalid(
+                        k,
+                        n,
+                        format!("input `{name}` is not defined before it"),
+                    ));
+                }
+            }
+            let is_int = shape::output_is_int(n, &|j| {
+                n.inputs
+                    .get(j)
+                    .and_then(|s| self.vals.get(s))
+                    .map(|v| !matches!(v, Val::Float(_)))
+            });
+            let val = if is_int {
+                self.int_node(k, n)?
+            } else {
+                self.float_node(k, n)?
+            };
+            let Some(name) = n.outputs.first().cloned() else {
+                return Err(invalid(k, n, "no output"));
+            };
+            // Extra outputs (Dropout's mask) must be unused.
+            for extra in n.outputs.iter().skip(1) {
+                if !extra.is_empty() && self.uses(extra) > 0 {
+                    return Err(unsupported(
+                        k,
+                        n,
+                        format!("output `{extra}` is not supported"),
+                    ));
+                }
+            }
+            self.vals.insert(name, val);
+            i += 1;
+        }
+        for v in &g.outputs {
+            let s = match self.vals.get(&v.name) {
+                Some(Val::Float(s)) => *s,
+                Some(_) => {
+                    return Err(NnError(format!(
+                        "output `{}` is an integer tensor (only float outputs are supported)",
+                        v.name
+                    ))
+                    .into());
+                }
+                None => {
+                    return Err(NnError(format!(
+                        "output `{}` is not computed by the graph",
+                        v.name
+                    ))
+                    .into());
+                }
+            };
+            let port = Port::from_value_info(v).unwrap_or(Port {
+                name: v.name.clone(),
+                dims: Vec::new(),
+                symbols: Vec::new(),
+            });
+            self.out.outputs.push((port, s));
+        }
+        if self.out.outputs.is_empty() {
+            return Err(NnError("the graph has no outputs".into()).into());
+        }
+        debug_assert_eq!(
+            self.out.first_step_slot() + self.out.steps.len(),
+            self.out.names.len()
+        );
+        Ok(self.out)
+    }
+
+    fn constant(&mut self, k: usize, n: &onnx::Node) -> Result<(), LoadError> {
+        let Some(name) = n.outputs.first() else {
+            return Err(invalid(k, n, "no output"));
+        };
+        let a = n
+            .attributes
+            .first()
+            .ok_or_else(|| invalid(k, n, "no value"))?;
+        match (&a.name[..], &a.value) {
+            ("value", AttrValue::Tensor(t)) if shape::is_int_type(t.data_type) => {
+                let v = int_tensor(t).map_err(|e| invalid(k, n, e))?;
+                self.vals.insert(name.clone(), Val::Int(v));
+            }
+            ("value", AttrValue::Tensor(t)) => {
+                let data = t.to_f32().map_err(|e| invalid(k, n, e.0))?;
+                let shape = t.dims.iter().map(|&d| d as usize).collect();
+                self.param(name, Tensor::new(shape, data), false);
+            }
+            ("value_float", AttrValue::Float(f)) => self.param(name, Tensor::scalar(*f), false),
+            ("value_floats", AttrValue::Floats(v)) => {
+                self.param(name, Tensor::new(vec![v.len()], v.clone()), false)
+            }
+            ("value_int", AttrValue::Int(i)) => {
+                self.vals
+                    .insert(name.clone(), Val::Int(IntTensor::scalar(*i)));
+            }
+            ("value_ints", AttrValue::Ints(v)) => {
+                self.vals
+                    .insert(name.clone(), Val::Int(IntTensor::vector(v.clone())));
+            }
+            (attr, _) => {
+                return Err(unsupported(
+                    k,
+                    n,
+                    format!("constant attribute `{attr}` is not supported"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Softplus → Tanh → Mul(x, ·) (PyTorch's Mish before opset 18) as one
+    /// Mish step, when the intermediate values have no other use.
+    fn fuse_mish(&mut self, rest: &[(&onnx::Node, usize)]) -> Result<bool, LoadError> {
+        let [(n, k), (t, _), (mul, _), ..] = rest else {
+            return Ok(false);
+        };
+        let (x, sp, th) = (n.inputs.first(), n.outputs.first(), t.outputs.first());
+        let fits = n.op_type == "Softplus"
+            && t.op_type == "Tanh"
+            && mul.op_type == "Mul"
+            && t.inputs.first() == sp
+            && sp.is_some_and(|s| self.uses(s) == 1)
+            && th.is_some_and(|s| self.uses(s) == 1)
+            && mul.inputs.len() == 2
+            && ((Some(&mul.inputs[0]) == x && Some(&mul.inputs[1]) == th)
+                || (Some(&mul.inputs[1]) == x && Some(&mul.inputs[0]) == th));
+        if !fits {
+            return Ok(false);
+        }
+        let x = x.unwrap();
+        let Some(Val::Float(xs)) = self.vals.get(x).cloned() else {
+            return Err(invalid(
+                *k,
+                n,
+                format!("input `{x}` is not a float value defined before it"),
+            ));
+        };
+        let name = mul.outputs[0].clone();
+        self.new_slot(&name, None);
+        self.out.steps.push(Step {
+            op: Op::Unary(Unary::Mish),
+            inputs: vec![xs],
+            name,
+        });
+        Ok(true)
+    }
+
+    /// An integer node: folded when its inputs are known, else added to the
+    /// shape program.
+    fn int_node(&mut self, k: usize, n: &onnx::Node) -> Result<Val, LoadError> {
+        let op = IntOp::from_node(n, self.opset).map_err(|e| unsupported(k, n, e))?;
+        let mut srcs = Vec::with_capacity(n.inputs.len());
+        for (j, name) in n.inputs.iter().enumerate() {
+            if name.is_empty() {
+                srcs.push(Src::Absent);
+                continue;
+            }
+            srcs.push(match &self.vals[name] {
+                Val::Float(s) => {
+                    if !(op.reads_shape_only() && j == 0) {
+                        return Err(unsupported(
+                            k,
+                            n,
+                            format!(
+                                "integer values computed from float data (input `{name}` is a float tensor); hint2 computes integers from shapes only"
+                            ),
+                        ));
+                    }
+                    Src::Float(*s)
+                }
+                Val::Int(t) => Src::Const(t.clone()),
+                Val::Dyn(d) => Src::Node(*d),
+            });
+        }
+        // Fold when every input is known now.
+        let known: Option<Vec<shape::In<'_>>> = srcs
+            .iter()
+            .map(|s| match s {
+                Src::Float(x) => self.static_shapes[*x].as_deref().map(shape::In::ShapeOf),
+                Src::Const(t) => Some(shape::In::Int(t)),
+                Src::Absent => Some(shape::In::Absent),
+                Src::Node(_) => None,
+            })
+            .collect();
+        if let Some(ins) = known {
+            let v = shape::eval(&op, &ins).map_err(|e| invalid(k, n, e))?;
+            return Ok(Val::Int(v));
+        }
+        let p = &mut self.out.shape_program;
+        p.nodes.push(IntNode {
+            op,
+            inputs: srcs,
+            at_step: self.out.steps.len(),
+            label: node_label(k, &n.op_type, &n.name),
+        });
+        Ok(Val::Dyn(p.nodes.len() - 1))
+    }
+
+    /// A float node: resolved now, or kept for specialization when an
+    /// integer input depends on the input shapes.
+    fn float_node(&mut self, k: usize, n: &onnx::Node) -> Result<Val, LoadError> {
+        let dynamic: Vec<(String, Src)> = n
+            .inputs
+            .iter()
+            .filter_map(|name| match self.vals.get(name) {
+                Some(Val::Dyn(d)) => Some((name.clone(), Src::Node(*d))),
+                _ => None,
+            })
+            .collect();
+        let (op, data): (Op, Vec<String>) = if dynamic.is_empty() {
+            let lookup = |name: &str| match self.vals.get(name) {
+                Some(Val::Int(t)) => Some(t.clone()),
+                _ => None,
+            };
+            let (op, data) = resolve(n, self.opset, &lookup).map_err(|r| refusal(k, n, r))?;
+            (op, data.into_iter().map(String::from).collect())
+        } else {
+            if !SHAPE_ARG_OPS.contains(&n.op_type.as_str()) {
+                return Err(unsupported(
+                    k,
+                    n,
+                    format!(
+                        "`{}` with shape-dependent integer inputs is not supported",
+                        n.op_type
+                    ),
+                ));
+            }
+            let mut ints = dynamic;
+            for name in &n.inputs {
+                if let Some(Val::Int(t)) = self.vals.get(name) {
+                    ints.push((name.clone(), Src::Const(t.clone())));
+                }
+            }
+            self.out.shape_program.steps.push(ShapedStep {
+                step: self.out.steps.len(),
+                node: n.clone(),
+                ints,
+                label: node_label(k, &n.op_type, &n.name),
+            });
+            let data = n
+                .inputs
+                .iter()
+                .filter(|s| matches!(self.vals.get(*s), Some(Val::Float(_))))
+                .cloned()
+                .collect();
+            (Op::ShapeDependent, data)
+        };
+        let mut ins = Vec::with_capacity(data.len());
+        for name in &data {
+            match self.vals.get(name) {
+                Some(Val::Float(s)) => ins.push(*s),
+                Some(_) => {
+                    return Err(invalid(
+                        k,
+                        n,
+                        format!("integer tensor `{name}` used as data"),
+                    ));
+                }
+                None => {
+                    return Err(invalid(
+                        k,
+                        n,
+                        format!("input `{name}` is not defined before it"),
+                    ));
+                }
+            }
+        }
+        let out_name = n.outputs.first().cloned().unwrap_or_default();
+        let slot_name = if out_name.is_empty() {
+            format!("{}_{k}", n.op_type)
+        } else {
+            out_name.clone()
+        };
+        let s = self.new_slot(&slot_name, None);
+        self.out.steps.push(Step {
+            op,
+            inputs: ins,
+            name: if n.name.is_empty() {
+                out_name
+            } else {
+                n.name.clone()
+            },
+        });
+        Ok(Val::Float(s))
+    }
+}
+
+/// An integer initializer or constant as an [`IntTensor`].
+fn int_tensor(t: &onnx::TensorProto) -> Result<IntTensor, String> {
+    let data = t.to_i64().map_err(|e| e.0)?;
+    let shape = t
+        .dims
+        .iter()
+        .map(|&d| {
+            usize::try_from(d).map_err(|_| format!("tensor {}: bad dims {:?}", t.name, t.dims))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(IntTensor { shape, data })
+}
+
+impl ShapedStep {
+    /// The op of this step once its integer inputs have values.
+    pub(crate) fn resolve_with(
+        &self,
+        opset: i64,
+        values: &dyn Fn(&Src) -> Option<IntTensor>,
+    ) -> Result<Op, NnError> {
+        let lookup = |name: &str| {
+            self.ints
+                .iter()
+                .find(|(n, _)| n == name)
+                .and_then(|(_, s)| values(s))
+        };
+        match resolve(&self.node, opset, &lookup) {
+            Ok((op, _)) => Ok(op),
+            Err(Refusal::Unsupported(e) | Refusal::Invalid(e)) => {
+                Err(NnError(format!("{}: {e}", self.label)))
+            }
         }
     }
 }
@@ -632,8 +1123,8 @@ impl Graph {
 fn resolve<'n>(
     n: &'n onnx::Node,
     opset: i64,
-    ints: &HashMap<String, Vec<i64>>,
-) -> Result<(Op, Vec<&'n str>), String> {
+    ints: &dyn Fn(&str) -> Option<IntTensor>,
+) -> Result<(Op, Vec<&'n str>), Refusal> {
     let attr = |name: &str| {
         n.attributes
             .iter()
@@ -655,31 +1146,45 @@ fn resolve<'n>(
         }
     };
     let ins: Vec<&str> = n.inputs.iter().map(String::as_str).collect();
-    let arity = |lo: usize, hi: usize| -> Result<(), String> {
+    let arity = |lo: usize, hi: usize| -> Result<(), Refusal> {
         let k = ins.iter().rposition(|s| !s.is_empty()).map_or(0, |p| p + 1);
         if k < lo || k > hi {
-            Err(format!(
+            Err(Refusal::Invalid(format!(
                 "{k} inputs, expected {lo}{}",
                 if hi > lo {
                     format!("–{hi}")
                 } else {
                     String::new()
                 }
-            ))
+            )))
         } else {
             Ok(())
         }
     };
-    let const_ints = |name: &str| -> Result<Vec<i64>, String> {
-        ints.get(name)
-            .cloned()
-            .ok_or_else(|| format!("`{name}` must be a constant integer tensor (hint2 does not compute shapes at run time)"))
+    let int_tensor = |name: &str| -> Result<IntTensor, String> {
+        ints(name).ok_or_else(|| {
+            format!("`{name}` must be an integer tensor computed from constants and input shapes")
+        })
     };
-    let unary = |u: Unary| -> Result<(Op, Vec<&str>), String> {
+    let const_ints = |name: &str| -> Result<Vec<i64>, String> { Ok(int_tensor(name)?.data) };
+    let opt_ints = |k: usize| -> Result<Option<Vec<i64>>, String> {
+        match ins.get(k).filter(|s| !s.is_empty()) {
+            Some(a) => const_ints(a).map(Some),
+            None => Ok(None),
+        }
+    };
+    let ints_attr = |name: &str| -> Result<Option<Vec<i64>>, String> {
+        match attr(name) {
+            None => Ok(None),
+            Some(AttrValue::Ints(v)) => Ok(Some(v.clone())),
+            Some(_) => Err(format!("attribute `{name}` must be integers")),
+        }
+    };
+    let unary = |u: Unary| -> Result<(Op, Vec<&str>), Refusal> {
         arity(1, 1)?;
         Ok((Op::Unary(u), vec![ins[0]]))
     };
-    let binary = |op: Op| -> Result<(Op, Vec<&str>), String> {
+    let binary = |op: Op| -> Result<(Op, Vec<&str>), Refusal> {
         arity(2, 2)?;
         Ok((op, vec![ins[0], ins[1]]))
     };
@@ -716,19 +1221,113 @@ fn resolve<'n>(
         "Sin" => unary(Unary::Sin),
         "Cos" => unary(Unary::Cos),
         "Sqrt" => unary(Unary::Sqrt),
+        "Erf" => unary(Unary::Erf),
         "Identity" => unary(Unary::Identity),
         "Dropout" => {
             arity(1, 3)?;
             if let Some(t) = ins.get(2).filter(|s| !s.is_empty()) {
                 if const_ints(t).ok().is_some_and(|v| v.first() == Some(&1)) {
-                    return Err("training_mode is true; export the model in eval mode".into());
+                    return Err(Refusal::Unsupported(
+                        "training_mode is true; export the model in eval mode".into(),
+                    ));
                 }
             }
             Ok((Op::Unary(Unary::Identity), vec![ins[0]]))
         }
+        "Cast" => {
+            arity(1, 1)?;
+            let to = i_attr("to", 0)?;
+            if !shape::is_float_type(to as i32) {
+                return Err(format!("cast of a float tensor to element type {to}").into());
+            }
+            match ints(ins[0]) {
+                // Integers (shapes) to float: a value computed before the graph runs.
+                Some(t) => Ok((
+                    Op::Constant {
+                        value: Tensor::new(t.shape, t.data.iter().map(|&v| v as f32).collect()),
+                    },
+                    vec![],
+                )),
+                None => Ok((Op::Unary(Unary::Identity), vec![ins[0]])),
+            }
+        }
+        "ConstantOfShape" => {
+            arity(1, 1)?;
+            let shape = const_ints(ins[0])?;
+            let dims: Vec<usize> = shape
+                .iter()
+                .map(|&d| usize::try_from(d))
+                .collect::<Result<_, _>>()
+                .map_err(|_| format!("negative dimension in {shape:?}"))?;
+            let count = dims
+                .iter()
+                .try_fold(1usize, |a, &d| a.checked_mul(d))
+                .filter(|&c| c <= MAX_CONST_ELEMS)
+                .ok_or_else(|| format!("shape {shape:?} is too large"))?;
+            let v = match attr("value") {
+                None => 0.0,
+                Some(AttrValue::Tensor(t)) => {
+                    let v = t.to_f32().map_err(|e| e.0)?;
+                    *v.first().ok_or("`value` is empty")?
+                }
+                Some(_) => return Err("attribute `value` must be a tensor".into()),
+            };
+            Ok((
+                Op::Constant {
+                    value: Tensor::new(dims, vec![v; count]),
+                },
+                vec![],
+            ))
+        }
+        "Expand" => {
+            arity(2, 2)?;
+            Ok((
+                Op::Expand {
+                    shape: const_ints(ins[1])?,
+                },
+                vec![ins[0]],
+            ))
+        }
+        "Slice" => {
+            let op = if opset >= 10 {
+                arity(3, 5)?;
+                Op::Slice {
+                    starts: const_ints(ins[1])?,
+                    ends: const_ints(ins[2])?,
+                    axes: opt_ints(3)?,
+                    steps: opt_ints(4)?,
+                }
+            } else {
+                arity(1, 1)?;
+                Op::Slice {
+                    starts: ints_attr("starts")?.ok_or("attribute `starts` is required")?,
+                    ends: ints_attr("ends")?.ok_or("attribute `ends` is required")?,
+                    axes: ints_attr("axes")?,
+                    steps: None,
+                }
+            };
+            if let Op::Slice { starts, ends, .. } = &op {
+                if starts.len() != ends.len() {
+                    return Err(format!("{} starts but {} ends", starts.len(), ends.len()).into());
+                }
+            }
+            Ok((op, vec![ins[0]]))
+        }
+        "Gather" => {
+            arity(2, 2)?;
+            let t = int_tensor(ins[1])?;
+            Ok((
+                Op::Gather {
+                    axis: i_attr("axis", 0)?,
+                    indices: t.data,
+                    shape: t.shape,
+                },
+                vec![ins[0]],
+            ))
+        }
         "Concat" => {
             if ins.is_empty() {
-                return Err("no inputs".into());
+                return Err(Refusal::Invalid("no inputs".into()));
             }
             let axis = match attr("axis") {
                 Some(AttrValue::Int(a)) => *a,
@@ -738,14 +1337,19 @@ fn resolve<'n>(
         }
         "Reshape" => {
             arity(2, 2)?;
-            if i_attr("allowzero", 0)? != 0 {
-                return Err("allowzero = 1 is not supported".into());
-            }
+            let allowzero = i_attr("allowzero", 0)? != 0;
             let shape = const_ints(ins[1])?;
             if shape.iter().filter(|&&d| d == -1).count() > 1 || shape.iter().any(|&d| d < -1) {
-                return Err(format!("bad target shape {shape:?}"));
+                return Err(format!("bad target shape {shape:?}").into());
             }
-            Ok((Op::Reshape { shape }, vec![ins[0]]))
+            if allowzero && shape.contains(&0) && shape.contains(&-1) {
+                return Err(
+                    format!("target shape {shape:?} has both 0 and −1 with allowzero = 1").into(),
+                );
+            }
+            // Without a 0 in the shape, allowzero changes nothing.
+            let allowzero = allowzero && shape.contains(&0);
+            Ok((Op::Reshape { shape, allowzero }, vec![ins[0]]))
         }
         "Unsqueeze" => {
             let axes = if opset >= 13 {
@@ -793,7 +1397,7 @@ fn resolve<'n>(
                     let mut s = p.clone();
                     s.sort_unstable();
                     if s != (0..p.len()).collect::<Vec<_>>() {
-                        return Err(format!("`perm` {v:?} is not a permutation"));
+                        return Err(format!("`perm` {v:?} is not a permutation").into());
                     }
                     Some(p)
                 }
@@ -802,9 +1406,12 @@ fn resolve<'n>(
             };
             Ok((Op::Transpose { perm }, vec![ins[0]]))
         }
-        other => Err(format!(
+        other if SHAPE_ONLY.contains(&other) => Err(Refusal::Unsupported(format!(
+            "`{other}` on float tensors is not supported (hint2 evaluates it on shapes only)"
+        ))),
+        other => Err(Refusal::Unsupported(format!(
             "operator `{other}` is not supported (hint2 runs: {})",
             SUPPORTED.join(", ")
-        )),
+        ))),
     }
 }

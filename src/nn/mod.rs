@@ -9,12 +9,16 @@
 
 pub mod adam;
 pub mod builder;
+pub mod error;
 pub mod exec;
+pub mod external;
 pub mod gemm;
 pub mod graph;
 pub mod onnx;
 pub mod ops;
+pub mod shape;
 pub mod tensor;
 
-pub use graph::{Graph, NnError};
+pub use error::{LoadError, NnError, UnsupportedNode};
+pub use graph::Graph;
 pub use tensor::Tensor;

@@ -12,6 +12,8 @@
 
 use std::fmt;
 
+pub use super::external::{ExternalRef, external_data, load_external_data};
+
 /// A decoding problem: what and where (a path of message fields).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DecodeError(pub String);
@@ -92,8 +94,12 @@ pub struct TensorProto {
     pub int64_data: Vec<i64>,
     pub double_data: Vec<f64>,
     pub raw_data: Vec<u8>,
-    /// Data kept in an external file (not supported by hint2's loader).
+    /// `data_location` = EXTERNAL: the values are in a file beside the model,
+    /// described by `external_data` (see [`external_data`]).
     pub external: bool,
+    /// The `external_data` key/value pairs (`location`, `offset`, `length`,
+    /// `checksum`), in file order.
+    pub external_data: Vec<(String, String)>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -454,14 +460,20 @@ impl TensorProto {
                 (9, 2) => t.raw_data = r.bytes()?.to_vec(),
                 (10, w) => doubles(&mut r, w, &mut t.double_data)?,
                 (13, 2) => {
-                    r.skip(2)?;
-                    t.external = true;
-                }
-                (14, 0) => {
-                    if r.varint()? == 1 {
-                        t.external = true;
+                    // StringStringEntryProto: key = 1, value = 2.
+                    let mut e = Reader::new(r.bytes()?);
+                    let (mut k, mut v) = (String::new(), String::new());
+                    while !e.done() {
+                        let (f, w) = e.key()?;
+                        match (f, w) {
+                            (1, 2) => k = e.string()?,
+                            (2, 2) => v = e.string()?,
+                            (_, w) => e.skip(w)?,
+                        }
                     }
+                    t.external_data.push((k, v));
                 }
+                (14, 0) => t.external = r.varint()? == 1,
                 (_, w) => r.skip(w)?,
             }
         }
@@ -510,15 +522,31 @@ impl TensorProto {
         Ok(v)
     }
 
-    /// The values as f32 (float or double tensors).
-    pub fn to_f32(&self) -> R<Vec<f32>> {
-        let n = self.checked_numel()?;
+    fn check_inline(&self) -> R<()> {
         if self.external {
             return bad(format!(
-                "tensor {}: external data is not supported; save the model with the weights inside",
+                "tensor {}: its data is in an external file that was not loaded (load the model with `Graph::from_onnx_file`)",
                 self.name
             ));
         }
+        Ok(())
+    }
+
+    /// The size in bytes of one element of an ONNX element type.
+    pub fn elem_size(data_type: i32) -> Option<usize> {
+        Some(match data_type {
+            2 | 3 | 9 => 1,       // uint8, int8, bool
+            4 | 5 | 10 | 16 => 2, // uint16, int16, float16, bfloat16
+            FLOAT | INT32 | 12 => 4,
+            INT64 | DOUBLE | 13 => 8,
+            _ => return None,
+        })
+    }
+
+    /// The values as f32 (float or double tensors).
+    pub fn to_f32(&self) -> R<Vec<f32>> {
+        let n = self.checked_numel()?;
+        self.check_inline()?;
         let raw = !self.raw_data.is_empty();
         let v: Vec<f32> = match self.data_type {
             FLOAT if raw => self.raw_values::<4>(n)?.map(f32::from_le_bytes).collect(),
@@ -541,6 +569,7 @@ impl TensorProto {
     /// The values as i64 (int64 or int32 tensors).
     pub fn to_i64(&self) -> R<Vec<i64>> {
         let n = self.checked_numel()?;
+        self.check_inline()?;
         let raw = !self.raw_data.is_empty();
         let v: Vec<i64> = match self.data_type {
             INT64 if raw => self.raw_values::<8>(n)?.map(i64::from_le_bytes).collect(),
@@ -824,6 +853,15 @@ impl TensorProto {
         w.string(8, &self.name);
         if !self.raw_data.is_empty() {
             w.bytes(9, &self.raw_data);
+        }
+        for (k, v) in &self.external_data {
+            let mut e = Writer::default();
+            e.string(1, k);
+            e.string(2, v);
+            w.message(13, e);
+        }
+        if self.external {
+            w.int(14, 1);
         }
         w
     }

@@ -10,6 +10,7 @@
 
 use super::gemm::{View, gemm};
 use super::graph::{Op, Unary};
+use super::shape;
 use super::tensor::{
     Tensor, broadcast_shape, broadcast_strides, for_each_broadcast, reduce_to, strides,
 };
@@ -50,6 +51,18 @@ fn mish_w(x: f32) -> f32 {
     }
 }
 
+/// erf with absolute error below 1.5e-7 (Abramowitz & Stegun 7.1.26, in f64).
+fn erf(x: f32) -> f32 {
+    let z = f64::from(x).abs();
+    let t = 1.0 / (1.0 + 0.327_591_1 * z);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let y = 1.0 - poly * (-z * z).exp();
+    (if x < 0.0 { -y } else { y }) as f32
+}
+
 #[inline]
 fn softplus(x: f32) -> f32 {
     x.max(0.0) + (-x.abs()).exp().ln_1p()
@@ -70,6 +83,7 @@ fn unary_forward(u: Unary, x: &Tensor) -> Tensor {
         Unary::Sin => x.map(f32::sin),
         Unary::Cos => x.map(f32::cos),
         Unary::Sqrt => x.map(f32::sqrt),
+        Unary::Erf => x.map(erf),
         Unary::Identity => x.clone(),
     }
 }
@@ -111,6 +125,7 @@ fn unary_backward(u: Unary, x: &Tensor, y: &Tensor, g: &Tensor) -> Tensor {
                     Unary::Sin => xv.cos(),
                     Unary::Cos => -xv.sin(),
                     Unary::Sqrt => 0.5 / yv,
+                    Unary::Erf => std::f32::consts::FRAC_2_SQRT_PI * (-xv * xv).exp(),
                     Unary::Neg | Unary::Identity => unreachable!(),
                 }
             })
@@ -282,48 +297,6 @@ fn matmul_dims(a: &Tensor, b: &Tensor) -> R<MatMulDims> {
     })
 }
 
-fn reshape_target(spec: &[i64], x: &[usize]) -> R<Vec<usize>> {
-    let total: usize = x.iter().product();
-    let mut out = Vec::with_capacity(spec.len());
-    let mut infer = None;
-    for (i, &d) in spec.iter().enumerate() {
-        match d {
-            0 => out.push(*x.get(i).ok_or_else(|| {
-                format!(
-                    "shape {spec:?}: 0 at axis {i} but the input has rank {}",
-                    x.len()
-                )
-            })?),
-            -1 => {
-                infer = Some(i);
-                out.push(1);
-            }
-            d if d < -1 => {
-                return Err(format!(
-                    "shape {spec:?}: negative dimension {d} at axis {i}"
-                ));
-            }
-            d => {
-                out.push(usize::try_from(d).map_err(|_| {
-                    format!("shape {spec:?}: dimension {d} at axis {i} is too large")
-                })?)
-            }
-        }
-    }
-    let Some(known) = out.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) else {
-        return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));
-    };
-    if let Some(i) = infer {
-        if known == 0 || total % known != 0 {
-            return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));
-        }
-        out[i] = total / known;
-    } else if known != total {
-        return Err(format!("cannot reshape {} to {spec:?}", shape_str(x)));
-    }
-    Ok(out)
-}
-
 fn transpose(x: &Tensor, perm: &[usize]) -> Tensor {
     let out: Vec<usize> = perm.iter().map(|&p| x.shape[p]).collect();
     let xs = strides(&x.shape);
@@ -345,40 +318,9 @@ fn default_perm(rank: usize, perm: &Option<Vec<usize>>) -> R<Vec<usize>> {
 /// The output shape of a shape-only op (Reshape, Unsqueeze, Squeeze, Flatten).
 fn view_shape(op: &Op, x: &[usize]) -> R<Vec<usize>> {
     match op {
-        Op::Reshape { shape } => reshape_target(shape, x),
-        Op::Unsqueeze { axes } => {
-            let r = x.len() + axes.len();
-            let mut ax: Vec<usize> = axes.iter().map(|&a| axis(a, r)).collect::<R<_>>()?;
-            ax.sort_unstable();
-            if ax.windows(2).any(|w| w[0] == w[1]) {
-                return Err(format!("repeated axes {axes:?}"));
-            }
-            let mut out = Vec::with_capacity(r);
-            let mut it = x.iter();
-            for i in 0..r {
-                if ax.contains(&i) {
-                    out.push(1);
-                } else {
-                    out.push(*it.next().unwrap());
-                }
-            }
-            Ok(out)
-        }
-        Op::Squeeze { axes } => {
-            let ax: Vec<usize> = match axes {
-                Some(a) => a.iter().map(|&a| axis(a, x.len())).collect::<R<_>>()?,
-                None => (0..x.len()).filter(|&i| x[i] == 1).collect(),
-            };
-            for &a in &ax {
-                if x[a] != 1 {
-                    return Err(format!("cannot squeeze axis {a} of size {}", x[a]));
-                }
-            }
-            Ok((0..x.len())
-                .filter(|i| !ax.contains(i))
-                .map(|i| x[i])
-                .collect())
-        }
+        Op::Reshape { shape, allowzero } => shape::reshape_dims(shape, x, *allowzero),
+        Op::Unsqueeze { axes } => shape::unsqueeze_dims(x, axes),
+        Op::Squeeze { axes } => shape::squeeze_dims(x, axes.as_deref()),
         Op::Flatten { axis: a } => {
             let r = x.len() as i64;
             let a = if *a < 0 { a + r } else { *a };
@@ -497,6 +439,75 @@ pub fn forward(op: &Op, ins: &[&Tensor]) -> R<Tensor> {
             let p = default_perm(ins[0].rank(), perm)?;
             Ok(transpose(ins[0], &p))
         }
+        Op::Expand { shape } => {
+            let x = ins[0];
+            let out = shape::expand_dims(&x.shape, shape)?;
+            if out == x.shape {
+                return Ok(x.clone());
+            }
+            let sa = broadcast_strides(&x.shape, &out);
+            let zero = vec![0; out.len()];
+            let mut d = vec![0.0; out.iter().product()];
+            for_each_broadcast(&out, &sa, &zero, |k, i, _| d[k] = x.data[i]);
+            Ok(Tensor::new(out, d))
+        }
+        Op::Slice { .. } | Op::Gather { .. } => {
+            let (out, offs) = selection(op, &ins[0].shape)?;
+            let d = offs.iter().map(|&o| ins[0].data[o]).collect();
+            Ok(Tensor::new(out, d))
+        }
+        Op::Constant { value } => Ok(value.clone()),
+        Op::ShapeDependent => Err("a shape-dependent step was run without its input shapes".into()),
+    }
+}
+
+/// For Slice and Gather: the output shape and, per output element, the
+/// offset of the input element it copies.
+fn selection(op: &Op, x: &[usize]) -> R<(Vec<usize>, Vec<usize>)> {
+    match op {
+        Op::Slice {
+            starts,
+            ends,
+            axes,
+            steps,
+        } => {
+            let sel = shape::slice_plan(x, starts, ends, axes.as_deref(), steps.as_deref())?;
+            let n: usize = x.iter().product();
+            let offs = shape::gather_axes(&(0..n).collect::<Vec<usize>>(), x, &sel);
+            Ok((sel.iter().map(Vec::len).collect(), offs))
+        }
+        Op::Gather {
+            axis: a,
+            indices,
+            shape: ishape,
+        } => {
+            let ax = axis(*a, x.len())?;
+            let dim = x[ax] as i64;
+            let mut ids = Vec::with_capacity(indices.len());
+            for &i in indices {
+                let j = if i < 0 { i + dim } else { i };
+                if j < 0 || j >= dim {
+                    return Err(format!(
+                        "index {i} is out of range for axis {ax} of size {dim}"
+                    ));
+                }
+                ids.push(j as usize);
+            }
+            let mut out = x[..ax].to_vec();
+            out.extend(ishape);
+            out.extend(&x[ax + 1..]);
+            let outer: usize = x[..ax].iter().product();
+            let inner: usize = x[ax + 1..].iter().product();
+            let mut offs = Vec::with_capacity(outer * ids.len() * inner);
+            for o in 0..outer {
+                for &j in &ids {
+                    let base = (o * x[ax] + j) * inner;
+                    offs.extend(base..base + inner);
+                }
+            }
+            Ok((out, offs))
+        }
+        _ => unreachable!(),
     }
 }
 
@@ -653,5 +664,15 @@ pub fn backward(
             }
             vec![need[0].then(|| transpose(g, &inv))]
         }
+        Op::Expand { .. } => vec![need[0].then(|| reduce_to(g, &ins[0].shape))],
+        Op::Slice { .. } | Op::Gather { .. } => vec![need[0].then(|| {
+            let (_, offs) = selection(op, &ins[0].shape).expect("checked in forward");
+            let mut gx = Tensor::zeros(&ins[0].shape);
+            for (&o, &v) in offs.iter().zip(&g.data) {
+                gx.data[o] += v;
+            }
+            gx
+        })],
+        Op::Constant { .. } | Op::ShapeDependent => vec![None; ins.len()],
     }
 }

@@ -31,13 +31,7 @@ pub fn policy(obs_h: usize, s: usize, h: usize, a: usize, sizes: &Sizes, rng: &m
     dims.extend(&sizes.policy_hidden);
     dims.push(h * a);
     let y = b.mlp(x, &dims, Unary::Mish, "net", rng);
-    let noise = b.op(
-        Op::Reshape {
-            shape: vec![-1, h as i64, a as i64],
-        },
-        &[y],
-        "unflatten",
-    );
+    let noise = b.op(Op::reshape(vec![-1, h as i64, a as i64]), &[y], "unflatten");
     b.output("noise", noise, &[None, Some(h), Some(a)]);
     b.finish()
 }
@@ -55,13 +49,7 @@ pub fn hi(s: usize, l: usize, c: usize, a: usize, n: usize, sizes: &Sizes, rng: 
     dims.extend(&sizes.hi_hidden);
     dims.push(n * l);
     let y = b.mlp(x, &dims, Unary::Mish, "net", rng);
-    let logits = b.op(
-        Op::Reshape {
-            shape: vec![-1, n as i64, l as i64],
-        },
-        &[y],
-        "unflatten",
-    );
+    let logits = b.op(Op::reshape(vec![-1, n as i64, l as i64]), &[y], "unflatten");
     b.output("logits", logits, &[None, Some(n), Some(l)]);
     b.finish()
 }

@@ -223,17 +223,11 @@ fn own_graphs_round_trip_and_match_onnxruntime() {
     let sample = b.input("sample", &[None, Some(16), Some(2)]);
     let t = b.input("timestep", &[None]);
     let of = b.op(Op::Flatten { axis: 1 }, &[obs], "obs_flat");
-    let sf = b.op(Op::Reshape { shape: vec![0, -1] }, &[sample], "sample_flat");
+    let sf = b.op(Op::reshape(vec![0, -1]), &[sample], "sample_flat");
     let te = b.timestep_embedding(t, 16, "temb");
     let x = b.op(Op::Concat { axis: 1 }, &[of, te, sf], "cat");
     let h = b.mlp(x, &[4 + 16 + 32, 48, 48, 32], Unary::Mish, "net", &mut rng);
-    let y = b.op(
-        Op::Reshape {
-            shape: vec![-1, 16, 2],
-        },
-        &[h],
-        "unflat",
-    );
+    let y = b.op(Op::reshape(vec![-1, 16, 2]), &[h], "unflat");
     b.output("noise", y, &[None, Some(16), Some(2)]);
     graphs.push(("policy_like".into(), b.finish()));
 
