@@ -559,13 +559,21 @@ impl Bundle {
     }
 }
 
-/// The external data files a model refers to, relative to `dir`, checked.
-// TODO(merge nn-engine): replaced by the gradient engine's validated external data.
+/// The external data files a model refers to (each once, as the model
+/// names them), after the gradient engine's checks of every reference: a
+/// relative path without `..`, inside `dir` after following links, a regular
+/// file, each tensor's range inside it.
 pub fn external_files(
-    _: &crate::nn::onnx::Model,
-    _: &Path,
+    model: &crate::nn::onnx::Model,
+    dir: &Path,
 ) -> Result<Vec<String>, crate::nn::NnError> {
-    Ok(vec![])
+    let mut files: Vec<String> = Vec::new();
+    for r in crate::nn::onnx::external_data(model, dir)? {
+        if !files.contains(&r.location) {
+            files.push(r.location);
+        }
+    }
+    Ok(files)
 }
 
 /// Is `name` a plain file name (no folder, not hidden)?
@@ -627,6 +635,14 @@ fn load_model(
     // folder, and hashed, before ONNX Runtime opens any of it.
     let refs = external_files(&model, dir).or_else(|e| bad(mf.file.clone(), e.0))?;
     for f in &refs {
+        if !plain_name(f) {
+            return bad(
+                mf.file.clone(),
+                format!(
+                    "its external data file `{f}` must be a plain file name in the bundle folder"
+                ),
+            );
+        }
         let Some(k) = mf.data.iter().position(|d| d.file == *f) else {
             return bad(
                 format!("{at}.data"),
@@ -658,7 +674,9 @@ fn load_model(
     check_session(&mf.file, &m, &ins, &outs)?;
     if gradients {
         // Same names as ONNX Runtime read (checked above), so the reorder holds.
-        m.grad = Graph::from_onnx(&model)
+        let mut model = model;
+        m.grad = crate::nn::onnx::load_external_data(&mut model, dir)
+            .and_then(|_| Graph::from_onnx(&model))
             .map_err(|e| e.0)
             .and_then(|g| {
                 if ins.iter().all(|(n, _)| g.input_index(n).is_some()) {

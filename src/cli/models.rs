@@ -234,7 +234,11 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
         let bytes = std::fs::read(src)
             .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", src.display())))?;
         let model = crate::nn::onnx::Model::decode(&bytes).map_err(|e| {
-            Failure::usage(format!("`{}`: not a valid ONNX model: {}", src.display(), e.0))
+            Failure::usage(format!(
+                "`{}`: not a valid ONNX model: {}",
+                src.display(),
+                e.0
+            ))
         })?;
         let src_dir = src
             .parent()

@@ -34,10 +34,9 @@ pub fn zoo() -> Vec<Fixture> {
         .unwrap()
         .iter()
         .map(|e| {
-            let io = hint2::npy::read_npz(
-                &std::fs::read(dir.join(e["io"].as_str().unwrap())).unwrap(),
-            )
-            .unwrap();
+            let io =
+                hint2::npy::read_npz(&std::fs::read(dir.join(e["io"].as_str().unwrap())).unwrap())
+                    .unwrap();
             let part = |prefix: &str| -> Vec<(String, Tensor)> {
                 io.iter()
                     .filter_map(|(k, t)| k.strip_prefix(prefix).map(|n| (n.to_string(), t.clone())))
@@ -75,8 +74,17 @@ fn the_zoo_covers_both_exporters_and_every_architecture() {
                 .find(|f| f.name == name && f.exporter == exporter)
                 .unwrap_or_else(|| panic!("no {name} {exporter} fixture"));
             assert!(!f.inputs.is_empty() && !f.outputs.is_empty());
+            let role = match name {
+                "hi" | "lo" => name,
+                _ => "policy",
+            };
+            assert_eq!(f.role, role, "{name} {exporter}");
             // The default exporter writes its weights beside the model.
-            assert_eq!(f.data_file.is_some(), exporter == "dynamo", "{name} {exporter}");
+            assert_eq!(
+                f.data_file.is_some(),
+                exporter == "dynamo",
+                "{name} {exporter}"
+            );
         }
     }
 }
@@ -93,7 +101,11 @@ fn every_export_runs_on_onnx_runtime_and_matches_the_reference() {
         for (name, want) in &f.outputs {
             let k = m.outputs.iter().position(|d| d.name == *name).unwrap();
             let d = max_abs(&out[k], want);
-            assert!(d <= 1e-5, "{} output {name}: max |Δ| = {d}", f.file.display());
+            assert!(
+                d <= 1e-5,
+                "{} output {name}: max |Δ| = {d}",
+                f.file.display()
+            );
         }
     }
 }
@@ -183,6 +195,9 @@ fn exported_models_form_bundles_that_hint2_runs() {
             let b = Bundle::load(&dir).unwrap_or_else(|e| panic!("{tag}: {e}"));
             assert_eq!(b.manifest.pred_horizon, 16);
             assert_eq!(b.manifest.hi_segments, 2);
+            // Both exporters' world models run on the gradient engine too.
+            assert!(b.hi.grad.is_ok(), "{tag}: {:?}", b.hi.grad.as_ref().err());
+            assert!(b.lo.grad.is_ok(), "{tag}: {:?}", b.lo.grad.as_ref().err());
             // The dynamo exports keep their weights in external data files,
             // listed and hashed in the manifest.
             let listed = b.manifest.models.policy.data.len();
@@ -257,4 +272,221 @@ fn model_run_writes_every_output() {
     );
     assert_eq!(code, 2);
     assert!(err.contains("needs the input `obs`"), "{err}");
+}
+
+/// Rewrites one model file of a bundle with `edit` applied to its decoded
+/// ONNX, and the manifest's hash with it.
+fn edit_model(dir: &Path, which: &str, edit: impl Fn(&mut hint2::nn::onnx::Model)) {
+    let file = dir.join(format!("{which}.onnx"));
+    let mut m = hint2::nn::onnx::Model::decode(&std::fs::read(&file).unwrap()).unwrap();
+    edit(&mut m);
+    let bytes = m.encode();
+    std::fs::write(&file, &bytes).unwrap();
+    set_manifest(dir, |v| {
+        v["models"][which]["sha256"] = json!(hint2::bundle::sha256_hex(&bytes))
+    });
+}
+
+fn set_manifest(dir: &Path, edit: impl Fn(&mut Value)) {
+    let p = dir.join("manifest.json");
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+}
+
+/// Every external-data reference of the first external tensor: `location` := `to`.
+fn relocate(m: &mut hint2::nn::onnx::Model, to: &str) {
+    for t in m.graph.initializers.iter_mut().filter(|t| t.external) {
+        for (k, v) in &mut t.external_data {
+            if k == "location" {
+                *v = to.to_string();
+            }
+        }
+    }
+}
+
+/// Bad exports in a bundle: each refused by `Bundle::load` and by `hint2
+/// bundle check` (exit 2), with a message naming the file and the problem.
+#[test]
+fn bad_exports_are_refused_naming_the_file() {
+    let z = zoo();
+    let good = new_bundle(
+        "bad-good",
+        &fixture(&z, "unet", "dynamo").file,
+        &fixture(&z, "hi", "dynamo").file,
+        &fixture(&z, "lo", "dynamo").file,
+    );
+    type Edit = Box<dyn Fn(&Path)>;
+    let cases: Vec<(&str, Edit, &[&str])> = vec![
+        (
+            "external data outside the folder",
+            Box::new(|d: &Path| {
+                std::fs::copy(
+                    d.join("hi.dynamo.onnx.data"),
+                    d.join("../hi.dynamo.onnx.data"),
+                )
+                .unwrap();
+                edit_model(d, "hi", |m| relocate(m, "../hi.dynamo.onnx.data"));
+            }),
+            &["hi.onnx", "contains `..`"],
+        ),
+        (
+            "external data through a link out of the folder",
+            Box::new(|d: &Path| {
+                std::fs::copy(d.join("lo.dynamo.onnx.data"), d.join("../outside.data")).unwrap();
+                std::os::unix::fs::symlink(d.join("../outside.data"), d.join("link.data")).unwrap();
+                edit_model(d, "lo", |m| relocate(m, "link.data"));
+            }),
+            &["lo.onnx", "outside the model's folder"],
+        ),
+        (
+            "missing .onnx.data",
+            Box::new(|d: &Path| std::fs::remove_file(d.join("hi.dynamo.onnx.data")).unwrap()),
+            &["hi.onnx", "hi.dynamo.onnx.data", "is missing"],
+        ),
+        (
+            "truncated data file",
+            Box::new(|d: &Path| {
+                let f = d.join("lo.dynamo.onnx.data");
+                let b = std::fs::read(&f).unwrap();
+                std::fs::write(&f, &b[..b.len() / 2]).unwrap();
+                let sha = hint2::bundle::sha256_hex(&b[..b.len() / 2]);
+                set_manifest(d, |v| v["models"]["lo"]["data"][0]["sha256"] = json!(sha));
+            }),
+            &["lo.onnx", "lo.dynamo.onnx.data", "is truncated"],
+        ),
+        (
+            "changed data file",
+            Box::new(|d: &Path| {
+                let f = d.join("unet.dynamo.onnx.data");
+                let mut b = std::fs::read(&f).unwrap();
+                b[100] ^= 1;
+                std::fs::write(&f, b).unwrap();
+            }),
+            &["unet.dynamo.onnx.data", "SHA-256"],
+        ),
+        (
+            "data file not in the manifest",
+            Box::new(|d: &Path| set_manifest(d, |v| v["models"]["hi"]["data"] = json!([]))),
+            &["hi.onnx", "hi.dynamo.onnx.data", "does not list"],
+        ),
+        (
+            "an operator ONNX Runtime rejects",
+            Box::new(|d: &Path| {
+                edit_model(d, "lo", |m| m.graph.nodes[1].op_type = "NoSuchOp".into())
+            }),
+            &["lo.onnx", "ONNX Runtime rejected the model", "NoSuchOp"],
+        ),
+    ];
+    for (what, edit, expect) in cases {
+        let d = tempdir(&format!("exports-bad-{}", what.replace(' ', "-")));
+        let b = d.join("bundle");
+        copy_dir(&good, &b);
+        edit(&b);
+        let e = Bundle::load(&b).expect_err(what).to_string();
+        for x in expect {
+            assert!(e.contains(x), "{what}: `{x}` not in: {e}");
+        }
+        let (code, _, err) = run("hint2", &["bundle", "check", &path_str(&b)]);
+        assert_eq!(code, 2, "{what}");
+        assert!(err.contains(expect[expect.len() - 1]), "{what}: {err}");
+    }
+}
+
+/// A world model the gradient engine cannot run still serves selection and
+/// the baselines on ONNX Runtime; the uses that need its gradients refuse
+/// it, naming the node.
+#[test]
+fn a_world_model_without_gradients_serves_selection_only() {
+    let z = zoo();
+    let good = new_bundle(
+        "nograd",
+        &fixture(&z, "mlp_policy", "torchscript").file,
+        &fixture(&z, "hi", "torchscript").file,
+        &fixture(&z, "lo", "torchscript").file,
+    );
+    // Softsign: an ONNX operator ONNX Runtime runs and the gradient engine does not.
+    let swap = |m: &mut hint2::nn::onnx::Model| {
+        let n = m
+            .graph
+            .nodes
+            .iter_mut()
+            .find(|n| n.op_type == "Tanh")
+            .unwrap();
+        n.op_type = "Softsign".into();
+    };
+    edit_model(&good, "hi", swap);
+    edit_model(&good, "lo", swap);
+    let b = Bundle::load(&good).unwrap();
+    let why = b.hi.grad.as_ref().unwrap_err();
+    assert!(why.contains("Softsign"), "{why}");
+    let (code, out, err) = run("hint2", &["bundle", "check", &path_str(&good)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("no gradients") && out.contains("Softsign"),
+        "{out}"
+    );
+    let d = tempdir("exports-nograd-specs");
+    let compile = |spec: &str| {
+        let art = d.join(format!("{spec}.json"));
+        let (code, _, err) = run(
+            "hint2c",
+            &[
+                "compile",
+                &path_str(&root().join(format!("specs/toy-squares/{spec}.spec"))),
+                "--env",
+                &path_str(&root().join("specs/toy-squares/env.json")),
+                "-o",
+                &path_str(&art),
+            ],
+        );
+        assert_eq!(code, 0, "{err}");
+        path_str(&art)
+    };
+    let (chain, rich) = (compile("chain-2"), compile("rich"));
+    let bundle = path_str(&good);
+    let go = |art: &str, extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "--artifact",
+            art,
+            "--bundle",
+            &bundle,
+            "--episodes",
+            "1",
+            "--max-steps",
+            "8",
+            "--candidates",
+            "4",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        run("hint2", &args)
+    };
+    // Selection on a spec without low-level atoms: ONNX Runtime only.
+    let (code, _, err) = go(&chain, &[]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = go(&rich, &["--guide", "stl-gpc"]);
+    assert_eq!(code, 0, "{err}");
+    // Gradient mode needs ∇ log J through hi; safety needs lo's gradients.
+    let (code, _, err) = go(&chain, &["--mode", "gradient"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--mode gradient") && err.contains("Softsign"),
+        "{err}"
+    );
+    let (code, _, err) = go(&rich, &[]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("low-level atoms") && err.contains("Softsign"),
+        "{err}"
+    );
 }
