@@ -172,3 +172,19 @@ pub fn artifact(data: &[u8]) {
     let _ = a.score_grad(a.automaton.initial, &ells);
     let _ = a.to_json();
 }
+
+/// Any bytes as a `.npy` file and as an `.npz` archive: reading never
+/// panics, and what reads writes back to an equal tensor.
+pub fn npy(data: &[u8]) {
+    if let Ok(t) = crate::npy::read_npy(data) {
+        let back = crate::npy::read_npy(&crate::npy::write_npy(&t)).expect("own output reads");
+        assert_eq!(back.shape, t.shape);
+        assert!(
+            back.data
+                .iter()
+                .zip(&t.data)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+    let _ = crate::npy::read_npz(data);
+}

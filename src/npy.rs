@@ -244,7 +244,7 @@ mod tests {
             b
         };
         let huge = raw(
-            "{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999, 99999999999), }",
+            "{'descr': '<f4', 'fortran_order': False, 'shape': (1000000, 1000000), }",
             &[0; 16],
         );
         let e = read_npy(&huge).unwrap_err().0;

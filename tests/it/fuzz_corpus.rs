@@ -83,6 +83,10 @@ fn onnx_target_holds_on_mutated_models() {
         })
         .collect();
     files.push((small_graph(), 2000));
+    // Real TorchScript exports: their Shape/Gather chains exercise the shape programs.
+    for f in ["hi.ts.onnx", "lo.ts.onnx", "mlp_policy.ts.onnx"] {
+        files.push((std::fs::read(data("exports").join(f)).unwrap(), 150));
+    }
     let mut loaded = 0;
     for (bytes, n) in &files {
         hint2::fuzzing::onnx(bytes);
@@ -95,6 +99,26 @@ fn onnx_target_holds_on_mutated_models() {
     assert!(loaded > 100, "some mutants still load and run: {loaded}");
 }
 
+/// The `npy` target on mutations of `.npy` files and `.npz` archives (the
+/// export fixtures' reference data).
+#[test]
+fn npy_target_holds_on_mutated_files() {
+    let mut rng = Rng(0x5eed_1234_abcd_0001);
+    let npz = std::fs::read(data("exports").join("hi.ts.io.npz")).unwrap();
+    let arrays = hint2::npy::read_npz(&npz).unwrap();
+    let npy = hint2::npy::write_npy(&arrays[0].1);
+    let mut read = 0;
+    for (bytes, n) in [(&npy, 3000), (&npz, 1000)] {
+        hint2::fuzzing::npy(bytes);
+        for _ in 0..n {
+            let m = mutate(bytes, &mut rng);
+            read += usize::from(hint2::npy::read_npy(&m).is_ok());
+            hint2::fuzzing::npy(&m);
+        }
+    }
+    assert!(read > 50, "some mutants still read: {read}");
+}
+
 /// Inputs the fuzzers found (`tests/data/fuzz/<target>/`), replayed.
 #[test]
 fn fuzzer_findings_stay_fixed() {
@@ -102,6 +126,7 @@ fn fuzzer_findings_stay_fixed() {
     for (target, body) in [
         ("onnx", hint2::fuzzing::onnx as fn(&[u8])),
         ("artifact", hint2::fuzzing::artifact),
+        ("npy", hint2::fuzzing::npy),
     ] {
         let dir = data(&format!("fuzz/{target}"));
         let Ok(entries) = std::fs::read_dir(&dir) else {
