@@ -490,3 +490,94 @@ fn a_world_model_without_gradients_serves_selection_only() {
         "{err}"
     );
 }
+
+/// `hint2 bundle new` refuses bad arguments before writing anything.
+#[test]
+fn bundle_new_refuses_bad_arguments() {
+    let z = zoo();
+    let d = tempdir("exports-new-bad");
+    let stats = toy_stats(&d);
+    let env = path_str(&root().join("specs/toy-squares/env.json"));
+    let (p, h, l) = (
+        path_str(&fixture(&z, "unet", "torchscript").file),
+        path_str(&fixture(&z, "hi", "torchscript").file),
+        path_str(&fixture(&z, "lo", "torchscript").file),
+    );
+    let new = |policy: &str, stats: &str, out: &Path| {
+        run(
+            "hint2",
+            &[
+                "bundle",
+                "new",
+                "--env",
+                &env,
+                "--policy",
+                policy,
+                "--hi",
+                &h,
+                "--lo",
+                &l,
+                "--stats",
+                stats,
+                "--out",
+                &path_str(out),
+            ],
+        )
+    };
+    // An existing, non-empty folder (here: the fixtures' own) is not written into.
+    let before = std::fs::read_dir(data("exports")).unwrap().count();
+    let (code, _, err) = new(&p, &path_str(&stats), &data("exports"));
+    assert_eq!(code, 2);
+    assert!(err.contains("exists and is not an empty folder"), "{err}");
+    assert_eq!(std::fs::read_dir(data("exports")).unwrap().count(), before);
+    // A model that is not a policy: the missing contract input is named.
+    let out = d.join("b1");
+    let (code, _, err) = new(&h, &path_str(&stats), &out);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("has no input `obs`") && err.contains("state, label, actions"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // Bad statistics.
+    let bad = d.join("bad-stats.json");
+    std::fs::write(
+        &bad,
+        r#"{"normalization": {"state": {"min": [0], "max": [1]}}}"#,
+    )
+    .unwrap();
+    let (code, _, err) = new(&p, &path_str(&bad), &out);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("statistics file") && err.contains("missing field"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // Statistics of the wrong size: the new bundle does not load, and nothing is left behind.
+    let wrong = d.join("wrong-stats.json");
+    std::fs::write(
+        &wrong,
+        json!({"normalization": {"state": {"min": [0, 0, 0], "max": [1, 1, 1]},
+                                 "action": {"min": [0, 0], "max": [1, 1]},
+                                 "delta": {"min": [0, 0], "max": [1, 1]}}})
+        .to_string(),
+    )
+    .unwrap();
+    let (code, _, err) = new(&p, &path_str(&wrong), &out);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("does not load") && err.contains("normalization.state"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with(".hint2-bundle-")
+        })
+        .collect();
+    assert!(leftovers.is_empty(), "temporary folders left behind");
+}
