@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
-"""Time of one guided decision, and hint2's forward passes beside onnxruntime's.
+"""Time of one guided decision, and the bundle's forward passes on both engines.
 
 Usage: scripts/bench_guide.py [--bundle models/toy-squares] [--spec specs/toy-squares/rich.spec]
-                              [--decisions 200] [--out docs/results/bench-guide.json]
+                              [--decisions 200] [--threads 1] [--out docs/results/bench-guide.json]
 
 Builds the release binaries, compiles the spec, runs `hint2 bench-guide` (median
 time per decision at K = 32, split into policy sampling, high-level scoring and
-low-level steps; median forward passes), then times the same ONNX files with
-onnxruntime (CPU, one thread, from third_party/venv: the benchmark only) at the
-same batch sizes, and prints the ratios.
+low-level steps; median forward passes on ONNX Runtime), then `hint2 bench-onnx`
+on the bundle's three files and on a wider PyTorch-style MLP (ONNX Runtime beside
+hint2's gradient engine, forward and forward + input gradient, B = 1 and 32).
+Needs the `onnx` package of third_party/venv only to write the wide MLP.
 """
 import argparse
 import json
@@ -16,32 +17,8 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def ort_median(path, batch, reps=300):
-    import numpy as np
-    import onnxruntime as ort
-    so = ort.SessionOptions()
-    so.intra_op_num_threads = 1
-    so.inter_op_num_threads = 1
-    s = ort.InferenceSession(path, so, providers=["CPUExecutionProvider"])
-    rng = np.random.default_rng(7)
-    feeds = {}
-    for i in s.get_inputs():
-        shape = [batch if not isinstance(d, int) else d for d in i.shape]
-        feeds[i.name] = rng.uniform(-1, 1, size=shape).astype(np.float32)
-    for _ in range(20):
-        s.run(None, feeds)
-    ts = []
-    for _ in range(reps):
-        t = time.perf_counter()
-        s.run(None, feeds)
-        ts.append((time.perf_counter() - t) * 1000.0)
-    ts.sort()
-    return ts[len(ts) // 2]
 
 
 def write_wide_mlp(path, sizes):
@@ -71,6 +48,7 @@ def main():
     ap.add_argument("--bundle", default="models/toy-squares")
     ap.add_argument("--spec", default="specs/toy-squares/rich.spec")
     ap.add_argument("--decisions", type=int, default=200)
+    ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out")
     args = ap.parse_args()
     subprocess.run(["cargo", "build", "--release", "--locked", "-q", "--bin", "hint2", "--bin", "hint2c"], cwd=ROOT, check=True)
@@ -81,32 +59,20 @@ def main():
                         os.path.join(os.path.dirname(args.spec), "env.json"), "-o", art], cwd=ROOT, check=True)
         out = os.path.join(tmp, "bench.json")
         subprocess.run([os.path.join(exe, "hint2"), "bench-guide", "--artifact", art, "--bundle", args.bundle,
-                        "--decisions", str(args.decisions), "--json", out], cwd=ROOT, check=True)
+                        "--decisions", str(args.decisions), "--threads", str(args.threads), "--json", out], cwd=ROOT, check=True)
         with open(out) as f:
             r = json.load(f)
     k = r["candidates"]
-    fw = r["forward_median_ms"]
-    files = {m: os.path.join(ROOT, p) if not os.path.isabs(p) else p for m, p in r["files"].items()}
-    rows = [("policy", k, fw["policy_b32_ms"]), ("hi", k, fw["hi_b32_ms"]), ("lo", 1, fw["lo_b1_ms"]), ("lo", k, fw["lo_b32_ms"])]
-    comp = []
-    print("\nforward pass, median ms (one thread)   hint2     onnxruntime   ratio")
-    for m, b, ours in rows:
-        theirs = ort_median(files[m], b)
-        comp.append({"model": m, "batch": b, "hint2_ms": ours, "onnxruntime_ms": theirs, "ratio": ours / theirs})
-        print(f"  {m:<6} B={b:<3}                       {ours:8.4f}   {theirs:10.4f}   {ours / theirs:6.2f}")
-    # A wider MLP (as PyTorch exports nn.Linear + ReLU), beyond the bundle's sizes.
+    files = [os.path.join(ROOT, p) if not os.path.isabs(p) else p for p in r["files"].values()]
     with tempfile.TemporaryDirectory() as tmp:
-        wide = os.path.join(tmp, "wide_mlp.onnx")
+        # A wider MLP (as PyTorch exports nn.Linear + ReLU), beyond the bundle's sizes.
+        wide = os.path.join(tmp, "wide_mlp_95-512x4-32.onnx")
         write_wide_mlp(wide, [95, 512, 512, 512, 512, 32])
-        out = subprocess.run([os.path.join(exe, "hint2"), "bench-onnx", wide, "--batch", str(k)],
-                             cwd=ROOT, check=True, capture_output=True, text=True).stdout
-        ours = float(out.split("median ")[1].split(" ms")[0])
-        theirs = ort_median(wide, k)
-    comp.append({"model": "wide-mlp 95-512x4-32 relu", "batch": k, "hint2_ms": ours, "onnxruntime_ms": theirs,
-                 "ratio": ours / theirs})
-    print(f"  {'wide':<6} B={k:<3}                       {ours:8.4f}   {theirs:10.4f}   {ours / theirs:6.2f}"
-          "   (95-512x4-32 ReLU MLP, not in the bundle)")
-    r["forward_vs_onnxruntime"] = comp
+        out = os.path.join(tmp, "onnx.json")
+        subprocess.run([os.path.join(exe, "hint2"), "bench-onnx", *files, wide, "--batch", f"1,{k}",
+                        "--threads", str(args.threads), "--json", out], cwd=ROOT, check=True)
+        with open(out) as f:
+            r["engines"] = json.load(f)
     if args.out:
         tmp = args.out + ".tmp"
         with open(tmp, "w") as f:
