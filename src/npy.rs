@@ -31,6 +31,9 @@ fn err<T>(m: impl Into<String>) -> Result<T, NpyError> {
 
 const MAGIC: &[u8] = b"\x93NUMPY";
 
+/// numpy's largest rank (also keeps a written header within version 1's 64 KiB).
+pub const MAX_RANK: usize = 64;
+
 /// Parses one `.npy` file.
 pub fn read_npy(bytes: &[u8]) -> Result<Tensor, NpyError> {
     if bytes.len() < 10 || &bytes[..6] != MAGIC {
@@ -63,6 +66,15 @@ pub fn read_npy(bytes: &[u8]) -> Result<Tensor, NpyError> {
     let shape_text = dict_value(header, "shape")
         .ok_or_else(|| NpyError("the .npy header has no 'shape'".into()))?;
     let shape = parse_shape(shape_text)?;
+    if shape.len() > MAX_RANK {
+        return err(format!(
+            "rank {} is more than numpy's limit of {MAX_RANK}",
+            shape.len()
+        ));
+    }
+    if let Some(d) = shape.iter().find(|&&d| d > i64::MAX as usize) {
+        return err(format!("dim {d} is out of range"));
+    }
     let descr = descr.trim().trim_matches('\'').trim_matches('"');
     let (size, conv): (usize, fn(&[u8]) -> f32) = match descr {
         "<f4" => (4, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
@@ -160,14 +172,18 @@ pub fn write_npy(t: &Tensor) -> Vec<u8> {
     out
 }
 
-/// Largest member of an `.npz` archive read into memory (1 GiB).
+/// Most bytes of `.npy` data an `.npz` archive may hold in all, and most
+/// bytes of f32 values read from it (1 GiB each).
 pub const MAX_MEMBER: u64 = 1 << 30;
 
-/// Every array of an `.npz` archive, in archive order, by name (without `.npy`).
+/// Every array of an `.npz` archive, in archive order, by name (without
+/// `.npy`). The members together may unpack to at most [`MAX_MEMBER`] bytes
+/// and give at most as many bytes of f32 values.
 pub fn read_npz(bytes: &[u8]) -> Result<Vec<(String, Tensor)>, NpyError> {
     let mut z = zip::ZipArchive::new(std::io::Cursor::new(bytes))
         .map_err(|e| NpyError(format!("not an .npz (zip) archive: {e}")))?;
-    let mut out = Vec::with_capacity(z.len());
+    let mut out = Vec::with_capacity(z.len().min(1024));
+    let (mut unpacked, mut values) = (0u64, 0u64);
     for i in 0..z.len() {
         let mut f = z
             .by_index(i)
@@ -176,18 +192,32 @@ pub fn read_npz(bytes: &[u8]) -> Result<Vec<(String, Tensor)>, NpyError> {
             .name()
             .map_err(|e| NpyError(format!("member {i} of the archive: {e}")))?
             .to_string();
-        if f.size() > MAX_MEMBER {
+        let left = MAX_MEMBER - unpacked;
+        if f.size() > left {
             return err(format!(
-                "`{name}`: {} bytes is more than the limit of 1 GiB",
+                "`{name}`: {} bytes; the archive's arrays may hold 1 GiB in all",
                 f.size()
             ));
         }
-        let mut buf = Vec::with_capacity(f.size() as usize);
+        // The declared size is not trusted for the allocation.
+        let mut buf = Vec::with_capacity((f.size() as usize).min(1 << 20));
         f.by_ref()
-            .take(MAX_MEMBER + 1)
+            .take(left + 1)
             .read_to_end(&mut buf)
             .map_err(|e| NpyError(format!("`{name}`: {e}")))?;
+        unpacked += buf.len() as u64;
+        if unpacked > MAX_MEMBER {
+            return err(format!(
+                "`{name}`: the archive's arrays unpack to more than 1 GiB"
+            ));
+        }
         let t = read_npy(&buf).map_err(|e| NpyError(format!("`{name}`: {e}")))?;
+        values += 4 * t.data.len() as u64;
+        if values > MAX_MEMBER {
+            return err(format!(
+                "`{name}`: the archive's arrays hold more than 1 GiB of float32 values"
+            ));
+        }
         out.push((name.strip_suffix(".npy").unwrap_or(&name).to_string(), t));
     }
     Ok(out)

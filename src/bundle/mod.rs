@@ -567,6 +567,18 @@ pub fn external_files(
     model: &crate::nn::onnx::Model,
     dir: &Path,
 ) -> Result<Vec<String>, crate::nn::NnError> {
+    // Tensors inside subgraphs (If/Loop/Scan bodies) are not decoded, so
+    // their data files could not be checked or hashed: refuse such models.
+    if let Some(n) = model.graph.nodes.iter().find(|n| {
+        n.attributes
+            .iter()
+            .any(|a| matches!(a.value, crate::nn::onnx::AttrValue::Unsupported("a graph")))
+    }) {
+        return Err(crate::nn::NnError(format!(
+            "node `{}` ({}) has a subgraph; bundles take models without control flow (If, Loop, Scan)",
+            n.name, n.op_type
+        )));
+    }
     let mut files: Vec<String> = Vec::new();
     for r in crate::nn::onnx::external_data(model, dir)? {
         if !files.contains(&r.location) {
@@ -577,18 +589,35 @@ pub fn external_files(
 }
 
 /// Is `name` a plain file name (no folder, not hidden)?
-fn plain_name(name: &str) -> bool {
+pub fn plain_name(name: &str) -> bool {
     !name.is_empty() && !name.contains('/') && !name.contains('\\') && !name.starts_with('.')
 }
 
-/// Deterministic test inputs of the contract's shapes at batch 2: labels
-/// 0/1, timesteps whole steps in the schedule's range, the rest in [−1, 1].
+/// The batch of the dry run: the smallest size from 3 up that equals none of
+/// the contract's sizes, so that an output that follows the batch where the
+/// contract has a fixed size cannot pass by coincidence.
+pub fn probe_batch(m: &Manifest) -> usize {
+    let sizes = [
+        m.state_dim,
+        m.action_dim,
+        m.labels.len(),
+        m.obs_horizon,
+        m.pred_horizon,
+        m.hi_chunk,
+        m.hi_segments,
+    ];
+    (3..).find(|b| !sizes.contains(b)).expect("a free size")
+}
+
+/// Deterministic test inputs of the contract's shapes at [`probe_batch`]:
+/// labels 0/1, timesteps whole steps in the schedule's range, the rest in [−1, 1].
 pub fn probe_inputs(m: &Manifest, which: &str) -> Vec<Tensor> {
     let (ins, _) = m.contract(which);
+    let batch = probe_batch(m);
     let mut r = Rng::new(0x5eed);
     ins.iter()
         .map(|(name, s)| {
-            let shape: Vec<usize> = s.iter().map(|d| d.unwrap_or(2)).collect();
+            let shape: Vec<usize> = s.iter().map(|d| d.unwrap_or(batch)).collect();
             let n = shape.iter().product();
             let data = (0..n)
                 .map(|_| match *name {
@@ -657,6 +686,12 @@ fn load_model(
         check_hash(f, &data, &mf.data[k].sha256)?;
     }
     for (k, d) in mf.data.iter().enumerate() {
+        if mf.data[..k].iter().any(|e| e.file == d.file) {
+            return bad(
+                format!("{at}.data[{k}]"),
+                format!("`{}` is listed twice", d.file),
+            );
+        }
         if !refs.contains(&d.file) {
             return bad(
                 format!("{at}.data[{k}]"),
@@ -667,10 +702,8 @@ fn load_model(
     let (ins, outs) = manifest.contract(which);
     check_declared(&at, "inputs", &mf.inputs, &ins)?;
     check_declared(&at, "outputs", &mf.outputs, &outs)?;
-    let in_names: Vec<&str> = ins.iter().map(|(n, _)| *n).collect();
-    let out_names: Vec<&str> = outs.iter().map(|(n, _)| *n).collect();
-    let mut m = Model::load(&path, opts, &in_names, &out_names, None)
-        .or_else(|e| bad(mf.file.clone(), e.0))?;
+    let mut m =
+        Model::load(&path, opts, &ins, &outs, None).or_else(|e| bad(mf.file.clone(), e.0))?;
     check_session(&mf.file, &m, &ins, &outs)?;
     if gradients {
         // Same names as ONNX Runtime read (checked above), so the reorder holds.
@@ -679,10 +712,14 @@ fn load_model(
             .and_then(|_| Graph::from_onnx(&model))
             .map_err(|e| e.0)
             .and_then(|g| {
-                if ins.iter().all(|(n, _)| g.input_index(n).is_some()) {
+                let same = g.inputs.len() == ins.len()
+                    && ins.iter().all(|(n, _)| g.input_index(n).is_some())
+                    && g.outputs.len() == outs.len()
+                    && outs.iter().all(|(n, _)| g.output_index(n) == Some(0));
+                if same {
                     Ok(reorder_inputs(g, &ins))
                 } else {
-                    Err("its inputs differ from ONNX Runtime's reading".into())
+                    Err("its inputs or outputs differ from ONNX Runtime's reading".into())
                 }
             });
     }
@@ -690,17 +727,7 @@ fn load_model(
     let out = m
         .check_engines(&probe)
         .or_else(|e| bad(mf.file.clone(), format!("a test run failed: {e}")))?;
-    for ((name, shape), t) in outs.iter().zip(&out) {
-        let want: Vec<usize> = shape.iter().map(|d| d.unwrap_or(2)).collect();
-        if t.shape != want {
-            return bad(
-                mf.file.clone(),
-                format!(
-                    "output `{name}` has shape {:?} on a batch of 2; the contract needs {want:?}",
-                    t.shape
-                ),
-            );
-        }
+    for (name, t) in outs.iter().map(|(n, _)| n).zip(&out) {
         if t.data.iter().any(|x| !x.is_finite()) {
             return bad(
                 mf.file.clone(),
@@ -814,22 +841,22 @@ fn check_session(
             }
         }
     }
-    if m.ort.inputs.len() != ins.len() {
-        let extra: Vec<&str> = m
-            .ort
-            .inputs
-            .iter()
-            .filter(|d| !ins.iter().any(|(n, _)| *n == d.name))
-            .map(|d| d.name.as_str())
-            .collect();
-        return bad(
-            file.to_string(),
-            format!(
-                "inputs the contract does not have: {} (the contract has {})",
-                extra.join(", "),
-                ins.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-            ),
-        );
+    for (kind, have, want) in decls {
+        if have.len() != want.len() {
+            let extra: Vec<&str> = have
+                .iter()
+                .filter(|d| !want.iter().any(|(n, _)| *n == d.name))
+                .map(|d| d.name.as_str())
+                .collect();
+            return bad(
+                file.to_string(),
+                format!(
+                    "{kind}s the contract does not have: {} (the contract has {})",
+                    extra.join(", "),
+                    want.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                ),
+            );
+        }
     }
     Ok(())
 }

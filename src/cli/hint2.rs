@@ -116,7 +116,7 @@ enum Command {
         #[arg(long, default_value = "docs/img/toy-squares.svg")]
         figure: PathBuf,
         #[command(flatten)]
-        engine: models::EngineArgs,
+        engine: runtime::EngineArgs,
     },
     /// Benchmark one guided decision (sampling, scoring, low-level steps) and
     /// the models' forward passes.
@@ -133,7 +133,7 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
         #[command(flatten)]
-        engine: models::EngineArgs,
+        engine: runtime::EngineArgs,
     },
     /// Median forward time of ONNX files on ONNX Runtime and on hint2's
     /// gradient engine, and of the gradient engine's forward + input gradient,
@@ -157,7 +157,7 @@ enum BundleCommand {
     Check {
         dir: PathBuf,
         #[command(flatten)]
-        engine: models::EngineArgs,
+        engine: runtime::EngineArgs,
     },
 }
 

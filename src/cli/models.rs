@@ -8,31 +8,11 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::Failure;
+use super::runtime::{EngineArgs, median_ms, random_feeds};
 use crate::bundle::{self, Bundle, DataFile, Manifest, ModelFile, Normalization, SchedulerSpec};
+use crate::engine::SessionOptions;
 use crate::engine::onnxruntime::{Decl, Dim, OrtModel};
-use crate::engine::{Provider, SessionOptions};
 use crate::nn::{Graph, Tensor};
-use crate::rng::Rng;
-
-/// ONNX Runtime options shared by the commands that run models.
-#[derive(clap::Args, Clone, Copy, Debug)]
-pub struct EngineArgs {
-    /// ONNX Runtime intra-op threads.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
-    pub threads: u16,
-    /// ONNX Runtime execution provider (cuda needs `--features cuda` and a GPU build of the library).
-    #[arg(long, value_enum, default_value_t = Provider::Cpu)]
-    pub provider: Provider,
-}
-
-impl EngineArgs {
-    pub fn session(&self) -> SessionOptions {
-        SessionOptions {
-            threads: usize::from(self.threads),
-            provider: self.provider,
-        }
-    }
-}
 
 /// `stats.json` of `hint2 bundle new`: what the ONNX files do not say.
 #[derive(Debug, Deserialize)]
@@ -71,9 +51,15 @@ pub struct NewArgs {
     pub out: PathBuf,
 }
 
+/// A fixed size of a declared dim, in the manifest's range 1..=4096.
 fn fixed(d: &Decl, axis: usize, what: &str, file: &Path) -> Result<usize, Failure> {
     match d.dims.get(axis) {
-        Some(Dim::Fixed(n)) if *n > 0 => Ok(*n),
+        Some(Dim::Fixed(n)) if (1..=4096).contains(n) => Ok(*n),
+        Some(Dim::Fixed(n)) => Err(Failure::usage(format!(
+            "`{}`: {what}: dim {axis} of `{}` is {n}, not a size in 1..=4096",
+            file.display(),
+            d.name
+        ))),
         _ => Err(Failure::usage(format!(
             "`{}`: {what}: dim {axis} of `{}` {} must be a fixed size",
             file.display(),
@@ -248,6 +234,12 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::usage(format!("`{}`: {}", src.display(), e.0)))?;
         let mut data = Vec::new();
         for r in refs {
+            if !bundle::plain_name(&r) {
+                return Err(Failure::usage(format!(
+                    "`{}`: its external data file `{r}` is not a plain file name (a bundle keeps every file in one folder); export with the data beside the model",
+                    src.display()
+                )));
+            }
             if taken.contains(&r) || r == "manifest.json" || r.ends_with(".onnx") {
                 return Err(Failure::usage(format!(
                     "`{}`: its external data file `{r}` clashes with another file of the bundle; export the models with distinct names",
@@ -291,10 +283,7 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
     let b = Bundle::load(tmp.path())
         .map_err(|e| Failure::usage(format!("the new bundle does not load: {e}")))?;
     let summary = bundle_summary(&b);
-    if a.out.is_dir() {
-        std::fs::remove_dir(&a.out)
-            .map_err(|e| Failure::usage(format!("cannot replace `{}`: {e}", a.out.display())))?;
-    }
+    // rename(2) replaces an empty folder atomically.
     let kept = tmp.keep();
     std::fs::rename(&kept, &a.out).map_err(|e| {
         let _ = std::fs::remove_dir_all(&kept);
@@ -385,8 +374,25 @@ pub struct ModelRunArgs {
     pub ort: EngineArgs,
 }
 
+/// An ONNX file and the external data files it refers to (as far as they
+/// can be read: a bad reference is reported when the model loads).
+fn model_files(file: &Path) -> Vec<PathBuf> {
+    let mut out = vec![file.to_path_buf()];
+    let dir = file
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if let Ok(bytes) = std::fs::read(file)
+        && let Ok(m) = crate::nn::onnx::Model::decode(&bytes)
+        && let Ok(refs) = crate::nn::onnx::external_data(&m, dir)
+    {
+        out.extend(refs.into_iter().map(|r| r.path));
+    }
+    out
+}
+
 /// Refuses an output path that is the same file as an input.
-fn refuse_same(out: &Path, inputs: &[&Path]) -> Result<(), Failure> {
+fn refuse_same(out: &Path, inputs: &[PathBuf]) -> Result<(), Failure> {
     for i in inputs {
         if crate::fsutil::same_file(out, i) {
             return Err(Failure::usage(format!(
@@ -418,8 +424,8 @@ pub(crate) fn model_run(a: ModelRunArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::usage(format!("--input `{name}`: `{}`: {e}", path.display())))?;
         feeds.push((name.to_string(), path, t));
     }
-    let mut ins: Vec<&Path> = vec![a.file.as_path()];
-    ins.extend(feeds.iter().map(|(_, p, _)| p.as_path()));
+    let mut ins = model_files(&a.file);
+    ins.extend(feeds.iter().map(|(_, p, _)| p.clone()));
     refuse_same(&a.out, &ins)?;
     let bad = |e: &dyn std::fmt::Display| Failure::usage(format!("`{}`: {e}", a.file.display()));
     let outputs: Vec<(String, Tensor)> = match a.engine {
@@ -493,50 +499,7 @@ fn check_names(
 
 /// A model file on the gradient engine (external data from its folder).
 fn load_graph(file: &Path) -> Result<Graph, Failure> {
-    let bytes = std::fs::read(file)
-        .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", file.display())))?;
-    Graph::from_onnx_bytes(&bytes)
-        .map_err(|e| Failure::usage(format!("`{}`: {}", file.display(), e.0)))
-}
-
-/// The median of `v` (0 for none).
-pub(crate) fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
-}
-
-/// Median wall time in ms of `reps` calls of `f`.
-pub(crate) fn median_ms(reps: usize, mut f: impl FnMut()) -> f64 {
-    median(
-        (0..reps.max(1))
-            .map(|_| {
-                let t = std::time::Instant::now();
-                f();
-                t.elapsed().as_secs_f64() * 1000.0
-            })
-            .collect(),
-    )
-}
-
-/// Seeded inputs of the declared shapes, free dims = `batch`: `label`-like
-/// names get 0/1, `timestep` whole steps, the rest values in [−1, 1].
-pub(crate) fn random_feeds(decls: &[(String, Vec<Option<usize>>)], batch: usize) -> Vec<Tensor> {
-    let mut r = Rng::new(7);
-    decls
-        .iter()
-        .map(|(name, dims)| {
-            let shape: Vec<usize> = dims.iter().map(|d| d.unwrap_or(batch)).collect();
-            let n = shape.iter().product();
-            let data = (0..n)
-                .map(|_| match name.as_str() {
-                    "label" => r.below(2) as f32,
-                    "timestep" => r.below(100) as f32,
-                    _ => r.range(-1.0, 1.0) as f32,
-                })
-                .collect();
-            Tensor::new(shape, data)
-        })
-        .collect()
+    Graph::from_onnx_file(file).map_err(|e| Failure::usage(format!("`{}`: {e}", file.display())))
 }
 
 /// `hint2 bench-onnx FILE...` arguments.
@@ -600,7 +563,8 @@ pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
             .collect();
         let graph = load_graph(file);
         for &batch in &a.batch {
-            let ins = random_feeds(&decls, batch);
+            let ins = random_feeds(&decls, batch)
+                .map_err(|e| Failure::usage(format!("`{}`: {e}", file.display())))?;
             let named: Vec<(&str, &Tensor)> =
                 decls.iter().map(|(n, _)| n.as_str()).zip(&ins).collect();
             ort.run_named(&named)
@@ -611,14 +575,22 @@ pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
             let (fwd, vjp, note) = match &graph {
                 Err(f) => (None, None, f.message.clone().unwrap_or_default()),
                 Ok(g) => {
-                    let ordered: Vec<Tensor> = g
+                    let ordered: Option<Vec<Tensor>> = g
                         .inputs
                         .iter()
                         .map(|p| {
-                            let k = decls.iter().position(|(n, _)| *n == p.name).unwrap_or(0);
-                            ins[k].clone()
+                            decls
+                                .iter()
+                                .position(|(n, _)| *n == p.name)
+                                .map(|k| ins[k].clone())
                         })
                         .collect();
+                    let Some(ordered) = ordered else {
+                        return Err(Failure::usage(format!(
+                            "`{}`: the gradient engine and ONNX Runtime read different inputs",
+                            file.display()
+                        )));
+                    };
                     match g.run(ordered.clone()) {
                         Err(e) => (None, None, e.0),
                         Ok(_) => {

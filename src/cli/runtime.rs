@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::Failure;
-use super::models::EngineArgs;
 use crate::artifact::Artifact;
 use crate::bundle::Bundle;
 use crate::engine::Forward;
+use crate::engine::{Provider, SessionOptions};
 use crate::rng::Rng;
 use crate::runtime::episode::{self, Episode, Outcome};
 use crate::runtime::{Controller, Guide, Mode, Options, Timings};
@@ -769,6 +769,87 @@ pub fn crate_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
 }
 
+/// ONNX Runtime options shared by the commands that run models.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct EngineArgs {
+    /// ONNX Runtime intra-op threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub threads: u16,
+    /// ONNX Runtime execution provider (cuda needs `--features cuda` and a GPU build of the library).
+    #[arg(long, value_enum, default_value_t = Provider::Cpu)]
+    pub provider: Provider,
+}
+
+impl EngineArgs {
+    pub fn session(&self) -> SessionOptions {
+        SessionOptions {
+            threads: usize::from(self.threads),
+            provider: self.provider,
+        }
+    }
+}
+
+/// The median of `v` (0 for none).
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Median wall time in ms of `reps` calls of `f`.
+pub(crate) fn median_ms(reps: usize, mut f: impl FnMut()) -> f64 {
+    median(
+        (0..reps.max(1))
+            .map(|_| {
+                let t = std::time::Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1000.0
+            })
+            .collect(),
+    )
+}
+
+/// Most values `random_feeds` makes for one call (2^26: 256 MiB of f32).
+pub const MAX_FEED_VALUES: usize = 1 << 26;
+
+/// Seeded inputs of the declared shapes, free dims = `batch`: `label`-like
+/// names get 0/1, `timestep` whole steps, the rest values in [−1, 1]; more
+/// than [`MAX_FEED_VALUES`] in all is refused before allocating.
+pub(crate) fn random_feeds(
+    decls: &[(String, Vec<Option<usize>>)],
+    batch: usize,
+) -> Result<Vec<crate::nn::Tensor>, String> {
+    let mut r = Rng::new(7);
+    let mut total = 0usize;
+    for (name, dims) in decls {
+        let n = dims
+            .iter()
+            .try_fold(1usize, |n, d| n.checked_mul(d.unwrap_or(batch)))
+            .filter(|&n| n <= MAX_FEED_VALUES)
+            .ok_or_else(|| format!("input `{name}` {dims:?} at batch {batch} is too large (more than {MAX_FEED_VALUES} values)"))?;
+        total += n;
+        if total > MAX_FEED_VALUES {
+            return Err(format!(
+                "the inputs at batch {batch} hold more than {MAX_FEED_VALUES} values"
+            ));
+        }
+    }
+    Ok(decls
+        .iter()
+        .map(|(name, dims)| {
+            let shape: Vec<usize> = dims.iter().map(|d| d.unwrap_or(batch)).collect();
+            let n = shape.iter().product();
+            let data = (0..n)
+                .map(|_| match name.as_str() {
+                    "label" => r.below(2) as f32,
+                    "timestep" => r.below(100) as f32,
+                    _ => r.range(-1.0, 1.0) as f32,
+                })
+                .collect();
+            crate::nn::Tensor::new(shape, data)
+        })
+        .collect())
+}
+
 /// Median ms of `reps` forward passes of a bundle model on seeded inputs of
 /// its contract's shapes at `batch`.
 fn time_forward(
@@ -783,8 +864,10 @@ fn time_forward(
         .iter()
         .map(|(n, s)| (n.to_string(), s.clone()))
         .collect();
-    let feeds = super::models::random_feeds(&decls, batch);
-    super::models::median_ms(reps, || {
+    let Ok(feeds) = random_feeds(&decls, batch) else {
+        return f64::NAN;
+    };
+    median_ms(reps, || {
         let _ = std::hint::black_box(m.forward(feeds.clone()));
     })
 }
@@ -833,8 +916,7 @@ pub(crate) fn bench_guide(
                 .map_err(Failure::usage)?;
         }
     }
-    let median_of =
-        |k: usize| -> f64 { super::models::median(per.iter().map(|x| x[k]).collect()) * 1000.0 };
+    let median_of = |k: usize| -> f64 { median(per.iter().map(|x| x[k]).collect()) * 1000.0 };
     let mean = |k: usize| -> f64 {
         if per.is_empty() {
             0.0

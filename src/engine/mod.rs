@@ -47,28 +47,48 @@ pub struct Model {
     pub input_names: Vec<String>,
     /// The contract's output names, in the order results come back.
     pub output_names: Vec<String>,
+    /// The contract's output shapes (`None`: the batch), checked on every
+    /// forward pass: a model whose outputs follow the batch in another way
+    /// than the contract says fails with a message, never a wrong read.
+    pub output_shapes: Vec<Vec<Option<usize>>>,
     /// The gradient engine's graph (inputs in the contract's order), or why
     /// there is none.
     pub grad: Result<Graph, String>,
 }
 
 impl Model {
-    /// Opens `path` on ONNX Runtime and, when `gradients`, builds `graph`
-    /// from the file for the gradient engine.
+    /// Opens `path` on ONNX Runtime; `grad` is the gradient engine's graph
+    /// (or why there is none), `None` when the model is not used for gradients.
     pub fn load(
         path: &Path,
         opts: SessionOptions,
-        input_names: &[&str],
-        output_names: &[&str],
+        inputs: &[(&str, Vec<Option<usize>>)],
+        outputs: &[(&str, Vec<Option<usize>>)],
         grad: Option<Result<Graph, String>>,
     ) -> Result<Model, OrtError> {
         let ort = OrtModel::load(path, opts)?;
         Ok(Model {
             ort,
-            input_names: input_names.iter().map(|s| s.to_string()).collect(),
-            output_names: output_names.iter().map(|s| s.to_string()).collect(),
+            input_names: inputs.iter().map(|(n, _)| n.to_string()).collect(),
+            output_names: outputs.iter().map(|(n, _)| n.to_string()).collect(),
+            output_shapes: outputs.iter().map(|(_, s)| s.clone()).collect(),
             grad: grad.unwrap_or_else(|| Err("not loaded for gradients".into())),
         })
+    }
+
+    /// Do outputs computed on a batch of `batch` have the contract's shapes?
+    pub fn check_outputs(&self, batch: usize, outs: &[&Tensor]) -> Result<(), NnError> {
+        for ((name, want), t) in self.output_names.iter().zip(&self.output_shapes).zip(outs) {
+            let want: Vec<usize> = want.iter().map(|d| d.unwrap_or(batch)).collect();
+            if t.shape != want {
+                return Err(NnError(format!(
+                    "`{}`: output `{name}` has shape {:?} on a batch of {batch}; the contract needs {want:?}",
+                    self.ort.path.display(),
+                    t.shape
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// The gradient engine's graph, or an error saying why there is none.
@@ -89,7 +109,20 @@ impl Model {
         if let Ok(g) = &self.grad {
             let verdict = match g.run(probe.to_vec()) {
                 Err(e) => Err(format!("the gradient engine failed on the test batch: {e}")),
-                Ok(got) => compare(&self.output_names, &got, &want),
+                Ok(got) => {
+                    // The graph's outputs by the contract's names.
+                    let by_name: Option<Vec<Tensor>> = self
+                        .output_names
+                        .iter()
+                        .map(|n| g.output_index(n).map(|k| got[k].clone()))
+                        .collect();
+                    match by_name {
+                        None => {
+                            Err("the gradient engine does not see the contract's outputs".into())
+                        }
+                        Some(got) => compare(&self.output_names, &got, &want),
+                    }
+                }
             };
             if let Err(why) = verdict {
                 self.grad = Err(why);
@@ -112,7 +145,14 @@ impl Forward for Model {
             .ort
             .run_named(&feeds)
             .map_err(|e| NnError(format!("`{}`: {e}", self.ort.path.display())))?;
-        self.output_names
+        let batch = inputs
+            .first()
+            .and_then(|t| t.shape.first())
+            .copied()
+            .unwrap_or(1);
+        let mut out: Vec<Option<Tensor>> = out.into_iter().map(Some).collect();
+        let res = self
+            .output_names
             .iter()
             .map(|n| {
                 let k = self
@@ -121,9 +161,13 @@ impl Forward for Model {
                     .iter()
                     .position(|d| d.name == *n)
                     .ok_or_else(|| NnError(format!("the model has no output `{n}`")))?;
-                Ok(out[k].clone())
+                out[k]
+                    .take()
+                    .ok_or_else(|| NnError(format!("output `{n}` is named twice")))
             })
-            .collect()
+            .collect::<Result<Vec<Tensor>, NnError>>()?;
+        self.check_outputs(batch, &res.iter().collect::<Vec<_>>())?;
+        Ok(res)
     }
 }
 

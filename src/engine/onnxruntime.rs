@@ -93,14 +93,19 @@ pub fn environment() -> Result<&'static Environment, OrtError> {
             let path = library_path();
             let setup = format!(
                 "run `bash scripts/setup-onnxruntime.sh` (it fetches ONNX Runtime {PINNED_VERSION} from PyPI), \
-                 or set HINT2_ORT_LIB to a libonnxruntime.so of version {PINNED_VERSION} or newer"
+                 or set HINT2_ORT_LIB to a libonnxruntime.so of version 1.{} or newer ({PINNED_VERSION} is the tested one)",
+                ort::MINOR_VERSION
             );
-            if !path.is_file() {
-                return Err(OrtError(format!(
-                    "the ONNX Runtime library is missing: no file at `{}`; {setup}",
-                    path.display()
-                )));
-            }
+            // The file checked is the file loaded: an absolute, resolved path.
+            let path = match path.canonicalize() {
+                Ok(p) if p.is_file() => p,
+                _ => {
+                    return Err(OrtError(format!(
+                        "the ONNX Runtime library is missing: no file at `{}`; {setup}",
+                        path.display()
+                    )));
+                }
+            };
             let builder = ort::init_from(&path).map_err(|e| {
                 OrtError(format!(
                     "cannot load ONNX Runtime from `{}`: {e}; {setup}",

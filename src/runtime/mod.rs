@@ -192,7 +192,7 @@ impl<'a> Controller<'a> {
                 .graph()
                 .map_err(|e| format!("--mode gradient needs ∇ log J through hi.onnx: {e}"))?;
         }
-        if !artifact.atoms.is_empty() {
+        if !artifact.atoms.is_empty() && (opts.denoise_safety || opts.safety_steps > 0) {
             bundle.lo.graph().map_err(|e| {
                 format!("the spec's low-level atoms need safety gradients through lo.onnx: {e}")
             })?;
@@ -311,7 +311,9 @@ impl<'a> Controller<'a> {
         let m = self.m();
         let hi = self.bundle.hi.graph()?;
         let tape = hi.forward_tape(self.hi_inputs(chunks))?;
-        let probs = self.segment_probs(hi.outputs(&tape)[0]);
+        let logits = hi.outputs(&tape)[0];
+        self.bundle.hi.check_outputs(chunks.shape[0], &[logits])?;
+        let probs = self.segment_probs(logits);
         let (k, n, l) = (chunks.shape[0], m.hi_segments, m.labels.len());
         let mut gl = vec![0f32; k * n * l];
         for i in 0..k {
@@ -373,7 +375,9 @@ impl<'a> Controller<'a> {
             let (out, tape) = match lo {
                 Some(g) => {
                     let tape = g.forward_tape(ins)?;
-                    (g.outputs(&tape)[0].clone(), Some(tape))
+                    let out = g.outputs(&tape)[0].clone();
+                    self.bundle.lo.check_outputs(b, &[&out])?;
+                    (out, Some(tape))
                 }
                 None => (self.bundle.lo.forward(ins)?.swap_remove(0), None),
             };

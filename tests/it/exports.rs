@@ -265,6 +265,14 @@ fn model_run_writes_every_output() {
     assert_eq!(code, 2);
     assert!(err.contains("is the same file as the input"), "{err}");
     assert_eq!(std::fs::read(&victim).unwrap(), before);
+    // Nor the model's external data file.
+    let data_file = path_str(f.data_file.as_ref().unwrap());
+    let weights = std::fs::read(&data_file).unwrap();
+    same[n - 1] = &data_file;
+    let (code, _, err) = run("hint2", &same);
+    assert_eq!(code, 2);
+    assert!(err.contains("is the same file as the input"), "{err}");
+    assert_eq!(std::fs::read(&data_file).unwrap(), weights);
     // A missing input is named.
     let (code, _, err) = run(
         "hint2",
@@ -580,4 +588,84 @@ fn bundle_new_refuses_bad_arguments() {
         })
         .collect();
     assert!(leftovers.is_empty(), "temporary folders left behind");
+}
+
+/// A model whose output follows the batch where the contract has a fixed
+/// size (here lo's `delta` = state · actionᵀ, [B, B]) cannot pass the dry run
+/// by coincidence (Toy Squares' sizes are 2 and 4; the dry run uses batch 3).
+#[test]
+fn an_output_that_follows_the_batch_is_refused() {
+    use hint2::nn::onnx::{Dim, Graph as G, Model, Node, ValueInfo};
+    let z = zoo();
+    let good = new_bundle(
+        "batch-follows",
+        &fixture(&z, "mlp_policy", "torchscript").file,
+        &fixture(&z, "hi", "torchscript").file,
+        &fixture(&z, "lo", "torchscript").file,
+    );
+    let mut out = ValueInfo::float("delta", &[None, None]);
+    out.shape = Some(vec![Dim::Param("batch".into()), Dim::Param("other".into())]);
+    let m = Model {
+        ir_version: 8,
+        opsets: vec![(String::new(), 17)],
+        graph: G {
+            name: "bad_lo".into(),
+            nodes: vec![
+                Node {
+                    name: "t".into(),
+                    op_type: "Transpose".into(),
+                    inputs: vec!["action".into()],
+                    outputs: vec!["at".into()],
+                    ..Node::default()
+                },
+                Node {
+                    name: "mm".into(),
+                    op_type: "MatMul".into(),
+                    inputs: vec!["state".into(), "at".into()],
+                    outputs: vec!["delta".into()],
+                    ..Node::default()
+                },
+            ],
+            inputs: vec![
+                ValueInfo::float("state", &[None, Some(2)]),
+                ValueInfo::float("action", &[None, Some(2)]),
+            ],
+            outputs: vec![out],
+            ..G::default()
+        },
+        ..Model::default()
+    };
+    let bytes = m.encode();
+    std::fs::write(good.join("lo.onnx"), &bytes).unwrap();
+    set_manifest(&good, |v| {
+        v["models"]["lo"]["sha256"] = json!(hint2::bundle::sha256_hex(&bytes))
+    });
+    let e = Bundle::load(&good).unwrap_err().to_string();
+    assert!(
+        e.contains("lo.onnx") && e.contains("output `delta` has shape [3, 3] on a batch of 3"),
+        "{e}"
+    );
+}
+
+/// Without the ONNX Runtime library, commands that run models say what is
+/// missing and how to get it (exit 2); the compiler does not need it.
+#[test]
+fn a_missing_onnx_runtime_library_is_named() {
+    let out = std::process::Command::new(crate::common::bin("hint2"))
+        .args([
+            "bundle",
+            "check",
+            &path_str(&root().join("models/toy-squares")),
+        ])
+        .env("HINT2_ORT_LIB", "/nonexistent/libonnxruntime.so")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("ONNX Runtime library is missing")
+            && err.contains("/nonexistent/libonnxruntime.so")
+            && err.contains("scripts/setup-onnxruntime.sh"),
+        "{err}"
+    );
 }
