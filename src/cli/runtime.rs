@@ -806,10 +806,8 @@ pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), F
     if batch == 0 || reps == 0 {
         return Err(Failure::usage("--batch and --reps must be at least 1"));
     }
-    let bytes = std::fs::read(file)
-        .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", file.display())))?;
     let bad = |e: crate::nn::NnError| Failure::usage(format!("`{}`: {}", file.display(), e.0));
-    let g = crate::nn::Graph::from_onnx_bytes(&bytes).map_err(bad)?;
+    let g = crate::nn::Graph::from_onnx_file(file).map_err(|e| bad(e.into()))?;
     let ins = random_inputs(&g, batch);
     // One checked run, so that the timed ones cannot fail.
     g.run(ins.clone()).map_err(bad)?;
@@ -840,6 +838,31 @@ pub(crate) fn bench_onnx(file: &Path, batch: usize, reps: usize) -> Result<(), F
     println!(
         "  forward + gradient w.r.t. the inputs: median {gms:.4} ms ({:.2}x the forward)",
         gms / ms
+    );
+    // The same through packed weights (what guidance uses).
+    let f = crate::nn::FrozenGraph::new(g);
+    let fms = median_ms(reps, || {
+        let _ = std::hint::black_box(f.run(ins.clone()));
+    });
+    let fgms = median_ms(reps, || {
+        let Ok(tape) = f.forward_tape(ins.clone()) else {
+            return;
+        };
+        let og = f
+            .outputs(&tape)
+            .iter()
+            .map(|o| {
+                Some(crate::nn::Tensor::new(
+                    o.shape.clone(),
+                    vec![1.0; o.data.len()],
+                ))
+            })
+            .collect();
+        std::hint::black_box(f.backward(&tape, og, &want, false));
+    });
+    println!(
+        "  frozen ({} packed weights): forward median {fms:.4} ms, forward + gradient w.r.t. the inputs median {fgms:.4} ms",
+        f.num_packed()
     );
     Ok(())
 }

@@ -21,7 +21,7 @@
 use std::sync::{Arc, Mutex};
 
 use super::graph::{Graph, NnError, Op};
-use super::ops;
+use super::ops::{self, WeightPack};
 use super::shape::{self, IntTensor, Src};
 use super::tensor::Tensor;
 
@@ -137,6 +137,27 @@ impl Graph {
 
     /// Runs the graph and keeps every value.
     pub fn forward_tape(&self, inputs: Vec<Tensor>) -> Result<Tape, NnError> {
+        self.forward_with(inputs, None)
+    }
+
+    /// One step forward, through its packed weight when there is one.
+    fn step_forward(
+        &self,
+        op: &Op,
+        ins: &[&Tensor],
+        pack: Option<&WeightPack>,
+    ) -> Result<Tensor, String> {
+        match pack {
+            Some(p) => ops::forward_packed(op, ins, p),
+            None => ops::forward(op, ins),
+        }
+    }
+
+    fn forward_with(
+        &self,
+        inputs: Vec<Tensor>,
+        packs: Option<&[Option<WeightPack>]>,
+    ) -> Result<Tape, NnError> {
         self.check_inputs(&inputs)?;
         let mut tape = Tape {
             inputs,
@@ -148,7 +169,7 @@ impl Graph {
             match self.spec_cache.get(&key) {
                 Some(ops) => tape.ops = Some(ops),
                 None => {
-                    let ops = self.specialize_run(&mut tape)?;
+                    let ops = self.specialize_run(&mut tape, packs)?;
                     self.spec_cache.put(key, ops.clone());
                     tape.ops = Some(ops);
                     return Ok(tape);
@@ -159,7 +180,10 @@ impl Graph {
             let s = &self.steps[k];
             let op = self.op_of(&tape, k);
             let ins: Vec<&Tensor> = s.inputs.iter().map(|&i| self.value(&tape, i)).collect();
-            let y = ops::forward(op, &ins).map_err(|e| self.step_error(op, k, e))?;
+            let pack = packs.and_then(|p| p[k].as_ref());
+            let y = self
+                .step_forward(op, &ins, pack)
+                .map_err(|e| self.step_error(op, k, e))?;
             tape.steps.push(y);
         }
         Ok(tape)
@@ -168,7 +192,11 @@ impl Graph {
     /// The forward pass of a first run on new input shapes: evaluates the
     /// shape program as its values become available and resolves the
     /// shape-dependent steps; returns the resolved ops.
-    fn specialize_run(&self, tape: &mut Tape) -> Result<Arc<[Op]>, NnError> {
+    fn specialize_run(
+        &self,
+        tape: &mut Tape,
+        packs: Option<&[Option<WeightPack>]>,
+    ) -> Result<Arc<[Op]>, NnError> {
         let p = &self.shape_program;
         let mut ops: Vec<Op> = self.steps.iter().map(|s| s.op.clone()).collect();
         let mut vals: Vec<Option<IntTensor>> = vec![None; p.nodes.len()];
@@ -216,7 +244,10 @@ impl Graph {
             }
             let s = &self.steps[k];
             let ins: Vec<&Tensor> = s.inputs.iter().map(|&i| self.value(tape, i)).collect();
-            let y = ops::forward(&ops[k], &ins).map_err(|e| self.step_error(&ops[k], k, e))?;
+            let pack = packs.and_then(|p| p[k].as_ref());
+            let y = self
+                .step_forward(&ops[k], &ins, pack)
+                .map_err(|e| self.step_error(&ops[k], k, e))?;
             tape.steps.push(y);
         }
         Ok(ops.into())
@@ -246,6 +277,17 @@ impl Graph {
         out_grads: Vec<Option<Tensor>>,
         want_inputs: &[bool],
         want_params: bool,
+    ) -> Grads {
+        self.backward_with(tape, out_grads, want_inputs, want_params, None)
+    }
+
+    fn backward_with(
+        &self,
+        tape: &Tape,
+        out_grads: Vec<Option<Tensor>>,
+        want_inputs: &[bool],
+        want_params: bool,
+        packs: Option<&[Option<WeightPack>]>,
     ) -> Grads {
         let ni = self.inputs.len();
         let np = self.params.len();
@@ -283,7 +325,11 @@ impl Graph {
             let s = &self.steps[k];
             let need: Vec<bool> = s.inputs.iter().map(|&i| live[i]).collect();
             let ins: Vec<&Tensor> = s.inputs.iter().map(|&i| self.value(tape, i)).collect();
-            let gi = ops::backward(self.op_of(tape, k), &ins, &tape.steps[k], &g, &need);
+            let op = self.op_of(tape, k);
+            let gi = match packs.and_then(|p| p[k].as_ref()) {
+                Some(p) => ops::backward_packed(op, &ins, &tape.steps[k], &g, &need, p),
+                None => ops::backward(op, &ins, &tape.steps[k], &g, &need),
+            };
             for (&i, gt) in s.inputs.iter().zip(gi) {
                 if let Some(gt) = gt {
                     match grads[i].as_mut() {
@@ -315,5 +361,81 @@ impl Graph {
             })
             .collect();
         Grads { inputs, params }
+    }
+}
+
+/// A graph whose parameters are fixed, with the weight of every Gemm and
+/// MatMul step packed once for the matrix kernels (twice: op(B) for the
+/// forward, op(B)ᵀ for the gradient of the input), which is what guidance
+/// runs: the same results as the graph's own methods up to the order of
+/// the sums, faster at every batch size. It owns the graph and hands out
+/// only `&Graph` (by `Deref`), so the packs cannot go stale; training keeps
+/// using [`Graph`] itself. Cost: one copy of each packed weight, twice.
+#[derive(Clone, Debug)]
+pub struct FrozenGraph {
+    graph: Graph,
+    packs: Vec<Option<WeightPack>>,
+}
+
+impl FrozenGraph {
+    pub fn new(graph: Graph) -> FrozenGraph {
+        let first = graph.first_step_slot();
+        let ni = graph.inputs.len();
+        let packs = graph
+            .steps
+            .iter()
+            .map(|s| {
+                let &b = s.inputs.get(1)?;
+                if b < ni || b >= first {
+                    return None; // not a parameter
+                }
+                WeightPack::new(&s.op, &graph.params[b - ni].tensor)
+            })
+            .collect();
+        FrozenGraph { graph, packs }
+    }
+
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    pub fn into_graph(self) -> Graph {
+        self.graph
+    }
+
+    /// How many steps run through packed weights.
+    pub fn num_packed(&self) -> usize {
+        self.packs.iter().filter(|p| p.is_some()).count()
+    }
+
+    /// [`Graph::forward_tape`] through the packed weights.
+    pub fn forward_tape(&self, inputs: Vec<Tensor>) -> Result<Tape, NnError> {
+        self.graph.forward_with(inputs, Some(&self.packs))
+    }
+
+    /// [`Graph::run`] through the packed weights.
+    pub fn run(&self, inputs: Vec<Tensor>) -> Result<Vec<Tensor>, NnError> {
+        let tape = self.forward_tape(inputs)?;
+        Ok(self.graph.outputs(&tape).into_iter().cloned().collect())
+    }
+
+    /// [`Graph::backward`] through the packed weights.
+    pub fn backward(
+        &self,
+        tape: &Tape,
+        out_grads: Vec<Option<Tensor>>,
+        want_inputs: &[bool],
+        want_params: bool,
+    ) -> Grads {
+        self.graph
+            .backward_with(tape, out_grads, want_inputs, want_params, Some(&self.packs))
+    }
+}
+
+impl std::ops::Deref for FrozenGraph {
+    type Target = Graph;
+
+    fn deref(&self) -> &Graph {
+        &self.graph
     }
 }

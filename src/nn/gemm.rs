@@ -1,6 +1,11 @@
 //! Matrix products for the interpreter: C = α·op(A)·op(B) + β·C on row-major
-//! f32 slices with arbitrary strides (so transposes cost nothing), through the
-//! `matrixmultiply` crate (BLIS-style packing and SIMD kernels, one thread).
+//! f32 slices with arbitrary strides (so transposes cost nothing). On a CPU
+//! with AVX-512, the two layouts of an MLP's passes (A's rows contiguous, and
+//! B's rows or B's columns contiguous) run hint2's own kernels
+//! (`simd.rs`: no packing, one thread); every other case, and every other
+//! CPU, goes through the `matrixmultiply` crate (BLIS-style packing and SIMD
+//! kernels, one thread). The choice depends only on the layout and the CPU,
+//! so one machine always computes the same bits.
 
 /// A matrix view: element (i, j) is at `i * rs + j * cs`.
 #[derive(Clone, Copy, Debug)]
@@ -59,6 +64,43 @@ pub fn gemm(alpha: f32, a: &[f32], av: View, b: &[f32], bv: View, beta: f32, c: 
         }
         return;
     }
+    #[cfg(all(target_arch = "x86_64", hint2_avx512))]
+    if super::simd::available() && av.cs == 1 && (bv.cs == 1 || bv.rs == 1) {
+        // SAFETY: the asserts above bound every index as below; the kernels
+        // read a[i*rs + p] and b along its rows or columns, write c[i*n + j].
+        unsafe {
+            if bv.cs == 1 {
+                super::simd::nn(
+                    m,
+                    n,
+                    k,
+                    alpha,
+                    a.as_ptr(),
+                    av.rs,
+                    b.as_ptr(),
+                    bv.rs,
+                    beta,
+                    c.as_mut_ptr(),
+                    n,
+                );
+            } else {
+                super::simd::nt(
+                    m,
+                    n,
+                    k,
+                    alpha,
+                    a.as_ptr(),
+                    av.rs,
+                    b.as_ptr(),
+                    bv.cs,
+                    beta,
+                    c.as_mut_ptr(),
+                    n,
+                );
+            }
+        }
+        return;
+    }
     // SAFETY: the asserts above keep every index the kernel touches inside
     // the slices: a reads i*rs + j*cs < span(av) ≤ a.len(), likewise b, and c
     // writes i*n + j < m*n ≤ c.len().
@@ -79,6 +121,74 @@ pub fn gemm(alpha: f32, a: &[f32], av: View, b: &[f32], bv: View, beta: f32, c: 
             n as isize,
             1,
         );
+    }
+}
+
+/// A constant right operand packed once for the kernels (panels of
+/// contiguous rows), so that each product streams it in order: what a frozen
+/// graph keeps for each weight ([`super::exec::FrozenGraph`]).
+#[derive(Clone, Debug)]
+pub struct PackedB {
+    pub k: usize,
+    pub n: usize,
+    data: Vec<f32>,
+}
+
+impl PackedB {
+    /// Packs the k × n matrix with element (p, j) at `b[p * rs + j * cs]`;
+    /// `None` where the CPU has no packed kernel (then callers use [`gemm`]).
+    pub fn new(b: &[f32], k: usize, n: usize, rs: usize, cs: usize) -> Option<PackedB> {
+        #[cfg(all(target_arch = "x86_64", hint2_avx512))]
+        if super::simd::available() && k > 0 && n > 0 {
+            let span = (k - 1) * rs + (n - 1) * cs + 1;
+            assert!(b.len() >= span, "the matrix fits its slice");
+            return Some(PackedB {
+                k,
+                n,
+                data: super::simd::pack(b, k, n, rs, cs),
+            });
+        }
+        let _ = (b, k, n, rs, cs);
+        None
+    }
+
+    /// `c = alpha * a · B + beta * x` with `a` dense row-major [m, k], `c`
+    /// dense [m, n], and `x` the row `bias` [n] broadcast, or `c` itself.
+    pub fn gemm(
+        &self,
+        alpha: f32,
+        a: &[f32],
+        m: usize,
+        beta: f32,
+        c: &mut [f32],
+        bias: Option<&[f32]>,
+    ) {
+        let (k, n) = (self.k, self.n);
+        assert!(a.len() >= m * k && c.len() >= m * n);
+        assert!(bias.is_none_or(|b| b.len() >= n));
+        if m == 0 {
+            return;
+        }
+        #[cfg(all(target_arch = "x86_64", hint2_avx512))]
+        // SAFETY: the asserts bound every index: a[i*k + p], c[i*n + j],
+        // bias[j] for i < m, p < k, j < n; the panels were packed for k × n.
+        unsafe {
+            super::simd::packed(
+                m,
+                n,
+                k,
+                alpha,
+                a.as_ptr(),
+                k,
+                &self.data,
+                beta,
+                c.as_mut_ptr(),
+                n,
+                bias.map_or(std::ptr::null(), |b| b.as_ptr()),
+            );
+        }
+        #[cfg(not(all(target_arch = "x86_64", hint2_avx512)))]
+        unreachable!("packed only where the kernels exist");
     }
 }
 

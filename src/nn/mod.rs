@@ -17,8 +17,14 @@ pub mod graph;
 pub mod onnx;
 pub mod ops;
 pub mod shape;
+// AVX-512 intrinsics are stable from rustc 1.89 (build.rs sets the cfg);
+// the crate's MSRV is older, hence the allowance.
+#[cfg(all(target_arch = "x86_64", hint2_avx512))]
+#[allow(clippy::incompatible_msrv)]
+mod simd;
 pub mod tensor;
 
 pub use error::{LoadError, NnError, UnsupportedNode};
+pub use exec::FrozenGraph;
 pub use graph::Graph;
 pub use tensor::Tensor;

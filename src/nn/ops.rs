@@ -8,7 +8,7 @@
 //! Mish uses one `exp`: with n = eˣ(eˣ + 2), tanh(softplus(x)) = n / (n + 2);
 //! its derivative is w + x(1 − w²)σ(x) with w that ratio.
 
-use super::gemm::{View, gemm};
+use super::gemm::{PackedB, View, gemm};
 use super::graph::{Op, Unary};
 use super::shape;
 use super::tensor::{
@@ -88,48 +88,48 @@ fn unary_forward(u: Unary, x: &Tensor) -> Tensor {
     }
 }
 
+/// `f(x, y, g)` elementwise over equal-length slices (one loop per closure,
+/// so each op's loop is specialized and vectorized).
+#[inline(always)]
+fn zip3(x: &[f32], y: &[f32], g: &[f32], f: impl Fn(f32, f32, f32) -> f32) -> Vec<f32> {
+    x.iter()
+        .zip(y)
+        .zip(g)
+        .map(|((&x, &y), &g)| f(x, y, g))
+        .collect()
+}
+
 fn unary_backward(u: Unary, x: &Tensor, y: &Tensor, g: &Tensor) -> Tensor {
+    let (xd, yd, gd) = (&x.data[..], &y.data[..], &g.data[..]);
     let d: Vec<f32> = match u {
-        Unary::Neg => g.data.iter().map(|&g| -g).collect(),
-        Unary::Identity => g.data.clone(),
-        _ => (0..x.numel())
-            .map(|i| {
-                let (xv, yv, gv) = (x.data[i], y.data[i], g.data[i]);
-                gv * match u {
-                    Unary::Relu => f32::from(xv > 0.0),
-                    Unary::LeakyRelu(a) => {
-                        if xv > 0.0 {
-                            1.0
-                        } else {
-                            a
-                        }
-                    }
-                    Unary::Tanh => 1.0 - yv * yv,
-                    Unary::Sigmoid => yv * (1.0 - yv),
-                    Unary::Softplus => sigmoid(xv),
-                    Unary::Mish => {
-                        let w = mish_w(xv);
-                        w + xv * (1.0 - w * w) * sigmoid(xv)
-                    }
-                    Unary::Exp => yv,
-                    Unary::Log => 1.0 / xv,
-                    Unary::Abs => {
-                        if xv > 0.0 {
-                            1.0
-                        } else if xv < 0.0 {
-                            -1.0
-                        } else {
-                            0.0
-                        }
-                    }
-                    Unary::Sin => xv.cos(),
-                    Unary::Cos => -xv.sin(),
-                    Unary::Sqrt => 0.5 / yv,
-                    Unary::Erf => std::f32::consts::FRAC_2_SQRT_PI * (-xv * xv).exp(),
-                    Unary::Neg | Unary::Identity => unreachable!(),
-                }
-            })
-            .collect(),
+        Unary::Neg => gd.iter().map(|&g| -g).collect(),
+        Unary::Identity => gd.to_vec(),
+        Unary::Relu => zip3(xd, yd, gd, |x, _, g| if x > 0.0 { g } else { 0.0 }),
+        Unary::LeakyRelu(a) => zip3(xd, yd, gd, |x, _, g| if x > 0.0 { g } else { a * g }),
+        Unary::Tanh => zip3(xd, yd, gd, |_, y, g| g * (1.0 - y * y)),
+        Unary::Sigmoid => zip3(xd, yd, gd, |_, y, g| g * y * (1.0 - y)),
+        Unary::Softplus => zip3(xd, yd, gd, |x, _, g| g * sigmoid(x)),
+        Unary::Mish => zip3(xd, yd, gd, |x, _, g| {
+            let w = mish_w(x);
+            g * (w + x * (1.0 - w * w) * sigmoid(x))
+        }),
+        Unary::Exp => zip3(xd, yd, gd, |_, y, g| g * y),
+        Unary::Log => zip3(xd, yd, gd, |x, _, g| g * (1.0 / x)),
+        Unary::Abs => zip3(xd, yd, gd, |x, _, g| {
+            g * if x > 0.0 {
+                1.0
+            } else if x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        }),
+        Unary::Sin => zip3(xd, yd, gd, |x, _, g| g * x.cos()),
+        Unary::Cos => zip3(xd, yd, gd, |x, _, g| g * -x.sin()),
+        Unary::Sqrt => zip3(xd, yd, gd, |_, y, g| g * (0.5 / y)),
+        Unary::Erf => zip3(xd, yd, gd, |x, _, g| {
+            g * (std::f32::consts::FRAC_2_SQRT_PI * (-x * x).exp())
+        }),
     };
     Tensor::new(x.shape.clone(), d)
 }
@@ -675,4 +675,139 @@ pub fn backward(
         })],
         Op::Constant { .. } | Op::ShapeDependent => vec![None; ins.len()],
     }
+}
+
+/// The packed weight of a Gemm or MatMul step whose right operand is a
+/// constant: op(B) for the forward, op(B)ᵀ for the gradient of the left operand.
+#[derive(Clone, Debug)]
+pub struct WeightPack {
+    pub forward: PackedB,
+    pub backward: PackedB,
+}
+
+impl WeightPack {
+    /// The packs for step `op` with right operand `b`, or `None` where the
+    /// step cannot use them (a transposed left operand, a batched MatMul
+    /// weight, no packed kernel on this CPU).
+    pub fn new(op: &Op, b: &Tensor) -> Option<WeightPack> {
+        if b.rank() != 2 {
+            return None;
+        }
+        let (r, c) = (b.shape[0], b.shape[1]);
+        // (k, n, rs, cs) of op(B), then of op(B)ᵀ.
+        let ((k, n, rs, cs), (rs_t, cs_t)) = match op {
+            Op::Gemm {
+                trans_a: false,
+                trans_b: true,
+                ..
+            } => ((c, r, 1, c), (c, 1)),
+            Op::Gemm { trans_a: false, .. } | Op::MatMul => ((r, c, c, 1), (1, c)),
+            _ => return None,
+        };
+        Some(WeightPack {
+            forward: PackedB::new(&b.data, k, n, rs, cs)?,
+            backward: PackedB::new(&b.data, n, k, rs_t, cs_t)?,
+        })
+    }
+}
+
+/// A row bias: the data of a Gemm C of shape [n] or [1, n].
+fn bias_row(c: &Tensor, n: usize) -> Option<&[f32]> {
+    let row = match c.shape.as_slice() {
+        [x] => *x == n,
+        [1, x] => *x == n,
+        _ => false,
+    };
+    row.then_some(&c.data[..])
+}
+
+/// Below this many rows the unpacked kernels are faster for forward +
+/// gradient (they read the weight itself both ways, and the backward finds
+/// the last layers' weights still in L2); measured on the lo-paper MLP.
+pub const PACK_MIN_ROWS: usize = 8;
+
+fn rows(a: &Tensor) -> usize {
+    a.shape.iter().rev().skip(1).product()
+}
+
+/// [`forward`] of a Gemm or MatMul step with its weight packed.
+pub fn forward_packed(op: &Op, ins: &[&Tensor], pack: &WeightPack) -> R<Tensor> {
+    let a = ins[0];
+    if rows(a) < PACK_MIN_ROWS {
+        return forward(op, ins);
+    }
+    let (k, n) = (pack.forward.k, pack.forward.n);
+    match op {
+        Op::Gemm { alpha, beta, .. } => {
+            if a.rank() != 2 || a.shape[1] != k {
+                return forward(op, ins);
+            }
+            let m = a.shape[0];
+            let mut y = Tensor::zeros(&[m, n]);
+            match ins.get(2) {
+                None => pack
+                    .forward
+                    .gemm(*alpha, &a.data, m, 0.0, &mut y.data, None),
+                Some(c) => match bias_row(c, n) {
+                    Some(bias) => {
+                        pack.forward
+                            .gemm(*alpha, &a.data, m, *beta, &mut y.data, Some(bias))
+                    }
+                    None => return forward(op, ins),
+                },
+            }
+            Ok(y)
+        }
+        Op::MatMul => {
+            if a.rank() < 2 || a.shape[a.rank() - 1] != k {
+                return forward(op, ins);
+            }
+            let m: usize = a.shape[..a.rank() - 1].iter().product();
+            let mut out = a.shape.clone();
+            *out.last_mut().unwrap() = n;
+            let mut y = Tensor::zeros(&out);
+            pack.forward.gemm(1.0, &a.data, m, 0.0, &mut y.data, None);
+            Ok(y)
+        }
+        _ => forward(op, ins),
+    }
+}
+
+/// [`backward`] of a Gemm or MatMul step with its weight packed: the
+/// gradient of the left operand through the pack, the others as usual.
+pub fn backward_packed(
+    op: &Op,
+    ins: &[&Tensor],
+    y: &Tensor,
+    g: &Tensor,
+    need: &[bool],
+    pack: &WeightPack,
+) -> Vec<Option<Tensor>> {
+    let a = ins[0];
+    let (k, n) = (pack.forward.k, pack.forward.n);
+    let alpha = match op {
+        Op::Gemm { alpha, .. } => *alpha,
+        _ => 1.0,
+    };
+    let fits = need[0]
+        && a.rank() >= 2
+        && a.shape[a.rank() - 1] == k
+        && rows(a) >= PACK_MIN_ROWS
+        && g.numel() % n.max(1) == 0;
+    if !fits {
+        return backward(op, ins, y, g, need);
+    }
+    let mut rest = need.to_vec();
+    rest[0] = false;
+    let mut out = if rest.iter().any(|&x| x) {
+        backward(op, ins, y, g, &rest)
+    } else {
+        vec![None; ins.len()]
+    };
+    let m = a.numel() / k;
+    let mut ga = Tensor::zeros(&a.shape);
+    pack.backward
+        .gemm(alpha, &g.data, m, 0.0, &mut ga.data, None);
+    out[0] = Some(ga);
+    out
 }
