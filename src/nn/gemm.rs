@@ -217,4 +217,98 @@ mod tests {
         );
         assert_eq!(d, [17.0, 22.0, 27.0, 22.0, 29.0, 36.0, 27.0, 36.0, 45.0]);
     }
+
+    /// The naive triple loop.
+    fn reference(
+        a: &[f32],
+        av: View,
+        b: &[f32],
+        bv: View,
+        alpha: f32,
+        beta: f32,
+        c: &[f32],
+    ) -> Vec<f32> {
+        let (m, k, n) = (av.rows, av.cols, bv.cols);
+        let mut out = vec![0.0; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                let mut s = 0f64;
+                for p in 0..k {
+                    s += f64::from(a[i * av.rs + p * av.cs]) * f64::from(b[p * bv.rs + j * bv.cs]);
+                }
+                out[i * n + j] =
+                    (f64::from(alpha) * s + f64::from(beta) * f64::from(c[i * n + j])) as f32;
+            }
+        }
+        out
+    }
+
+    fn close(what: &str, x: &[f32], y: &[f32]) {
+        for (i, (a, b)) in x.iter().zip(y).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-4 * (1.0 + b.abs()),
+                "{what}[{i}]: {a} vs {b}"
+            );
+        }
+    }
+
+    /// Every layout and edge size (partial tiles and panels, k not a multiple
+    /// of 16) against the naive product, plain and packed.
+    #[test]
+    fn kernels_match_the_naive_product() {
+        let mut seed = 1u64;
+        let mut next = |n: usize| -> Vec<f32> {
+            (0..n)
+                .map(|_| {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((seed >> 40) as f32 / (1u64 << 24) as f32) - 0.5
+                })
+                .collect()
+        };
+        for &(m, n, k) in &[
+            (1, 1, 1),
+            (1, 23, 30),
+            (3, 47, 17),
+            (7, 49, 33),
+            (8, 48, 16),
+            (9, 97, 65),
+            (32, 100, 70),
+            (13, 5, 200),
+        ] {
+            let a = next(m * k);
+            let c0 = next(m * n);
+            let b = next(k * n);
+            for (trans_b, alpha, beta) in [
+                (false, 1.0, 0.0),
+                (true, 0.5, 1.0),
+                (true, 1.0, 0.0),
+                (false, 2.0, -1.0),
+            ] {
+                let av = View::rows(m, k);
+                let bv = if trans_b {
+                    View::rows(n, k).t()
+                } else {
+                    View::rows(k, n)
+                };
+                let want = reference(&a, av, &b, bv, alpha, beta, &c0);
+                let mut c = c0.clone();
+                gemm(alpha, &a, av, &b, bv, beta, &mut c);
+                close(&format!("gemm {m}x{n}x{k} tb={trans_b}"), &c, &want);
+                if let Some(p) = PackedB::new(&b, k, n, bv.rs, bv.cs) {
+                    let mut c = c0.clone();
+                    p.gemm(alpha, &a, m, beta, &mut c, None);
+                    close(&format!("packed {m}x{n}x{k} tb={trans_b}"), &c, &want);
+                    // A bias row in place of C.
+                    let bias = next(n);
+                    let rows: Vec<f32> = (0..m).flat_map(|_| bias.iter().copied()).collect();
+                    let want = reference(&a, av, &b, bv, alpha, beta, &rows);
+                    let mut c = vec![f32::NAN; m * n];
+                    p.gemm(alpha, &a, m, beta, &mut c, Some(&bias));
+                    close(&format!("packed+bias {m}x{n}x{k}"), &c, &want);
+                }
+            }
+        }
+    }
 }

@@ -1,15 +1,20 @@
 //! The ONNX interpreter against its references: onnxruntime (outputs of
-//! models written by the `onnx` package in PyTorch's export patterns, and of
-//! graphs hint2 writes), central finite differences (every op's gradient),
-//! and bad models (each a clear error).
+//! models written by the `onnx` package in PyTorch's export patterns, of
+//! graphs hint2 writes, and of real PyTorch exports by both exporters in
+//! `tests/data/exports/`), central finite differences (every op's
+//! gradient), the plain graph against its frozen (packed-weight) form, and
+//! bad models and bad external data (each a clear error).
+
+use std::path::Path;
 
 use hint2::nn::builder::{Builder, V};
 use hint2::nn::graph::{Op, Unary};
-use hint2::nn::{Graph, Tensor};
+use hint2::nn::onnx::{self, AttrValue, Attribute, Dim, Node, TensorProto, ValueInfo};
+use hint2::nn::{FrozenGraph, Graph, LoadError, Tensor};
 use hint2::rng::Rng;
 use serde_json::{Value, json};
 
-use crate::common::{oracle, tempdir};
+use crate::common::{oracle, root, tempdir};
 
 fn random_inputs(g: &Graph, batch: usize, rng: &mut Rng) -> Vec<Tensor> {
     g.inputs
@@ -431,4 +436,752 @@ fn bad_models_are_refused_naming_the_problem() {
         e.0.contains("Gemm") && e.0.contains("inner dimensions"),
         "{e}"
     );
+}
+
+// ------------------------------------------------------------ helpers
+
+fn node(op: &str, name: &str, inputs: &[&str], outputs: &[&str], attrs: Vec<Attribute>) -> Node {
+    Node {
+        name: name.into(),
+        op_type: op.into(),
+        domain: String::new(),
+        inputs: inputs.iter().map(|s| s.to_string()).collect(),
+        outputs: outputs.iter().map(|s| s.to_string()).collect(),
+        attributes: attrs,
+    }
+}
+
+fn int_attr(name: &str, v: i64) -> Attribute {
+    Attribute {
+        name: name.into(),
+        value: AttrValue::Int(v),
+    }
+}
+
+fn value_info(name: &str, dims: &[Dim]) -> ValueInfo {
+    ValueInfo {
+        name: name.into(),
+        elem_type: onnx::FLOAT,
+        shape: Some(dims.to_vec()),
+    }
+}
+
+fn model(
+    nodes: Vec<Node>,
+    inits: Vec<TensorProto>,
+    inputs: Vec<ValueInfo>,
+    outputs: Vec<ValueInfo>,
+    opset: i64,
+) -> onnx::Model {
+    onnx::Model {
+        ir_version: 8,
+        opsets: vec![(String::new(), opset)],
+        producer_name: "hint2-test".into(),
+        graph: onnx::Graph {
+            name: "g".into(),
+            nodes,
+            initializers: inits,
+            inputs,
+            outputs,
+        },
+        ..Default::default()
+    }
+}
+
+fn batch() -> Dim {
+    Dim::Param("batch".into())
+}
+
+/// Inputs for `g` at batch `b` (seeded).
+fn inputs_at(g: &Graph, b: usize, seed: u64) -> Vec<Tensor> {
+    random_inputs(g, b, &mut Rng::new(seed))
+}
+
+/// A small reader of numpy's `.npz` (an uncompressed ZIP of `.npy` files,
+/// as `np.savez` writes it): float32 arrays by name.
+mod npz {
+    use std::collections::HashMap;
+
+    use hint2::nn::Tensor;
+
+    fn u16_at(b: &[u8], o: usize) -> usize {
+        u16::from_le_bytes([b[o], b[o + 1]]) as usize
+    }
+
+    fn u32_at(b: &[u8], o: usize) -> usize {
+        u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as usize
+    }
+
+    fn npy(b: &[u8]) -> Tensor {
+        assert_eq!(&b[..6], b"\x93NUMPY", "an .npy entry");
+        let (hlen, start) = if b[6] == 1 {
+            (u16_at(b, 8), 10)
+        } else {
+            (u32_at(b, 8), 12)
+        };
+        let header = std::str::from_utf8(&b[start..start + hlen]).unwrap();
+        assert!(header.contains("'descr': '<f4'"), "float32 only: {header}");
+        assert!(header.contains("'fortran_order': False"), "{header}");
+        let sh = header
+            .split("'shape': (")
+            .nth(1)
+            .unwrap()
+            .split(')')
+            .next()
+            .unwrap();
+        let shape: Vec<usize> = sh
+            .split(',')
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(|s| s.parse().unwrap())
+            .collect();
+        let data: Vec<f32> = b[start + hlen..]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        assert_eq!(data.len(), shape.iter().product::<usize>(), "{header}");
+        Tensor::new(shape, data)
+    }
+
+    /// Every array of the archive, by name (without `.npy`).
+    pub fn read(path: &std::path::Path) -> HashMap<String, Tensor> {
+        let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        // End of central directory, then its entries.
+        let eocd = (0..b.len() - 21)
+            .rev()
+            .find(|&i| b[i..i + 4] == [0x50, 0x4b, 0x05, 0x06])
+            .expect("a ZIP archive");
+        let (count, mut at) = (u16_at(&b, eocd + 10), u32_at(&b, eocd + 16));
+        let mut out = HashMap::new();
+        for _ in 0..count {
+            assert_eq!(b[at..at + 4], [0x50, 0x4b, 0x01, 0x02]);
+            assert_eq!(u16_at(&b, at + 10), 0, "stored (uncompressed) entries only");
+            let size = u32_at(&b, at + 20);
+            let (nlen, xlen, clen) = (
+                u16_at(&b, at + 28),
+                u16_at(&b, at + 30),
+                u16_at(&b, at + 32),
+            );
+            let local = u32_at(&b, at + 42);
+            let name = String::from_utf8(b[at + 46..at + 46 + nlen].to_vec()).unwrap();
+            let data = local + 30 + u16_at(&b, local + 26) + u16_at(&b, local + 28);
+            out.insert(
+                name.trim_end_matches(".npy").to_string(),
+                npy(&b[data..data + size]),
+            );
+            at += 46 + nlen + xlen + clen;
+        }
+        out
+    }
+}
+
+// ------------------------------------------------------------ external data
+
+/// Moves every float initializer of `m` into `dir/data_name` (in order),
+/// as PyTorch's default exporter does; returns the externalized model.
+fn externalize(m: &onnx::Model, data_name: &str, dir: &Path) -> onnx::Model {
+    let mut m = m.clone();
+    let mut blob = Vec::new();
+    for t in &mut m.graph.initializers {
+        if t.data_type != onnx::FLOAT {
+            continue;
+        }
+        let (off, len) = (blob.len(), t.raw_data.len());
+        blob.extend_from_slice(&t.raw_data);
+        // Align like the exporter does (offsets need not be contiguous).
+        blob.resize(blob.len().div_ceil(64) * 64, 0);
+        t.raw_data.clear();
+        t.external = true;
+        t.external_data = vec![
+            ("location".into(), data_name.into()),
+            ("offset".into(), off.to_string()),
+            ("length".into(), len.to_string()),
+        ];
+    }
+    std::fs::write(dir.join(data_name), blob).unwrap();
+    m
+}
+
+fn set_entry(m: &mut onnx::Model, tensor: usize, key: &str, value: &str) {
+    let t = &mut m.graph.initializers[tensor];
+    t.external_data.retain(|(k, _)| k != key);
+    t.external_data.push((key.into(), value.into()));
+}
+
+/// External data: a good file loads (and onnxruntime reads it too), and each
+/// bad reference is refused naming the tensor and the problem.
+#[test]
+fn external_data_loads_and_bad_references_are_refused() {
+    let dir = tempdir("nn-external");
+    let mut rng = Rng::new(21);
+    let mut b = Builder::new();
+    let x = b.input("x", &[None, Some(3)]);
+    let h = b.mlp(x, &[3, 8, 2], Unary::Tanh, "m", &mut rng);
+    b.output("y", h, &[None, Some(2)]);
+    let g = b.finish();
+    let inline = g.to_onnx("");
+    let good = externalize(&inline, "model.onnx.data", &dir);
+    let path = dir.join("model.onnx");
+    std::fs::write(&path, good.encode()).unwrap();
+    let refs = onnx::external_data(&good, &dir).unwrap();
+    assert_eq!(refs.len(), 4, "{refs:?}");
+    assert_eq!(refs[0].tensor, "m.0.weight");
+    assert_eq!((refs[0].offset, refs[0].length), (0, 8 * 3 * 4));
+    assert_eq!(
+        refs[1].offset, 128,
+        "the next one starts after the aligned first"
+    );
+    assert!(refs.iter().all(|r| r.location == "model.onnx.data"));
+    let loaded = Graph::from_onnx_file(&path).unwrap();
+    let ins = inputs_at(&g, 5, 1);
+    assert_eq!(
+        loaded.run(ins.clone()).unwrap(),
+        g.run(ins.clone()).unwrap(),
+        "the same weights"
+    );
+    let theirs = ort(&[(path.to_string_lossy().into_owned(), &g, ins.clone())]);
+    let theirs = theirs.into_iter().next().unwrap().unwrap();
+    assert_close(
+        "external data in onnxruntime",
+        &g.run(ins).unwrap()[0],
+        &theirs[0],
+        1e-5,
+    );
+    // Without the file loader, external data is an error that says how to load it.
+    let e = Graph::from_onnx(&good).unwrap_err();
+    assert!(
+        e.0.contains("from_onnx_file") && e.0.contains("m.0.weight"),
+        "{e}"
+    );
+
+    // Each bad reference, in a folder of its own.
+    let outside = tempdir("nn-external-outside");
+    std::fs::copy(dir.join("model.onnx.data"), outside.join("model.onnx.data")).unwrap();
+    let case = |name: &str, m: &onnx::Model, prepare: &dyn Fn(&Path)| -> String {
+        let d = tempdir(&format!("nn-external-{name}"));
+        std::fs::copy(dir.join("model.onnx.data"), d.join("model.onnx.data")).unwrap();
+        prepare(&d);
+        let p = d.join("model.onnx");
+        std::fs::write(&p, m.encode()).unwrap();
+        let direct = onnx::external_data(m, &d).map(|_| ()).unwrap_err().0;
+        let e = Graph::from_onnx_file(&p).unwrap_err().to_string();
+        assert!(
+            e.contains(&direct),
+            "{name}: the loader reports the same problem: {e}"
+        );
+        e
+    };
+    let nothing = |_: &Path| {};
+    let mut m = good.clone();
+    set_entry(
+        &mut m,
+        0,
+        "location",
+        "../nn-external-outside/model.onnx.data",
+    );
+    let e = case("dotdot", &m, &nothing);
+    assert!(e.contains("m.0.weight") && e.contains("`..`"), "{e}");
+
+    let mut m = good.clone();
+    let abs = outside.join("model.onnx.data");
+    set_entry(&mut m, 1, "location", abs.to_str().unwrap());
+    let e = case("absolute", &m, &nothing);
+    assert!(e.contains("m.0.bias") && e.contains("absolute"), "{e}");
+
+    let e = case("missing", &good, &|d| {
+        std::fs::remove_file(d.join("model.onnx.data")).unwrap()
+    });
+    assert!(
+        e.contains("model.onnx.data") && e.contains("missing"),
+        "{e}"
+    );
+
+    let e = case("truncated", &good, &|d| {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(d.join("model.onnx.data"))
+            .unwrap();
+        f.set_len(128 + 8 * 4 + 64 + 16).unwrap(); // the second weight is cut
+    });
+    assert!(e.contains("m.1.weight") && e.contains("truncated"), "{e}");
+
+    let mut m = good.clone();
+    set_entry(&mut m, 2, "location", "link.data");
+    let e = case("symlink", &m, &|d| {
+        std::os::unix::fs::symlink(outside.join("model.onnx.data"), d.join("link.data")).unwrap()
+    });
+    assert!(
+        e.contains("m.1.weight") && e.contains("outside the model's folder"),
+        "{e}"
+    );
+
+    let mut m = good.clone();
+    set_entry(&mut m, 3, "length", "4");
+    let e = case("length", &m, &nothing);
+    assert!(
+        e.contains("m.1.bias") && e.contains("length 4") && e.contains("need 8"),
+        "{e}"
+    );
+
+    let mut m = good.clone();
+    set_entry(&mut m, 0, "location", "sub");
+    let e = case("directory", &m, &|d| {
+        std::fs::create_dir(d.join("sub")).unwrap()
+    });
+    assert!(e.contains("`sub` is not a regular file"), "{e}");
+
+    let mut m = good.clone();
+    set_entry(&mut m, 0, "offset", "lots");
+    let e = case("offset", &m, &nothing);
+    assert!(e.contains("`offset` = `lots`"), "{e}");
+
+    // A symlink that stays inside the folder is fine.
+    let mut m = good.clone();
+    for t in 0..4 {
+        set_entry(&mut m, t, "location", "inside.data");
+    }
+    let d = tempdir("nn-external-inside-link");
+    std::fs::copy(dir.join("model.onnx.data"), d.join("model.onnx.data")).unwrap();
+    std::os::unix::fs::symlink("model.onnx.data", d.join("inside.data")).unwrap();
+    std::fs::write(d.join("model.onnx"), m.encode()).unwrap();
+    Graph::from_onnx_file(&d.join("model.onnx")).unwrap();
+}
+
+// ------------------------------------------------------------ Reshape
+
+/// Reshape's `allowzero`: without it a 0 copies the input's dimension, with
+/// it a 0 is a literal 0 (checked against onnxruntime, empty tensors
+/// included); 0 and −1 together with allowzero = 1 is refused.
+#[test]
+fn reshape_allowzero_follows_the_specification() {
+    let dir = tempdir("nn-allowzero");
+    let shape = |v: &[i64]| TensorProto::from_i64("shape", &[v.len()], v);
+    let reshape = |allowzero: i64| {
+        node(
+            "Reshape",
+            "r",
+            &["x", "shape"],
+            &["y"],
+            vec![int_attr("allowzero", allowzero)],
+        )
+    };
+    let mk = |x: &[i64], target: &[i64], allowzero: i64, y: &[i64]| {
+        let dims = |v: &[i64]| v.iter().map(|&d| Dim::Value(d)).collect::<Vec<_>>();
+        model(
+            vec![reshape(allowzero)],
+            vec![shape(target)],
+            vec![value_info("x", &dims(x))],
+            vec![value_info("y", &dims(y))],
+            18,
+        )
+    };
+    let mut cases = Vec::new();
+    let graphs = [
+        // 0 copies: [2, 3, 4] → [0, -1] = [2, 12].
+        ("copy", mk(&[2, 3, 4], &[0, -1], 0, &[2, 12]), vec![2, 12]),
+        // allowzero = 1 without a 0 is an ordinary reshape (the dynamo exporter's case).
+        ("no_zero", mk(&[2, 3, 4], &[-1, 4], 1, &[6, 4]), vec![6, 4]),
+        // A literal 0: [3, 0] → [0, 3] (with allowzero = 0 the 0 would copy the 3).
+        ("literal", mk(&[3, 0], &[0, 3], 1, &[0, 3]), vec![0, 3]),
+    ];
+    let loaded: Vec<(String, Graph, Vec<usize>)> = graphs
+        .iter()
+        .map(|(n, m, s)| {
+            let f = dir.join(format!("{n}.onnx"));
+            std::fs::write(&f, m.encode()).unwrap();
+            (
+                f.to_string_lossy().into_owned(),
+                Graph::from_onnx(m).unwrap(),
+                s.clone(),
+            )
+        })
+        .collect();
+    for (f, g, want) in &loaded {
+        let ins = inputs_at(g, 1, 2);
+        let y = g.run(ins.clone()).unwrap();
+        assert_eq!(&y[0].shape, want, "{f}");
+        cases.push((f.clone(), g, ins));
+    }
+    for ((f, g, ins), r) in cases.iter().zip(ort(&cases)) {
+        let r = r.unwrap_or_else(|e| panic!("onnxruntime on {f}: {e}"));
+        assert_close(f, &g.run(ins.clone()).unwrap()[0], &r[0], 0.0);
+    }
+    // Without allowzero the literal case copies the 3 and cannot fit 0 values.
+    let g = Graph::from_onnx(&mk(&[3, 0], &[0, 3], 0, &[3, 3])).unwrap();
+    let e = g.run(vec![Tensor::zeros(&[3, 0])]).unwrap_err();
+    assert!(
+        e.0.contains("Reshape `r`") && e.0.contains("cannot reshape [3, 0]"),
+        "{e}"
+    );
+    let e = Graph::from_onnx(&mk(&[2, 3], &[0, -1], 1, &[2, 3])).unwrap_err();
+    assert!(e.0.contains("both 0 and −1 with allowzero = 1"), "{e}");
+}
+
+// ------------------------------------------------------------ shape programs
+
+/// A TorchScript-style dynamic-batch graph: `x.reshape(x.shape[0], -1)` as
+/// Shape → Gather → Unsqueeze → Concat → Reshape, diffusion_policy's
+/// `timestep.expand(sample.shape[0])` as its ConstantOfShape / Mul / Equal /
+/// Where / Expand chain, int64 Cast and Mul, and an output with made-up
+/// symbolic dims.
+fn dynamic_batch_model() -> onnx::Model {
+    let mut rng = Rng::new(4);
+    let mut w = |n: usize| {
+        (0..n)
+            .map(|_| rng.range(-0.6, 0.6) as f32)
+            .collect::<Vec<f32>>()
+    };
+    let i64s = |name: &str, dims: &[usize], v: &[i64]| TensorProto::from_i64(name, dims, v);
+    let ones_attr = Attribute {
+        name: "value".into(),
+        value: AttrValue::Tensor(TensorProto::from_i64("", &[1], &[1])),
+    };
+    let to_int = int_attr("to", i64::from(onnx::INT64));
+    let nodes = vec![
+        node("Shape", "/Shape", &["sample"], &["s"], vec![]),
+        node(
+            "Gather",
+            "/Gather",
+            &["s", "zero"],
+            &["b"],
+            vec![int_attr("axis", 0)],
+        ),
+        node("Cast", "/Cast", &["b"], &["b64"], vec![to_int]),
+        node("Mul", "/Mul_int", &["b64", "one"], &["b1"], vec![]),
+        node("Unsqueeze", "/Unsqueeze", &["b1", "axes0"], &["bu"], vec![]),
+        node(
+            "Concat",
+            "/Concat",
+            &["bu", "eight"],
+            &["flat_shape"],
+            vec![int_attr("axis", 0)],
+        ),
+        node(
+            "Reshape",
+            "/Reshape",
+            &["sample", "flat_shape"],
+            &["flat"],
+            vec![],
+        ),
+        node(
+            "Gemm",
+            "/fc/Gemm",
+            &["flat", "W", "bias"],
+            &["h"],
+            vec![int_attr("transB", 1)],
+        ),
+        node("Relu", "/act/Relu", &["h"], &["a"], vec![]),
+        // timestep.expand(sample.shape[0])
+        node("Shape", "/Shape_1", &["bu"], &["bu_shape"], vec![]),
+        node(
+            "ConstantOfShape",
+            "/ConstantOfShape",
+            &["bu_shape"],
+            &["ones"],
+            vec![ones_attr],
+        ),
+        node("Mul", "/Mul_1", &["ones", "minus_one"], &["neg"], vec![]),
+        node("Equal", "/Equal", &["bu", "neg"], &["eq"], vec![]),
+        node(
+            "Where",
+            "/Where",
+            &["eq", "ones", "bu"],
+            &["target"],
+            vec![],
+        ),
+        node("Expand", "/Expand", &["timestep", "target"], &["t"], vec![]),
+        node(
+            "Unsqueeze",
+            "/Unsqueeze_1",
+            &["t", "axes1"],
+            &["t2"],
+            vec![],
+        ),
+        node("Mul", "/Mul_2", &["a", "t2"], &["at"], vec![]),
+        node(
+            "Concat",
+            "/Concat_1",
+            &["bu", "two", "four"],
+            &["out_shape"],
+            vec![int_attr("axis", 0)],
+        ),
+        node(
+            "Reshape",
+            "/Reshape_1",
+            &["at", "out_shape"],
+            &["noise"],
+            vec![],
+        ),
+    ];
+    let inits = vec![
+        i64s("zero", &[], &[0]),
+        i64s("one", &[], &[1]),
+        i64s("minus_one", &[], &[-1]),
+        i64s("axes0", &[1], &[0]),
+        i64s("axes1", &[1], &[1]),
+        i64s("eight", &[1], &[8]),
+        i64s("two", &[1], &[2]),
+        i64s("four", &[1], &[4]),
+        TensorProto::from_f32("W", &[8, 8], &w(64)),
+        TensorProto::from_f32("bias", &[8], &w(8)),
+    ];
+    model(
+        nodes,
+        inits,
+        vec![
+            value_info("sample", &[batch(), Dim::Value(4), Dim::Value(2)]),
+            value_info("timestep", &[batch()]),
+        ],
+        vec![value_info(
+            "noise",
+            &[
+                batch(),
+                Dim::Param("Reshapenoise_dim_1".into()),
+                Dim::Param("Reshapenoise_dim_2".into()),
+            ],
+        )],
+        17,
+    )
+}
+
+/// Shape arithmetic from dynamic-batch exports is evaluated per batch size
+/// (and cached), runs like onnxruntime, and differentiates; symbolic dims
+/// keep their names; integers computed from float data are refused naming
+/// the node.
+#[test]
+fn shape_programs_follow_the_batch() {
+    let dir = tempdir("nn-shapes");
+    let m = dynamic_batch_model();
+    let file = dir.join("dynamic.onnx");
+    std::fs::write(&file, m.encode()).unwrap();
+    let g = Graph::from_onnx(&m).unwrap();
+    assert!(
+        !g.shape_program.is_empty(),
+        "the chains depend on the batch"
+    );
+    let out = &g.outputs[0].0;
+    assert_eq!(
+        out.to_string(),
+        "noise [batch, Reshapenoise_dim_1, Reshapenoise_dim_2]"
+    );
+    assert_eq!(out.dims, vec![None, None, None]);
+    let f = file.to_string_lossy().into_owned();
+    let cases: Vec<(String, &Graph, Vec<Tensor>)> = [1, 3, 5, 3]
+        .iter()
+        .map(|&b| (f.clone(), &g, inputs_at(&g, b, b as u64)))
+        .collect();
+    let mut rng = Rng::new(9);
+    let mut compared = 0;
+    for ((_, g, ins), r) in cases.iter().zip(ort(&cases)) {
+        let r = r.unwrap_or_else(|e| panic!("onnxruntime: {e}"));
+        let y = g.run(ins.clone()).unwrap();
+        assert_eq!(y[0].shape, vec![ins[0].shape[0], 2, 4]);
+        assert_close("dynamic batch", &y[0], &r[0], 1e-5);
+        compared += check_gradients("dynamic batch", g, ins, &mut rng);
+    }
+    assert!(compared > 40, "{compared}");
+    // A clone (empty cache) and the frozen form agree.
+    let ins = inputs_at(&g, 7, 70);
+    let y = g.run(ins.clone()).unwrap();
+    assert_eq!(g.clone().run(ins.clone()).unwrap(), y);
+    assert_close(
+        "frozen",
+        &FrozenGraph::new(g.clone()).run(ins).unwrap()[0],
+        &y[0],
+        1e-5,
+    );
+
+    // An integer shape computed from float values cannot be evaluated.
+    let mut bad = m.clone();
+    bad.graph.nodes.insert(
+        0,
+        node(
+            "Cast",
+            "/values/Cast",
+            &["timestep"],
+            &["tint"],
+            vec![int_attr("to", i64::from(onnx::INT64))],
+        ),
+    );
+    bad.graph.nodes[3].inputs[0] = "tint".into(); // /Mul_int reads it
+    match Graph::load(&bad) {
+        Err(LoadError::Unsupported(u)) => {
+            assert_eq!(
+                (u.op_type.as_str(), u.name.as_str()),
+                ("Cast", "/values/Cast"),
+                "{u}"
+            );
+            assert!(
+                u.to_string()
+                    .contains("integer values computed from float data"),
+                "{u}"
+            );
+        }
+        other => panic!("expected an unsupported node, got {other:?}"),
+    }
+    // A shape-dependent float op outside the supported set is named too.
+    let mut bad = m.clone();
+    bad.graph.nodes[6].op_type = "Tile".into();
+    let e = Graph::load(&bad).unwrap_err();
+    let u = e.unsupported().unwrap_or_else(|| panic!("{e}"));
+    assert_eq!(
+        (u.op_type.as_str(), u.name.as_str()),
+        ("Tile", "/Reshape"),
+        "{u}"
+    );
+}
+
+// ------------------------------------------------------------ frozen graphs
+
+/// The frozen graph (packed weights, the kernels guidance uses) computes
+/// what the graph computes, for every batch size around the kernels' block
+/// sizes, forward and backward (inputs and weights), Gemm and MatMul.
+#[test]
+fn frozen_graphs_match_their_graphs() {
+    let mut rng = Rng::new(8);
+    let mut b = Builder::new();
+    let x = b.input("x", &[None, Some(30)]);
+    let h = b.mlp(x, &[30, 70, 50], Unary::Mish, "m", &mut rng);
+    let w = b.param(
+        "w",
+        Tensor::new(
+            vec![50, 23],
+            (0..50 * 23)
+                .map(|i| ((i * 37) % 19) as f32 / 19.0 - 0.5)
+                .collect(),
+        ),
+        true,
+    );
+    let y = b.op(Op::MatMul, &[h, w], "mm");
+    let r = b.unary(Unary::Relu, y, "relu");
+    let y2 = b.linear(r, 23, 9, "out", &mut rng);
+    b.output("y", y2, &[None, Some(9)]);
+    let g = b.finish();
+    let f = FrozenGraph::new(g.clone());
+    assert_eq!(f.num_packed(), 4);
+    for batch in [1, 7, 8, 9, 16, 33] {
+        let ins = inputs_at(&g, batch, batch as u64);
+        let (tg, tf) = (
+            g.forward_tape(ins.clone()).unwrap(),
+            f.forward_tape(ins.clone()).unwrap(),
+        );
+        let (yg, yf) = (g.outputs(&tg)[0].clone(), f.outputs(&tf)[0].clone());
+        assert_close(&format!("forward B={batch}"), &yf, &yg, 1e-5);
+        let og = vec![Some(yg.map(|v| v.sin()))];
+        let gg = g.backward(&tg, og.clone(), &[true], true);
+        let gf = f.backward(&tf, og, &[true], true);
+        assert_close(
+            &format!("d/dx B={batch}"),
+            gf.inputs[0].as_ref().unwrap(),
+            gg.inputs[0].as_ref().unwrap(),
+            1e-5,
+        );
+        for (j, (a, b)) in gf.params.iter().zip(&gg.params).enumerate() {
+            assert_close(
+                &format!("d/d param {j} B={batch}"),
+                a.as_ref().unwrap(),
+                b.as_ref().unwrap(),
+                1e-4,
+            );
+        }
+    }
+}
+
+// ------------------------------------------------------------ PyTorch exports
+
+fn exports_dir() -> std::path::PathBuf {
+    let d = root().join("tests/data/exports");
+    assert!(
+        d.join("zoo.json").exists(),
+        "{} is missing: the PyTorch export fixtures (scripts/export_fixtures.py) must be in the repository",
+        d.display()
+    );
+    d
+}
+
+/// Every MLP world model and MLP policy PyTorch exports (both exporters;
+/// the default one with external data) loads into the gradient engine,
+/// reproduces onnxruntime's stored outputs, runs at other batch sizes like
+/// onnxruntime, and has input gradients equal to finite differences; the
+/// convolutional and transformer policies are refused naming their first
+/// unsupported node.
+#[test]
+fn pytorch_exports_load_run_and_differentiate() {
+    let dir = exports_dir();
+    let zoo: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("zoo.json")).unwrap()).unwrap();
+    let mut rng = Rng::new(12);
+    let mut checked = 0;
+    let mut loaded = Vec::new();
+    for e in zoo.as_array().unwrap() {
+        let file = dir.join(e["file"].as_str().unwrap());
+        let name = e["name"].as_str().unwrap();
+        let what = file.file_name().unwrap().to_string_lossy().into_owned();
+        let r = Graph::from_onnx_file(&file);
+        if name == "unet" || name == "transformer" {
+            let err = r.expect_err(&what);
+            let u = err.unsupported().unwrap_or_else(|| panic!("{what}: {err}"));
+            assert!(!u.name.is_empty(), "{what}: {u}");
+            let msg = err.to_string();
+            assert!(
+                msg.contains(&u.op_type) && msg.contains(&u.name),
+                "{what}: {msg}"
+            );
+            assert!(
+                ["Conv", "LayerNormalization"].contains(&u.op_type.as_str()),
+                "{what}: {msg}"
+            );
+            continue;
+        }
+        let g = r.unwrap_or_else(|e| panic!("{what}: {e}"));
+        let io = npz::read(&dir.join(e["io"].as_str().unwrap()));
+        let ins: Vec<Tensor> = g
+            .inputs
+            .iter()
+            .map(|p| io[&format!("input.{}", p.name)].clone())
+            .collect();
+        let ys = g.run(ins.clone()).unwrap();
+        let fys = FrozenGraph::new(g.clone()).run(ins.clone()).unwrap();
+        for (((p, _), y), fy) in g.outputs.iter().zip(&ys).zip(&fys) {
+            let want = &io[&format!("output.{}", p.name)];
+            assert_eq!(y.shape, want.shape, "{what}: {}", p.name);
+            let worst = y
+                .data
+                .iter()
+                .zip(&want.data)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0f32, f32::max);
+            assert!(
+                worst <= 1e-5,
+                "{what}: output {} off onnxruntime's by {worst}",
+                p.name
+            );
+            let worst = fy
+                .data
+                .iter()
+                .zip(&want.data)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0f32, f32::max);
+            assert!(
+                worst <= 1e-5,
+                "{what} (frozen): output {} off by {worst}",
+                p.name
+            );
+        }
+        checked += check_gradients(&what, &g, &ins, &mut rng);
+        loaded.push((file.to_string_lossy().into_owned(), g));
+    }
+    assert_eq!(loaded.len(), 6, "hi, lo and mlp_policy, both exporters");
+    assert!(checked > 300, "{checked} gradient entries");
+    // Other batch sizes (the shape programs of the TorchScript exports).
+    let cases: Vec<(String, &Graph, Vec<Tensor>)> = loaded
+        .iter()
+        .flat_map(|(f, g)| [1, 6].map(|b| (f.clone(), g, inputs_at(g, b, b as u64))))
+        .collect();
+    for ((f, g, ins), r) in cases.iter().zip(ort(&cases)) {
+        let r = r.unwrap_or_else(|e| panic!("onnxruntime on {f}: {e}"));
+        for (a, b) in g.run(ins.clone()).unwrap().iter().zip(&r) {
+            assert_close(f, a, b, 1e-5);
+        }
+    }
 }
