@@ -1410,8 +1410,7 @@ fn resolve<'n>(
             "`{other}` on float tensors is not supported (hint2 evaluates it on shapes only)"
         ))),
         other => Err(Refusal::Unsupported(format!(
-            "operator `{other}` is not supported (hint2 runs: {})",
-            SUPPORTED.join(", ")
+            "operator `{other}` is not supported (the operators hint2 runs are listed in docs/bundle.md)"
         ))),
     }
 }

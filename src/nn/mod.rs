@@ -1,9 +1,13 @@
-//! A small ONNX interpreter for the runtime's models: ONNX files are read
-//! into an executable [`graph::Graph`] (a documented subset of the operators:
-//! the MLP vocabulary of diffusion policies and world models), run forward on
-//! the CPU in f32, and differentiated in reverse mode with respect to chosen
-//! inputs (for guidance) or to the weights (for training); graphs built in
-//! Rust are written back as ONNX that onnxruntime reads.
+//! A small ONNX interpreter for the runtime's models: ONNX files (with
+//! their external data) are read into an executable [`graph::Graph`] (a
+//! documented subset of the operators: the MLP vocabulary of diffusion
+//! policies and world models, plus the shape arithmetic PyTorch's exporters
+//! emit for a dynamic batch), run forward on the CPU in f32, and
+//! differentiated in reverse mode with respect to chosen inputs (for
+//! guidance, through a [`FrozenGraph`] whose weights are packed once) or to
+//! the weights (for training); graphs built in Rust are written back as ONNX
+//! that onnxruntime reads. A model the engine cannot run is refused with
+//! [`LoadError::Unsupported`], naming the node.
 //!
 //! Part of the runtime side: it imports nothing of the compiler.
 
