@@ -364,8 +364,11 @@ unsafe fn packed_tile<const MR: usize, const PF: bool>(
         unsafe {
             let brow = panel.add(p * PANEL);
             if PF {
+                // Past the panel's end the address is not read: prefetches never fault.
                 for v in 0..NV {
-                    _mm_prefetch::<_MM_HINT_T0>(brow.add(PF_PANEL * PANEL + 16 * v) as *const i8);
+                    _mm_prefetch::<_MM_HINT_T0>(
+                        brow.wrapping_add(PF_PANEL * PANEL + 16 * v) as *const i8
+                    );
                 }
             }
             let b0 = _mm512_loadu_ps(brow);
