@@ -17,6 +17,10 @@ use super::tensor::{
 
 type R<T> = Result<T, String>;
 
+/// Bound on the elements an Expand may create (a hostile shape is an error,
+/// not an allocation failure).
+const MAX_EXPAND: usize = 1 << 28;
+
 fn shape_str(s: &[usize]) -> String {
     format!("{s:?}")
 }
@@ -444,6 +448,16 @@ pub fn forward(op: &Op, ins: &[&Tensor]) -> R<Tensor> {
             let out = shape::expand_dims(&x.shape, shape)?;
             if out == x.shape {
                 return Ok(x.clone());
+            }
+            if out
+                .iter()
+                .try_fold(1usize, |a, &d| a.checked_mul(d))
+                .is_none_or(|n| n > MAX_EXPAND)
+            {
+                return Err(format!(
+                    "expanding {} to {shape:?} is too large",
+                    shape_str(&x.shape)
+                ));
             }
             let sa = broadcast_strides(&x.shape, &out);
             let zero = vec![0; out.len()];
