@@ -27,7 +27,7 @@ use crate::artifact::Artifact;
 use crate::diffusion::{Method, Schedule};
 use crate::engine::{Model, SessionOptions};
 use crate::fsutil::write_atomic;
-use crate::nn::{Graph, Tensor};
+use crate::nn::{FrozenGraph, Graph, Tensor};
 use crate::rng::Rng;
 
 pub const FORMAT: &str = "hint2-bundle";
@@ -717,7 +717,7 @@ fn load_model(
                     && g.outputs.len() == outs.len()
                     && outs.iter().all(|(n, _)| g.output_index(n) == Some(0));
                 if same {
-                    Ok(reorder_inputs(g, &ins))
+                    Ok(FrozenGraph::new(reorder_inputs(g, &ins)))
                 } else {
                     Err("its inputs or outputs differ from ONNX Runtime's reading".into())
                 }

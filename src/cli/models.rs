@@ -561,7 +561,7 @@ pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
                 )
             })
             .collect();
-        let graph = load_graph(file);
+        let graph = load_graph(file).map(crate::nn::FrozenGraph::new);
         for &batch in &a.batch {
             let ins = random_feeds(&decls, batch)
                 .map_err(|e| Failure::usage(format!("`{}`: {e}", file.display())))?;

@@ -20,7 +20,7 @@ pub mod onnxruntime;
 
 use std::path::Path;
 
-use crate::nn::{Graph, NnError, Tensor};
+use crate::nn::{FrozenGraph, Graph, NnError, Tensor};
 pub use onnxruntime::{OrtError, OrtModel, Provider, SessionOptions};
 
 /// Something that maps input tensors (in a fixed order) to output tensors.
@@ -51,9 +51,9 @@ pub struct Model {
     /// forward pass: a model whose outputs follow the batch in another way
     /// than the contract says fails with a message, never a wrong read.
     pub output_shapes: Vec<Vec<Option<usize>>>,
-    /// The gradient engine's graph (inputs in the contract's order), or why
-    /// there is none.
-    pub grad: Result<Graph, String>,
+    /// The gradient engine's graph (inputs in the contract's order, weights
+    /// packed once), or why there is none.
+    pub grad: Result<FrozenGraph, String>,
 }
 
 impl Model {
@@ -64,7 +64,7 @@ impl Model {
         opts: SessionOptions,
         inputs: &[(&str, Vec<Option<usize>>)],
         outputs: &[(&str, Vec<Option<usize>>)],
-        grad: Option<Result<Graph, String>>,
+        grad: Option<Result<FrozenGraph, String>>,
     ) -> Result<Model, OrtError> {
         let ort = OrtModel::load(path, opts)?;
         Ok(Model {
@@ -92,7 +92,7 @@ impl Model {
     }
 
     /// The gradient engine's graph, or an error saying why there is none.
-    pub fn graph(&self) -> Result<&Graph, NnError> {
+    pub fn graph(&self) -> Result<&FrozenGraph, NnError> {
         self.grad.as_ref().map_err(|why| {
             NnError(format!(
                 "`{}` cannot be used for gradients: {why}",

@@ -1,6 +1,11 @@
 //! Matrix products for the interpreter: C = α·op(A)·op(B) + β·C on row-major
-//! f32 slices with arbitrary strides (so transposes cost nothing), through the
-//! `matrixmultiply` crate (BLIS-style packing and SIMD kernels, one thread).
+//! f32 slices with arbitrary strides (so transposes cost nothing). On a CPU
+//! with AVX-512, the two layouts of an MLP's passes (A's rows contiguous, and
+//! B's rows or B's columns contiguous) run hint2's own kernels
+//! (`simd.rs`: no packing, one thread); every other case, and every other
+//! CPU, goes through the `matrixmultiply` crate (BLIS-style packing and SIMD
+//! kernels, one thread). The choice depends only on the layout and the CPU,
+//! so one machine always computes the same bits.
 
 /// A matrix view: element (i, j) is at `i * rs + j * cs`.
 #[derive(Clone, Copy, Debug)]
@@ -59,6 +64,43 @@ pub fn gemm(alpha: f32, a: &[f32], av: View, b: &[f32], bv: View, beta: f32, c: 
         }
         return;
     }
+    #[cfg(all(target_arch = "x86_64", hint2_avx512))]
+    if super::simd::available() && av.cs == 1 && (bv.cs == 1 || bv.rs == 1) {
+        // SAFETY: the asserts above bound every index as below; the kernels
+        // read a[i*rs + p] and b along its rows or columns, write c[i*n + j].
+        unsafe {
+            if bv.cs == 1 {
+                super::simd::nn(
+                    m,
+                    n,
+                    k,
+                    alpha,
+                    a.as_ptr(),
+                    av.rs,
+                    b.as_ptr(),
+                    bv.rs,
+                    beta,
+                    c.as_mut_ptr(),
+                    n,
+                );
+            } else {
+                super::simd::nt(
+                    m,
+                    n,
+                    k,
+                    alpha,
+                    a.as_ptr(),
+                    av.rs,
+                    b.as_ptr(),
+                    bv.cs,
+                    beta,
+                    c.as_mut_ptr(),
+                    n,
+                );
+            }
+        }
+        return;
+    }
     // SAFETY: the asserts above keep every index the kernel touches inside
     // the slices: a reads i*rs + j*cs < span(av) ≤ a.len(), likewise b, and c
     // writes i*n + j < m*n ≤ c.len().
@@ -79,6 +121,74 @@ pub fn gemm(alpha: f32, a: &[f32], av: View, b: &[f32], bv: View, beta: f32, c: 
             n as isize,
             1,
         );
+    }
+}
+
+/// A constant right operand packed once for the kernels (panels of
+/// contiguous rows), so that each product streams it in order: what a frozen
+/// graph keeps for each weight ([`super::exec::FrozenGraph`]).
+#[derive(Clone, Debug)]
+pub struct PackedB {
+    pub k: usize,
+    pub n: usize,
+    data: Vec<f32>,
+}
+
+impl PackedB {
+    /// Packs the k × n matrix with element (p, j) at `b[p * rs + j * cs]`;
+    /// `None` where the CPU has no packed kernel (then callers use [`gemm`]).
+    pub fn new(b: &[f32], k: usize, n: usize, rs: usize, cs: usize) -> Option<PackedB> {
+        #[cfg(all(target_arch = "x86_64", hint2_avx512))]
+        if super::simd::available() && k > 0 && n > 0 {
+            let span = (k - 1) * rs + (n - 1) * cs + 1;
+            assert!(b.len() >= span, "the matrix fits its slice");
+            return Some(PackedB {
+                k,
+                n,
+                data: super::simd::pack(b, k, n, rs, cs),
+            });
+        }
+        let _ = (b, k, n, rs, cs);
+        None
+    }
+
+    /// `c = alpha * a · B + beta * x` with `a` dense row-major [m, k], `c`
+    /// dense [m, n], and `x` the row `bias` [n] broadcast, or `c` itself.
+    pub fn gemm(
+        &self,
+        alpha: f32,
+        a: &[f32],
+        m: usize,
+        beta: f32,
+        c: &mut [f32],
+        bias: Option<&[f32]>,
+    ) {
+        let (k, n) = (self.k, self.n);
+        assert!(a.len() >= m * k && c.len() >= m * n);
+        assert!(bias.is_none_or(|b| b.len() >= n));
+        if m == 0 {
+            return;
+        }
+        #[cfg(all(target_arch = "x86_64", hint2_avx512))]
+        // SAFETY: the asserts bound every index: a[i*k + p], c[i*n + j],
+        // bias[j] for i < m, p < k, j < n; the panels were packed for k × n.
+        unsafe {
+            super::simd::packed(
+                m,
+                n,
+                k,
+                alpha,
+                a.as_ptr(),
+                k,
+                &self.data,
+                beta,
+                c.as_mut_ptr(),
+                n,
+                bias.map_or(std::ptr::null(), |b| b.as_ptr()),
+            );
+        }
+        #[cfg(not(all(target_arch = "x86_64", hint2_avx512)))]
+        unreachable!("packed only where the kernels exist");
     }
 }
 
@@ -106,5 +216,99 @@ mod tests {
             &mut d,
         );
         assert_eq!(d, [17.0, 22.0, 27.0, 22.0, 29.0, 36.0, 27.0, 36.0, 45.0]);
+    }
+
+    /// The naive triple loop.
+    fn reference(
+        a: &[f32],
+        av: View,
+        b: &[f32],
+        bv: View,
+        alpha: f32,
+        beta: f32,
+        c: &[f32],
+    ) -> Vec<f32> {
+        let (m, k, n) = (av.rows, av.cols, bv.cols);
+        let mut out = vec![0.0; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                let mut s = 0f64;
+                for p in 0..k {
+                    s += f64::from(a[i * av.rs + p * av.cs]) * f64::from(b[p * bv.rs + j * bv.cs]);
+                }
+                out[i * n + j] =
+                    (f64::from(alpha) * s + f64::from(beta) * f64::from(c[i * n + j])) as f32;
+            }
+        }
+        out
+    }
+
+    fn close(what: &str, x: &[f32], y: &[f32]) {
+        for (i, (a, b)) in x.iter().zip(y).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-4 * (1.0 + b.abs()),
+                "{what}[{i}]: {a} vs {b}"
+            );
+        }
+    }
+
+    /// Every layout and edge size (partial tiles and panels, k not a multiple
+    /// of 16) against the naive product, plain and packed.
+    #[test]
+    fn kernels_match_the_naive_product() {
+        let mut seed = 1u64;
+        let mut next = |n: usize| -> Vec<f32> {
+            (0..n)
+                .map(|_| {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((seed >> 40) as f32 / (1u64 << 24) as f32) - 0.5
+                })
+                .collect()
+        };
+        for &(m, n, k) in &[
+            (1, 1, 1),
+            (1, 23, 30),
+            (3, 47, 17),
+            (7, 49, 33),
+            (8, 48, 16),
+            (9, 97, 65),
+            (32, 100, 70),
+            (13, 5, 200),
+        ] {
+            let a = next(m * k);
+            let c0 = next(m * n);
+            let b = next(k * n);
+            for (trans_b, alpha, beta) in [
+                (false, 1.0, 0.0),
+                (true, 0.5, 1.0),
+                (true, 1.0, 0.0),
+                (false, 2.0, -1.0),
+            ] {
+                let av = View::rows(m, k);
+                let bv = if trans_b {
+                    View::rows(n, k).t()
+                } else {
+                    View::rows(k, n)
+                };
+                let want = reference(&a, av, &b, bv, alpha, beta, &c0);
+                let mut c = c0.clone();
+                gemm(alpha, &a, av, &b, bv, beta, &mut c);
+                close(&format!("gemm {m}x{n}x{k} tb={trans_b}"), &c, &want);
+                if let Some(p) = PackedB::new(&b, k, n, bv.rs, bv.cs) {
+                    let mut c = c0.clone();
+                    p.gemm(alpha, &a, m, beta, &mut c, None);
+                    close(&format!("packed {m}x{n}x{k} tb={trans_b}"), &c, &want);
+                    // A bias row in place of C.
+                    let bias = next(n);
+                    let rows: Vec<f32> = (0..m).flat_map(|_| bias.iter().copied()).collect();
+                    let want = reference(&a, av, &b, bv, alpha, beta, &rows);
+                    let mut c = vec![f32::NAN; m * n];
+                    p.gemm(alpha, &a, m, beta, &mut c, Some(&bias));
+                    close(&format!("packed+bias {m}x{n}x{k}"), &c, &want);
+                }
+            }
+        }
     }
 }
