@@ -131,7 +131,25 @@ pub fn gemm(alpha: f32, a: &[f32], av: View, b: &[f32], bv: View, beta: f32, c: 
 pub struct PackedB {
     pub k: usize,
     pub n: usize,
-    data: Vec<f32>,
+    data: Vec<Line>,
+}
+
+/// Sixteen floats on a 64-byte boundary (one cache line): the unit of
+/// packed weights, so that their vector loads never straddle two lines.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct Line(pub [f32; 16]);
+
+impl Line {
+    pub fn floats(lines: &[Line]) -> &[f32] {
+        // SAFETY: Line is 16 f32 with no padding (repr(C), size 64).
+        unsafe { std::slice::from_raw_parts(lines.as_ptr().cast(), lines.len() * 16) }
+    }
+
+    pub fn floats_mut(lines: &mut [Line]) -> &mut [f32] {
+        // SAFETY: as above, with unique access.
+        unsafe { std::slice::from_raw_parts_mut(lines.as_mut_ptr().cast(), lines.len() * 16) }
+    }
 }
 
 impl PackedB {
@@ -163,8 +181,52 @@ impl PackedB {
         c: &mut [f32],
         bias: Option<&[f32]>,
     ) {
+        // SAFETY: c is initialized and holds c.len() values.
+        unsafe { self.gemm_raw(alpha, a, m, beta, c.as_mut_ptr(), c.len(), bias) }
+    }
+
+    /// `alpha * a · B + beta * bias` (the row `bias` [n] broadcast; none:
+    /// 0) as a new dense row-major [m, n] buffer, written once.
+    pub fn product(
+        &self,
+        alpha: f32,
+        a: &[f32],
+        m: usize,
+        beta: f32,
+        bias: Option<&[f32]>,
+    ) -> Vec<f32> {
+        let len = m * self.n;
+        let mut c: Vec<f32> = Vec::with_capacity(len);
+        let beta = if bias.is_some() { beta } else { 0.0 };
+        // SAFETY: with a bias or β = 0 the kernel never reads C and writes
+        // every one of its m × n elements (each row block, each panel's
+        // valid columns), so all `len` values are initialized before
+        // set_len; `gemm_raw` checks the sizes.
+        unsafe {
+            self.gemm_raw(alpha, a, m, beta, c.as_mut_ptr(), len, bias);
+            c.set_len(len);
+        }
+        c
+    }
+
+    /// [`PackedB::gemm`] into `c_len` floats at `c`.
+    ///
+    /// # Safety
+    /// `c` is valid for `c_len` writes, and for reads where the kernel reads
+    /// C (β ≠ 0 without a bias).
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn gemm_raw(
+        &self,
+        alpha: f32,
+        a: &[f32],
+        m: usize,
+        beta: f32,
+        c: *mut f32,
+        c_len: usize,
+        bias: Option<&[f32]>,
+    ) {
         let (k, n) = (self.k, self.n);
-        assert!(a.len() >= m * k && c.len() >= m * n);
+        assert!(a.len() >= m * k && c_len >= m * n);
         assert!(bias.is_none_or(|b| b.len() >= n));
         if m == 0 {
             return;
@@ -182,13 +244,16 @@ impl PackedB {
                 k,
                 &self.data,
                 beta,
-                c.as_mut_ptr(),
+                c,
                 n,
                 bias.map_or(std::ptr::null(), |b| b.as_ptr()),
             );
         }
         #[cfg(not(all(target_arch = "x86_64", hint2_avx512)))]
-        unreachable!("packed only where the kernels exist");
+        {
+            let _ = (alpha, a, beta, c, bias);
+            unreachable!("packed only where the kernels exist");
+        }
     }
 }
 
@@ -307,6 +372,15 @@ mod tests {
                     let mut c = vec![f32::NAN; m * n];
                     p.gemm(alpha, &a, m, beta, &mut c, Some(&bias));
                     close(&format!("packed+bias {m}x{n}x{k}"), &c, &want);
+                    let c = p.product(alpha, &a, m, beta, Some(&bias));
+                    close(&format!("product+bias {m}x{n}x{k}"), &c, &want);
+                    let zero = vec![0.0; m * n];
+                    let want = reference(&a, av, &b, bv, alpha, 0.0, &zero);
+                    close(
+                        &format!("product {m}x{n}x{k}"),
+                        &p.product(alpha, &a, m, beta, None),
+                        &want,
+                    );
                 }
             }
         }

@@ -757,20 +757,15 @@ pub fn forward_packed(op: &Op, ins: &[&Tensor], pack: &WeightPack) -> R<Tensor> 
                 return forward(op, ins);
             }
             let m = a.shape[0];
-            let mut y = Tensor::zeros(&[m, n]);
-            match ins.get(2) {
-                None => pack
-                    .forward
-                    .gemm(*alpha, &a.data, m, 0.0, &mut y.data, None),
+            let bias = match ins.get(2) {
+                None => None,
                 Some(c) => match bias_row(c, n) {
-                    Some(bias) => {
-                        pack.forward
-                            .gemm(*alpha, &a.data, m, *beta, &mut y.data, Some(bias))
-                    }
+                    Some(b) => Some(b),
                     None => return forward(op, ins),
                 },
-            }
-            Ok(y)
+            };
+            let y = pack.forward.product(*alpha, &a.data, m, *beta, bias);
+            Ok(Tensor::new(vec![m, n], y))
         }
         Op::MatMul => {
             if a.rank() < 2 || a.shape[a.rank() - 1] != k {
@@ -779,9 +774,10 @@ pub fn forward_packed(op: &Op, ins: &[&Tensor], pack: &WeightPack) -> R<Tensor> 
             let m: usize = a.shape[..a.rank() - 1].iter().product();
             let mut out = a.shape.clone();
             *out.last_mut().unwrap() = n;
-            let mut y = Tensor::zeros(&out);
-            pack.forward.gemm(1.0, &a.data, m, 0.0, &mut y.data, None);
-            Ok(y)
+            Ok(Tensor::new(
+                out,
+                pack.forward.product(1.0, &a.data, m, 0.0, None),
+            ))
         }
         _ => forward(op, ins),
     }
@@ -819,9 +815,7 @@ pub fn backward_packed(
         vec![None; ins.len()]
     };
     let m = a.numel() / k;
-    let mut ga = Tensor::zeros(&a.shape);
-    pack.backward
-        .gemm(alpha, &g.data, m, 0.0, &mut ga.data, None);
-    out[0] = Some(ga);
+    let ga = pack.backward.product(alpha, &g.data, m, 0.0, None);
+    out[0] = Some(Tensor::new(a.shape.clone(), ga));
     out
 }

@@ -17,6 +17,8 @@
 
 use std::arch::x86_64::*;
 
+pub use super::gemm::Line;
+
 /// Whether the CPU runs these kernels (checked once; the result is cached).
 pub fn available() -> bool {
     use std::sync::OnceLock;
@@ -430,7 +432,7 @@ pub unsafe fn packed(
     alpha: f32,
     a: *const f32,
     lda: usize,
-    packed: &[f32],
+    packed: &[Line],
     beta: f32,
     c: *mut f32,
     ldc: usize,
@@ -438,7 +440,8 @@ pub unsafe fn packed(
 ) {
     const MR: usize = 8;
     let panels = n.div_ceil(PANEL);
-    assert!(packed.len() >= panels * k * PANEL);
+    assert!(packed.len() * 16 >= panels * k * PANEL);
+    let packed: &[f32] = Line::floats(packed);
     for jp in 0..panels {
         let j = jp * PANEL;
         let cols = PANEL.min(n - j);
@@ -473,10 +476,11 @@ pub unsafe fn packed(
 
 /// Packs a k × n matrix (element (p, j) at `b[p * rs + j * cs]`) into
 /// panels of [`PANEL`] columns, each `k` rows of contiguous floats, zero
-/// past column n.
-pub fn pack(b: &[f32], k: usize, n: usize, rs: usize, cs: usize) -> Vec<f32> {
+/// past column n; every row starts a cache line (whole-line vector loads).
+pub fn pack(b: &[f32], k: usize, n: usize, rs: usize, cs: usize) -> Vec<Line> {
     let panels = n.div_ceil(PANEL);
-    let mut out = vec![0.0; panels * k * PANEL];
+    let mut lines = vec![Line([0.0; 16]); panels * k * PANEL / 16];
+    let out = Line::floats_mut(&mut lines);
     for jp in 0..panels {
         let base = jp * k * PANEL;
         for p in 0..k {
@@ -485,5 +489,5 @@ pub fn pack(b: &[f32], k: usize, n: usize, rs: usize, cs: usize) -> Vec<f32> {
             }
         }
     }
-    out
+    lines
 }
