@@ -28,8 +28,8 @@ use super::onnx::{self, AttrValue, Dim};
 use super::shape::{self, IntNode, IntOp, IntTensor, ShapeProgram, ShapedStep, Src};
 use super::tensor::Tensor;
 
-/// The supported ONNX operators (listed in `docs/bundle.md`). Those marked
-/// in [`SHAPE_ONLY`] are supported on integer (shape) values only.
+/// The ONNX operators supported on float values (listed in `docs/bundle.md`);
+/// [`SHAPE_ONLY`] lists those supported on integer (shape) values only.
 pub const SUPPORTED: &[&str] = &[
     "Gemm",
     "MatMul",
@@ -65,23 +65,6 @@ pub const SUPPORTED: &[&str] = &[
     "Gather",
     "ConstantOfShape",
     "Constant",
-    "Shape",
-    "Size",
-    "Equal",
-    "Less",
-    "Greater",
-    "LessOrEqual",
-    "GreaterOrEqual",
-    "Not",
-    "And",
-    "Or",
-    "Where",
-    "Mod",
-    "Max",
-    "Min",
-    "Range",
-    "Tile",
-    "ReduceProd",
 ];
 
 /// Operators hint2 evaluates on integer (shape) values only.

@@ -176,3 +176,22 @@ pub fn tempdir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// `hint2c compile specs/toy-squares/SPEC.spec` against the Toy Squares env
+/// into `dir/SPEC.json` (asserting success); the artifact's path.
+pub fn compile_toy(spec: &str, dir: &Path) -> PathBuf {
+    let art = dir.join(format!("{spec}.json"));
+    let (code, _, err) = run(
+        "hint2c",
+        &[
+            "compile",
+            &path_str(&root().join(format!("specs/toy-squares/{spec}.spec"))),
+            "--env",
+            &path_str(&root().join("specs/toy-squares/env.json")),
+            "-o",
+            &path_str(&art),
+        ],
+    );
+    assert_eq!(code, 0, "compile {spec}: {err}");
+    art
+}

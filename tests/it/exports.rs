@@ -12,7 +12,7 @@ use hint2::engine::onnxruntime::{OrtModel, SessionOptions};
 use hint2::nn::Tensor;
 use serde_json::{Value, json};
 
-use crate::common::{data, path_str, root, run, tempdir};
+use crate::common::{compile_toy, data, path_str, root, run, tempdir};
 
 /// One fixture of `zoo.json`.
 pub struct Fixture {
@@ -170,19 +170,7 @@ pub fn new_bundle(tag: &str, policy: &Path, hi: &Path, lo: &Path) -> PathBuf {
 fn exported_models_form_bundles_that_hint2_runs() {
     let z = zoo();
     let d = tempdir("exports-run");
-    let art = d.join("rich.json");
-    let (code, _, err) = run(
-        "hint2c",
-        &[
-            "compile",
-            &path_str(&root().join("specs/toy-squares/rich.spec")),
-            "--env",
-            &path_str(&root().join("specs/toy-squares/env.json")),
-            "-o",
-            &path_str(&art),
-        ],
-    );
-    assert_eq!(code, 0, "{err}");
+    let art = compile_toy("rich", &d);
     for policy in ["unet", "transformer", "mlp_policy"] {
         for exporter in ["torchscript", "dynamo"] {
             let tag = format!("{policy}-{exporter}");
@@ -443,23 +431,10 @@ fn a_world_model_without_gradients_serves_selection_only() {
         "{out}"
     );
     let d = tempdir("exports-nograd-specs");
-    let compile = |spec: &str| {
-        let art = d.join(format!("{spec}.json"));
-        let (code, _, err) = run(
-            "hint2c",
-            &[
-                "compile",
-                &path_str(&root().join(format!("specs/toy-squares/{spec}.spec"))),
-                "--env",
-                &path_str(&root().join("specs/toy-squares/env.json")),
-                "-o",
-                &path_str(&art),
-            ],
-        );
-        assert_eq!(code, 0, "{err}");
-        path_str(&art)
-    };
-    let (chain, rich) = (compile("chain-2"), compile("rich"));
+    let (chain, rich) = (
+        path_str(&compile_toy("chain-2", &d)),
+        path_str(&compile_toy("rich", &d)),
+    );
     let bundle = path_str(&good);
     let go = |art: &str, extra: &[&str]| {
         let mut args = vec![
