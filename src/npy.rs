@@ -280,10 +280,15 @@ mod tests {
         let e = read_npy(&huge).unwrap_err().0;
         assert!(e.contains("needs") && e.contains("the file has 16"), "{e}");
         let over = raw(
-            "{'descr': '<f4', 'fortran_order': False, 'shape': (18446744073709551615, 2), }",
+            "{'descr': '<f4', 'fortran_order': False, 'shape': (1099511627776, 1099511627776), }",
             &[],
         );
         assert!(read_npy(&over).unwrap_err().0.contains("too large"));
+        let big = raw(
+            "{'descr': '<f4', 'fortran_order': False, 'shape': (18446744073709551615, 0), }",
+            &[],
+        );
+        assert!(read_npy(&big).unwrap_err().0.contains("out of range"));
         let be = raw(
             "{'descr': '>f4', 'fortran_order': False, 'shape': (1,), }",
             &[0; 4],
