@@ -2,23 +2,57 @@
 
 use std::path::Path;
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and
-/// a rename, so that a reader never sees a half-written file.
+/// Writes `bytes` to `path` so that nothing but a regular file is ever
+/// replaced, and a reader never sees half of one:
+/// - a regular file (or a new path) is written through a temporary file in
+///   the same folder (`tempfile`, a fresh name each time) and a rename;
+/// - a symbolic link is followed: its target is replaced the same way, and
+///   the link stays;
+/// - anything else that exists (a device such as `/dev/null`, a FIFO, a
+///   terminal, `/dev/stdout`) is opened and written in place, never renamed
+///   over.
+///
+/// The one file-writing helper of the project.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path
+    use std::io::Write;
+    let target = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path)?,
+        _ => path.to_path_buf(),
+    };
+    match std::fs::metadata(&target) {
+        Ok(m) if !m.is_file() => {
+            if m.is_dir() {
+                return Err(std::io::Error::other("it is a folder"));
+            }
+            let mut f = std::fs::OpenOptions::new().write(true).open(&target)?;
+            return f.write_all(bytes).and_then(|()| f.flush());
+        }
+        _ => {}
+    }
+    let dir = target
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".hint2-")
+        .suffix(".tmp")
+        .tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_data()?;
+    // Keep the permissions of a file that is replaced.
+    if let Ok(m) = std::fs::metadata(&target) {
+        let _ = std::fs::set_permissions(tmp.path(), m.permissions());
+    }
+    tmp.persist(&target).map(|_| ()).map_err(|e| e.error)
+}
+
+/// The first of `inputs` that is the same file as `out` (by device and
+/// inode), if any.
+pub fn same_as_any<'a>(out: &Path, inputs: &'a [std::path::PathBuf]) -> Option<&'a Path> {
+    inputs
+        .iter()
+        .map(|p| p.as_path())
+        .find(|i| same_file(out, i))
 }
 
 /// Are `a` and `b` the same file (same device and inode; false when either

@@ -477,6 +477,17 @@ impl Bundle {
         })
     }
 
+    /// Every file of the bundle: the manifest, the models and their data.
+    pub fn files(&self) -> Vec<PathBuf> {
+        let m = &self.manifest.models;
+        let mut out = vec![self.dir.join("manifest.json")];
+        for mf in [&m.policy, &m.hi, &m.lo] {
+            out.push(self.dir.join(&mf.file));
+            out.extend(mf.data.iter().map(|d| self.dir.join(&d.file)));
+        }
+        out
+    }
+
     /// Does the artifact speak about the same labels, Σ_M, state and env?
     pub fn check_artifact(&self, a: &Artifact) -> Result<(), BundleError> {
         let m = &self.manifest;

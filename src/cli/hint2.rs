@@ -34,7 +34,7 @@ enum Command {
         #[arg(long)]
         env: String,
         /// Number of play episodes.
-        #[arg(long)]
+        #[arg(long, value_parser = crate::cli::count(1, 1_000_000))]
         episodes: usize,
         /// Output folder (created if missing).
         #[arg(long)]
@@ -43,14 +43,14 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// Behaviours chained per episode.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, default_value_t = 4, value_parser = crate::cli::count(1, 1000))]
         behaviours: usize,
         /// Write PNG frames from the fixed camera under this folder (needs the
         /// `render` feature).
         #[arg(long)]
         render: Option<PathBuf>,
         /// With --render, write every k-th frame.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, value_parser = crate::cli::count(1, 1_000_000))]
         render_every: usize,
         /// Standard deviation of the expert's action noise in transit.
         #[arg(long, default_value_t = 0.1)]
@@ -63,7 +63,7 @@ enum Command {
         #[arg(long)]
         env: String,
         /// Control steps to run.
-        #[arg(long, default_value_t = 3000)]
+        #[arg(long, default_value_t = 3000, value_parser = crate::cli::count(1, 100_000_000))]
         steps: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -83,10 +83,10 @@ enum Command {
         #[arg(long)]
         tiny: bool,
         /// Override the policy's training steps.
-        #[arg(long)]
+        #[arg(long, value_parser = crate::cli::count(1, 100_000_000))]
         policy_steps: Option<usize>,
         /// Override the world models' training steps (hi and lo).
-        #[arg(long)]
+        #[arg(long, value_parser = crate::cli::count(1, 100_000_000))]
         world_steps: Option<usize>,
         /// Override the learning rate.
         #[arg(long)]
@@ -102,7 +102,7 @@ enum Command {
         env: String,
         #[arg(long, default_value = "models/toy-squares")]
         bundle: PathBuf,
-        #[arg(long, default_value_t = 100)]
+        #[arg(long, default_value_t = 100, value_parser = crate::cli::count(1, 1_000_000))]
         episodes: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -125,7 +125,7 @@ enum Command {
         artifact: PathBuf,
         #[arg(long, default_value = "models/toy-squares")]
         bundle: PathBuf,
-        #[arg(long, default_value_t = 100)]
+        #[arg(long, default_value_t = 100, value_parser = crate::cli::count(1, 1_000_000))]
         decisions: usize,
         #[arg(long, default_value_t = 0)]
         seed: u64,

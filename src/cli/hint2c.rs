@@ -216,6 +216,10 @@ fn front_and_translate(
 }
 
 fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
+    if let Some(out) = &a.out {
+        let ins: Vec<PathBuf> = a.spec.iter().chain(a.env.iter()).cloned().collect();
+        super::refuse_same("-o", out, &ins)?;
+    }
     let env = load_env_text(a.env.as_deref())?;
     let (name, source) = spec_source(&a.spec, &a.formula)?;
     let opts = Options {

@@ -37,12 +37,29 @@ fn is_broken_pipe(info: &std::panic::PanicHookInfo<'_>) -> bool {
     msg.contains("failed printing to stdout") && msg.contains("Broken pipe")
 }
 
+/// Set (with the error) when printing to standard output failed otherwise
+/// (`> /dev/full`): exit 2 with the error, not an internal error.
+static STDOUT_FAILED: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// The error of `println!` failing on standard output, if that is the panic.
+fn stdout_error(info: &std::panic::PanicHookInfo<'_>) -> Option<String> {
+    let msg = info
+        .payload()
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| info.payload().downcast_ref::<&str>().copied())?;
+    msg.strip_prefix("failed printing to stdout: ")
+        .map(str::to_string)
+}
+
 /// Runs `f` on a thread with a large stack and returns its exit code.
 pub(crate) fn run_with_big_stack(f: impl FnOnce() -> i32 + Send + 'static) -> i32 {
     let default_hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
         if is_broken_pipe(info) {
             STDOUT_CLOSED.store(true, std::sync::atomic::Ordering::SeqCst);
+        } else if let Some(e) = stdout_error(info) {
+            let _ = STDOUT_FAILED.set(e);
         } else {
             default_hook(info);
         }
@@ -51,6 +68,10 @@ pub(crate) fn run_with_big_stack(f: impl FnOnce() -> i32 + Send + 'static) -> i3
         Ok(h) => h.join().unwrap_or_else(|_| {
             if STDOUT_CLOSED.load(std::sync::atomic::Ordering::SeqCst) {
                 return EXIT_OK;
+            }
+            if let Some(e) = STDOUT_FAILED.get() {
+                eprintln!("error: cannot write to standard output: {e}");
+                return EXIT_USAGE;
             }
             eprintln!("error: internal error (a bug in hint2); please report it");
             EXIT_USAGE
@@ -86,8 +107,17 @@ impl Failure {
 }
 
 pub(crate) fn finish(r: Result<(), Failure>) -> i32 {
+    use std::io::Write;
     match r {
-        Ok(()) => EXIT_OK,
+        // What is still buffered must reach standard output, or be an error.
+        Ok(()) => match std::io::stdout().flush() {
+            Ok(()) => EXIT_OK,
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => EXIT_OK,
+            Err(e) => {
+                eprintln!("error: cannot write to standard output: {e}");
+                EXIT_USAGE
+            }
+        },
         Err(f) => {
             if let Some(m) = f.message {
                 eprintln!("error: {m}");
@@ -112,4 +142,27 @@ pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     crate::fsutil::write_atomic(path, bytes)
         .map_err(|e| Failure::usage(format!("cannot write `{}`: {e}", path.display())))
+}
+
+/// Refuses (exit 2, naming both) an output path that is the same file as
+/// one of `inputs` (by device and inode: links and other spellings caught).
+pub(crate) fn refuse_same(
+    flag: &str,
+    out: &Path,
+    inputs: &[std::path::PathBuf],
+) -> Result<(), Failure> {
+    match crate::fsutil::same_as_any(out, inputs) {
+        Some(i) => Err(Failure::usage(format!(
+            "{flag} `{}` is the same file as the input `{}`; choose another output path",
+            out.display(),
+            i.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// A clap parser for a count in `lo..=hi`: a value outside is refused
+/// (exit 2) with the allowed range, before anything is allocated.
+pub(crate) fn count(lo: u64, hi: u64) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(lo..=hi)
 }

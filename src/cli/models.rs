@@ -376,7 +376,7 @@ pub struct ModelRunArgs {
 
 /// An ONNX file and the external data files it refers to (as far as they
 /// can be read: a bad reference is reported when the model loads).
-fn model_files(file: &Path) -> Vec<PathBuf> {
+pub(crate) fn model_files(file: &Path) -> Vec<PathBuf> {
     let mut out = vec![file.to_path_buf()];
     let dir = file
         .parent()
@@ -389,20 +389,6 @@ fn model_files(file: &Path) -> Vec<PathBuf> {
         out.extend(refs.into_iter().map(|r| r.path));
     }
     out
-}
-
-/// Refuses an output path that is the same file as an input.
-fn refuse_same(out: &Path, inputs: &[PathBuf]) -> Result<(), Failure> {
-    for i in inputs {
-        if crate::fsutil::same_file(out, i) {
-            return Err(Failure::usage(format!(
-                "--out `{}` is the same file as the input `{}`; choose another output path",
-                out.display(),
-                i.display()
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// `hint2 model run`.
@@ -426,7 +412,7 @@ pub(crate) fn model_run(a: ModelRunArgs) -> Result<(), Failure> {
     }
     let mut ins = model_files(&a.file);
     ins.extend(feeds.iter().map(|(_, p, _)| p.clone()));
-    refuse_same(&a.out, &ins)?;
+    super::refuse_same("--out", &a.out, &ins)?;
     let bad = |e: &dyn std::fmt::Display| Failure::usage(format!("`{}`: {e}", a.file.display()));
     let outputs: Vec<(String, Tensor)> = match a.engine {
         EngineKind::Ort => {
@@ -508,9 +494,9 @@ pub struct BenchOnnxArgs {
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Batch sizes (comma-separated).
-    #[arg(long, default_value = "1,32", value_delimiter = ',')]
+    #[arg(long, default_value = "1,32", value_delimiter = ',', value_parser = crate::cli::count(1, 4096))]
     pub batch: Vec<usize>,
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, value_parser = crate::cli::count(1, 1_000_000))]
     pub reps: usize,
     /// Also write the numbers as JSON.
     #[arg(long)]

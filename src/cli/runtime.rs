@@ -76,7 +76,7 @@ pub struct RunArgs {
     /// The model bundle folder.
     #[arg(long)]
     pub bundle: PathBuf,
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, value_parser = crate::cli::count(1, 1_000_000))]
     pub episodes: usize,
     /// Seed of episode 0 (episode k uses seed + k: the same starts for every guide).
     #[arg(long, default_value_t = 0)]
@@ -88,23 +88,23 @@ pub struct RunArgs {
     #[arg(long, default_value = "select")]
     pub mode: String,
     /// Candidate chunks per decision (K).
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = 32, value_parser = crate::cli::count(1, 4096))]
     pub candidates: usize,
     /// ddim or ddpm (default: the bundle's `scheduler.inference`).
     #[arg(long)]
     pub sampler: Option<String>,
     /// Denoising steps for DDIM (default: the bundle's; DDPM visits all 100).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::count(1, 10_000))]
     pub denoise_steps: Option<usize>,
     /// Post-denoising safety gradient steps on the executed actions (0: none).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, value_parser = crate::cli::count(0, 1000))]
     pub safety_steps: usize,
     /// No safety guidance inside denoising (only the post-denoising steps).
     #[arg(long)]
     pub no_denoise_safety: bool,
     /// Step limit of an episode (undecided beyond it); default 100 per
     /// unit of automaton distance (twice for recurrence specs).
-    #[arg(long)]
+    #[arg(long, value_parser = crate::cli::count(1, 100_000_000))]
     pub max_steps: Option<usize>,
     /// Write the results as JSON.
     #[arg(long)]
@@ -432,6 +432,21 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
     }
     let artifact = load_artifact(&a.artifact)?;
     let bundle = load_bundle(&a.bundle, a.engine)?;
+    let mut inputs = bundle.files();
+    inputs.push(a.artifact.clone());
+    for (flag, p) in [("--out", &a.out), ("--plot", &a.plot)] {
+        if let Some(p) = p {
+            super::refuse_same(flag, p, &inputs)?;
+        }
+    }
+    if let (Some(o), Some(p)) = (&a.out, &a.plot)
+        && (o == p || crate::fsutil::same_file(o, p))
+    {
+        return Err(Failure::usage(format!(
+            "--out and --plot are the same file `{}`",
+            o.display()
+        )));
+    }
     bundle.check_artifact(&artifact).map_err(|e| {
         Failure::usage(format!(
             "`{}` with `{}`: {e}",
@@ -575,6 +590,24 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
     check_output("--table", &a.table)?;
     check_output("--figure", &a.figure)?;
     let bundle = load_bundle(&a.bundle, a.engine)?;
+    let outs = [
+        ("--out", &a.out),
+        ("--table", &a.table),
+        ("--figure", &a.figure),
+    ];
+    for (flag, p) in outs {
+        super::refuse_same(flag, p, &bundle.files())?;
+    }
+    for (i, (f1, p1)) in outs.iter().enumerate() {
+        for (f2, p2) in &outs[i + 1..] {
+            if p1 == p2 || crate::fsutil::same_file(p1, p2) {
+                return Err(Failure::usage(format!(
+                    "{f1} and {f2} are the same file `{}`",
+                    p1.display()
+                )));
+            }
+        }
+    }
     let root = crate_root();
     let hint2c = std::env::current_exe()
         .ok()
@@ -883,6 +916,11 @@ pub(crate) fn bench_guide(
 ) -> Result<(), Failure> {
     let art = load_artifact(artifact)?;
     let b = load_bundle(bundle, engine)?;
+    if let Some(p) = json {
+        let mut inputs = b.files();
+        inputs.push(artifact.to_path_buf());
+        super::refuse_same("--json", p, &inputs)?;
+    }
     b.check_artifact(&art)
         .map_err(|e| Failure::usage(e.to_string()))?;
     let opts = Options::new(Guide::Hint2, &b);

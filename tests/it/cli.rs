@@ -1,6 +1,8 @@
 //! The binaries as a user runs them: exit codes (0 ok, 1 spec rejected, 2 usage
 //! or I/O error), span-pointing errors on stderr, `inspect --json`.
 
+use std::path::Path;
+
 use crate::common::{bench_rows, path_str, root, run, tempdir};
 
 /// Malformed formulas: each must exit 1 with a message pointing into the source.
@@ -471,5 +473,224 @@ fn closed_stdout_is_not_an_internal_error() {
             "{bin_name} {args:?}: {err}"
         );
         assert!(!err.contains("panicked"), "{bin_name} {args:?}: {err}");
+    }
+}
+
+/// Output paths: never an input (by device and inode, also through a link),
+/// never a device renamed over, a link keeps being a link.
+#[test]
+fn outputs_never_replace_inputs_devices_or_links() {
+    use std::os::unix::fs::FileTypeExt;
+    let d = tempdir("cli-outputs");
+    let spec = d.join("s.spec");
+    let env = d.join("env.json");
+    std::fs::copy(root().join("specs/toy-squares/chain-2.spec"), &spec).unwrap();
+    std::fs::copy(root().join("specs/toy-squares/env.json"), &env).unwrap();
+    let before = std::fs::read(&spec).unwrap();
+    let link = d.join("link.spec");
+    std::os::unix::fs::symlink(&spec, &link).unwrap();
+    let compile = |out: &Path| {
+        run(
+            "hint2c",
+            &[
+                "compile",
+                &path_str(&spec),
+                "--env",
+                &path_str(&env),
+                "-o",
+                &path_str(out),
+            ],
+        )
+    };
+    for out in [&spec, &env, &link, &d.join("./s.spec")] {
+        let (code, _, err) = compile(out);
+        assert_eq!(code, 2, "{}", out.display());
+        assert!(err.contains("is the same file as the input"), "{err}");
+    }
+    assert_eq!(std::fs::read(&spec).unwrap(), before);
+    // A device is written in place, not replaced by a regular file.
+    let (code, _, err) = compile(Path::new("/dev/null"));
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+    // A link to an artifact stays a link; its target gets the new artifact.
+    let art = d.join("a.json");
+    std::fs::write(&art, "old").unwrap();
+    let art_link = d.join("a-link.json");
+    std::os::unix::fs::symlink(&art, &art_link).unwrap();
+    let (code, _, err) = compile(&art_link);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::symlink_metadata(&art_link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&art)
+            .unwrap()
+            .contains("hint2-guidance")
+    );
+    // hint2 run: --out onto the artifact or a bundle file is refused.
+    let bundle = d.join("bundle");
+    std::fs::create_dir_all(&bundle).unwrap();
+    for f in std::fs::read_dir(root().join("models/toy-squares")).unwrap() {
+        let f = f.unwrap();
+        std::fs::copy(f.path(), bundle.join(f.file_name())).unwrap();
+    }
+    let manifest = std::fs::read(bundle.join("manifest.json")).unwrap();
+    let artifact = std::fs::read(&art).unwrap();
+    for (flag, out) in [
+        ("--out", art.clone()),
+        ("--out", bundle.join("manifest.json")),
+        ("--plot", bundle.join("policy.onnx")),
+    ] {
+        let (code, _, err) = run(
+            "hint2",
+            &[
+                "run",
+                "--artifact",
+                &path_str(&art),
+                "--bundle",
+                &path_str(&bundle),
+                "--episodes",
+                "1",
+                flag,
+                &path_str(&out),
+            ],
+        );
+        assert_eq!(code, 2, "{flag} {}", out.display());
+        assert!(
+            err.contains(&format!("{flag} `")) && err.contains("is the same file as the input"),
+            "{err}"
+        );
+    }
+    assert_eq!(
+        std::fs::read(bundle.join("manifest.json")).unwrap(),
+        manifest
+    );
+    assert_eq!(std::fs::read(&art).unwrap(), artifact);
+}
+
+/// A full standard output is an error that says so (exit 2), not a panic.
+#[test]
+fn a_full_stdout_exits_2_naming_the_error() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    for (bin, args) in [
+        ("hint2c", vec!["inspect", "-f", "G F a"]),
+        ("hint2", vec!["env", "specs/toy-squares/env.json"]),
+    ] {
+        let out = std::process::Command::new(crate::common::bin(bin))
+            .args(&args)
+            .current_dir(root())
+            .stdout(full.try_clone().unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bin}: {err}");
+        assert!(
+            err.contains("No space left on device") && !err.contains("internal error"),
+            "{err}"
+        );
+    }
+}
+
+/// Counts out of range are refused with the allowed range, before any work.
+#[test]
+fn huge_and_zero_counts_are_refused_with_the_range() {
+    let bundle = path_str(&root().join("models/toy-squares"));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "run",
+                "--artifact",
+                "x.json",
+                "--bundle",
+                &bundle,
+                "--episodes",
+                "18446744073709551615",
+            ],
+            "1..=1000000",
+        ),
+        (
+            vec![
+                "run",
+                "--artifact",
+                "x.json",
+                "--bundle",
+                &bundle,
+                "--candidates",
+                "0",
+            ],
+            "1..=4096",
+        ),
+        (
+            vec![
+                "run",
+                "--artifact",
+                "x.json",
+                "--bundle",
+                &bundle,
+                "--max-steps",
+                "0",
+            ],
+            "1..=100000000",
+        ),
+        (
+            vec!["eval", "toy-squares", "--episodes", "0"],
+            "1..=1000000",
+        ),
+        (
+            vec!["bench-guide", "--artifact", "x.json", "--decisions", "0"],
+            "1..=1000000",
+        ),
+        (
+            vec!["bench-onnx", "x.onnx", "--batch", "1000000000000"],
+            "1..=4096",
+        ),
+        (vec!["bench-onnx", "x.onnx", "--reps", "0"], "1..=1000000"),
+        (
+            vec![
+                "collect",
+                "--env",
+                "calvin-ur5e",
+                "--episodes",
+                "0",
+                "--out",
+                "x",
+            ],
+            "1..=1000000",
+        ),
+        (
+            vec!["bench-env", "--env", "calvin-ur5e", "--steps", "0"],
+            "1..=100000000",
+        ),
+        (
+            vec![
+                "train",
+                "--env",
+                "toy-squares",
+                "--out",
+                "x",
+                "--policy-steps",
+                "0",
+            ],
+            "1..=100000000",
+        ),
+    ];
+    for (args, range) in cases {
+        let (code, _, err) = run("hint2", &args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(
+            err.contains(range) && err.contains("invalid value"),
+            "{args:?}: {err}"
+        );
     }
 }

@@ -529,12 +529,13 @@ fn run_writes_results_and_a_plot() {
     for (flags, expect) in [
         (vec!["--guide", "magic"], "--guide `magic`"),
         (vec!["--mode", "sideways"], "--mode `sideways`"),
-        (vec!["--candidates", "0"], "--candidates 0"),
+        (vec!["--candidates", "0"], "0 is not in 1..=4096"),
         (vec!["--max-steps", "0"], "--max-steps"),
-        (vec!["--episodes", "0"], "--episodes must be at least 1"),
+        (vec!["--episodes", "0"], "0 is not in 1..=1000000"),
         (vec!["--sampler", "euler"], "--sampler `euler`"),
-        (vec!["--denoise-steps", "0"], "--denoise-steps 0"),
-        (vec!["--safety-steps", "5000"], "--safety-steps 5000"),
+        (vec!["--denoise-steps", "0"], "0 is not in 1..=10000"),
+        (vec!["--denoise-steps", "200"], "--denoise-steps 200: expected 1..=100"),
+        (vec!["--safety-steps", "5000"], "5000 is not in 0..=1000"),
         (
             vec!["--out", "/nonexistent-hint2/r.json"],
             "the folder `/nonexistent-hint2` does not exist",
@@ -614,7 +615,7 @@ fn eval_writes_the_table_and_the_figure() {
     }
     for (flags, expect) in [
         (vec!["--guides", "hint2,oracle"], "`oracle` is not"),
-        (vec!["--episodes", "0"], "--episodes must be at least 1"),
+        (vec!["--episodes", "0"], "0 is not in 1..=1000000"),
         (vec!["--table", "/nonexistent-hint2/t.md"], "--table"),
     ] {
         let mut args = vec!["eval", "toy-squares", "--bundle", &bundle];
