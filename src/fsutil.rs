@@ -38,7 +38,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .suffix(".tmp")
         .tempfile_in(dir)?;
     tmp.write_all(bytes)?;
-    tmp.as_file().sync_data()?;
     // Keep the permissions of a file that is replaced.
     if let Ok(m) = std::fs::metadata(&target) {
         let _ = std::fs::set_permissions(tmp.path(), m.permissions());
