@@ -534,7 +534,10 @@ fn run_writes_results_and_a_plot() {
         (vec!["--episodes", "0"], "0 is not in 1..=1000000"),
         (vec!["--sampler", "euler"], "--sampler `euler`"),
         (vec!["--denoise-steps", "0"], "0 is not in 1..=10000"),
-        (vec!["--denoise-steps", "200"], "--denoise-steps 200: expected 1..=100"),
+        (
+            vec!["--denoise-steps", "200"],
+            "--denoise-steps 200: expected 1..=100",
+        ),
         (vec!["--safety-steps", "5000"], "5000 is not in 0..=1000"),
         (
             vec!["--out", "/nonexistent-hint2/r.json"],
