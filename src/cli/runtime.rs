@@ -82,17 +82,17 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// hint2, none (the base policy) or stl-gpc (rank K samples by STL robustness).
-    #[arg(long, default_value = "hint2")]
-    pub guide: String,
+    #[arg(long, value_enum, default_value_t = Guide::Hint2)]
+    pub guide: Guide,
     /// hint2's use of the score: select (best of K) or gradient (Eq. 3).
-    #[arg(long, default_value = "select")]
-    pub mode: String,
+    #[arg(long, value_enum, default_value_t = Mode::Select)]
+    pub mode: Mode,
     /// Candidate chunks per decision (K).
     #[arg(long, default_value_t = 32, value_parser = crate::cli::count(1, 4096))]
     pub candidates: usize,
     /// ddim or ddpm (default: the bundle's `scheduler.inference`).
-    #[arg(long)]
-    pub sampler: Option<String>,
+    #[arg(long, value_enum)]
+    pub sampler: Option<crate::diffusion::Method>,
     /// Denoising steps for DDIM (default: the bundle's; DDPM visits all 100).
     #[arg(long, value_parser = crate::cli::count(1, 10_000))]
     pub denoise_steps: Option<usize>,
@@ -279,26 +279,21 @@ pub(crate) fn summarize(
     let satisfied = count(Outcome::Satisfied);
     let n = eps.len();
     RunResults {
-        guide: a.guide.clone(),
-        mode: a.mode.clone(),
+        guide: a.guide.name().to_string(),
+        mode: a.mode.name().to_string(),
         spec: artifact.analysis.formula.clone(),
         artifact: a.artifact.display().to_string(),
         bundle: a.bundle.display().to_string(),
         env: bundle.manifest.env_id.clone(),
         seed: a.seed,
         candidates: a.candidates,
-        sampler: a.sampler.clone().unwrap_or_else(|| {
-            bundle
-                .manifest
-                .scheduler
-                .inference
-                .name()
-                .to_ascii_lowercase()
-        }),
-        denoise_steps: match (a.sampler.as_deref(), bundle.manifest.scheduler.inference) {
-            (Some("ddpm"), _) | (None, crate::diffusion::Method::Ddpm) => {
-                bundle.manifest.scheduler.train_steps
-            }
+        sampler: a
+            .sampler
+            .unwrap_or(bundle.manifest.scheduler.inference)
+            .name()
+            .to_ascii_lowercase(),
+        denoise_steps: match a.sampler.unwrap_or(bundle.manifest.scheduler.inference) {
+            crate::diffusion::Method::Ddpm => bundle.manifest.scheduler.train_steps,
             _ => a
                 .denoise_steps
                 .unwrap_or(bundle.manifest.scheduler.inference_steps),
@@ -334,22 +329,8 @@ pub(crate) fn summarize(
 }
 
 pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> {
-    let guide = Guide::parse(&a.guide).ok_or_else(|| {
-        Failure::usage(format!(
-            "--guide `{}`: expected hint2, none or stl-gpc",
-            a.guide
-        ))
-    })?;
-    let mut opts = Options::new(guide, bundle);
-    opts.mode = match a.mode.as_str() {
-        "select" => Mode::Select,
-        "gradient" => Mode::Gradient,
-        m => {
-            return Err(Failure::usage(format!(
-                "--mode `{m}`: expected select or gradient"
-            )));
-        }
-    };
+    let mut opts = Options::new(a.guide, bundle);
+    opts.mode = a.mode;
     if a.candidates == 0 || a.candidates > 4096 {
         return Err(Failure::usage(format!(
             "--candidates {}: expected 1..=4096",
@@ -364,15 +345,8 @@ pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> 
         )));
     }
     opts.safety_steps = a.safety_steps;
-    match a.sampler.as_deref() {
-        None => {}
-        Some("ddim") => opts.method = crate::diffusion::Method::Ddim,
-        Some("ddpm") => opts.method = crate::diffusion::Method::Ddpm,
-        Some(s) => {
-            return Err(Failure::usage(format!(
-                "--sampler `{s}`: expected ddim or ddpm"
-            )));
-        }
+    if let Some(m) = a.sampler {
+        opts.method = m;
     }
     if let Some(n) = a.denoise_steps {
         let t = bundle.manifest.scheduler.train_steps;
@@ -468,7 +442,7 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
             seed: a.seed,
             max_steps,
         },
-        a.guide.as_str(),
+        a.guide.name(),
         a.quiet,
     )?;
     let a = RunArgs {
@@ -652,8 +626,8 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 bundle: a.bundle.clone(),
                 episodes: a.episodes,
                 seed: a.seed,
-                guide: g.to_string(),
-                mode: "select".into(),
+                guide: Guide::parse(g).expect("checked above"),
+                mode: Mode::Select,
                 candidates: 32,
                 sampler: None,
                 denoise_steps: None,

@@ -34,12 +34,21 @@ use crate::nn::{NnError, Tensor};
 use crate::rng::Rng;
 use crate::stl::robustness::{Semantics, Trace, robustness};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Guide {
     Hint2,
     None,
     StlGpc,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Select => "select",
+            Mode::Gradient => "gradient",
+        }
+    }
 }
 
 impl Guide {
@@ -62,7 +71,7 @@ impl Guide {
 }
 
 /// How hint2 uses the high-level score.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mode {
     /// Sample K chunks, keep the highest J (the paper's experiments).

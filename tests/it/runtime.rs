@@ -527,12 +527,21 @@ fn run_writes_results_and_a_plot() {
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
     for (flags, expect) in [
-        (vec!["--guide", "magic"], "--guide `magic`"),
-        (vec!["--mode", "sideways"], "--mode `sideways`"),
+        (
+            vec!["--guide", "magic"],
+            "invalid value 'magic' for '--guide <GUIDE>'",
+        ),
+        (
+            vec!["--mode", "sideways"],
+            "invalid value 'sideways' for '--mode <MODE>'",
+        ),
         (vec!["--candidates", "0"], "0 is not in 1..=4096"),
         (vec!["--max-steps", "0"], "--max-steps"),
         (vec!["--episodes", "0"], "0 is not in 1..=1000000"),
-        (vec!["--sampler", "euler"], "--sampler `euler`"),
+        (
+            vec!["--sampler", "euler"],
+            "invalid value 'euler' for '--sampler <SAMPLER>'",
+        ),
         (vec!["--denoise-steps", "0"], "0 is not in 1..=10000"),
         (
             vec!["--denoise-steps", "200"],
