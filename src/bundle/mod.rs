@@ -25,6 +25,7 @@ use sha2::{Digest, Sha256};
 
 use crate::artifact::Artifact;
 use crate::diffusion::{Method, Schedule};
+use crate::engine::onnxruntime::Dim;
 use crate::engine::{Model, SessionOptions};
 use crate::fsutil::write_atomic;
 use crate::nn::{FrozenGraph, Graph, Tensor};
@@ -89,7 +90,7 @@ pub struct SchedulerSpec {
     pub inference_steps: usize,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Models {
     pub policy: ModelFile,
@@ -97,7 +98,7 @@ pub struct Models {
     pub lo: ModelFile,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
     pub file: String,
@@ -108,6 +109,32 @@ pub struct ModelFile {
     pub data: Vec<DataFile>,
     pub inputs: Vec<TensorSpec>,
     pub outputs: Vec<TensorSpec>,
+}
+
+impl Models {
+    /// The entry of one role (`policy`, `hi`, anything else: `lo`).
+    pub fn set(&mut self, which: &str, mf: ModelFile) {
+        match which {
+            "policy" => self.policy = mf,
+            "hi" => self.hi = mf,
+            _ => self.lo = mf,
+        }
+    }
+}
+
+impl SchedulerSpec {
+    /// diffusion_policy's training schedule (100 steps, `squaredcos_cap_v2`,
+    /// ε-prediction, clipping), sampled with DDIM in `inference_steps` steps.
+    pub fn diffusion_policy(inference_steps: usize) -> SchedulerSpec {
+        SchedulerSpec {
+            train_steps: 100,
+            beta_schedule: "squaredcos_cap_v2".into(),
+            prediction: "epsilon".into(),
+            clip_sample: true,
+            inference: Method::Ddim,
+            inference_steps,
+        }
+    }
 }
 
 /// An external data file of a model: a plain name in the bundle folder.
@@ -558,11 +585,7 @@ impl Bundle {
                 inputs: tensor_specs(&ins),
                 outputs: tensor_specs(&outs),
             };
-            match which {
-                "policy" => manifest.models.policy = mf,
-                "hi" => manifest.models.hi = mf,
-                _ => manifest.models.lo = mf,
-            }
+            manifest.models.set(which, mf);
         }
         let mut text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
         text.push('\n');
@@ -620,26 +643,36 @@ pub fn probe_batch(m: &Manifest) -> usize {
     (3..).find(|b| !sizes.contains(b)).expect("a free size")
 }
 
-/// Deterministic test inputs of the contract's shapes at [`probe_batch`]:
-/// labels 0/1, timesteps whole steps in the schedule's range, the rest in [−1, 1].
-pub fn probe_inputs(m: &Manifest, which: &str) -> Vec<Tensor> {
-    let (ins, _) = m.contract(which);
-    let batch = probe_batch(m);
-    let mut r = Rng::new(0x5eed);
-    ins.iter()
-        .map(|(name, s)| {
-            let shape: Vec<usize> = s.iter().map(|d| d.unwrap_or(batch)).collect();
+/// Deterministic test inputs for named inputs of the given shapes, as a
+/// model of the contract expects them: `label` 0/1, `timestep` whole steps
+/// below `steps`, anything else uniform in [−1, 1].
+pub fn seeded_inputs(named: &[(&str, Vec<usize>)], steps: usize, seed: u64) -> Vec<Tensor> {
+    let mut r = Rng::new(seed);
+    named
+        .iter()
+        .map(|(name, shape)| {
             let n = shape.iter().product();
             let data = (0..n)
                 .map(|_| match *name {
                     "label" => r.below(2) as f32,
-                    "timestep" => r.below(m.scheduler.train_steps) as f32,
+                    "timestep" => r.below(steps) as f32,
                     _ => r.range(-1.0, 1.0) as f32,
                 })
                 .collect();
-            Tensor::new(shape, data)
+            Tensor::new(shape.clone(), data)
         })
         .collect()
+}
+
+/// [`seeded_inputs`] of the contract's shapes at [`probe_batch`].
+pub fn probe_inputs(m: &Manifest, which: &str) -> Vec<Tensor> {
+    let (ins, _) = m.contract(which);
+    let batch = probe_batch(m);
+    let named: Vec<(&str, Vec<usize>)> = ins
+        .iter()
+        .map(|(n, s)| (*n, s.iter().map(|d| d.unwrap_or(batch)).collect()))
+        .collect();
+    seeded_inputs(&named, m.scheduler.train_steps, 0x5eed)
 }
 
 /// Loads one model of a bundle: the file's hash (and its external data's),
@@ -713,8 +746,7 @@ fn load_model(
     let (ins, outs) = manifest.contract(which);
     check_declared(&at, "inputs", &mf.inputs, &ins)?;
     check_declared(&at, "outputs", &mf.outputs, &outs)?;
-    let mut m =
-        Model::load(&path, opts, &ins, &outs, None).or_else(|e| bad(mf.file.clone(), e.0))?;
+    let mut m = Model::load(&path, opts, &ins, &outs).or_else(|e| bad(mf.file.clone(), e.0))?;
     check_session(&mf.file, &m, &ins, &outs)?;
     if gradients {
         // Same names as ONNX Runtime read (checked above), so the reorder holds.
@@ -836,9 +868,9 @@ fn check_session(
                     .iter()
                     .zip(shape)
                     .all(|(have, want)| match (have, want) {
-                        (crate::engine::onnxruntime::Dim::Fixed(n), Some(w)) => n == w,
-                        (crate::engine::onnxruntime::Dim::Fixed(_), None) => false,
-                        (crate::engine::onnxruntime::Dim::Symbolic(_), _) => true,
+                        (Dim::Fixed(n), Some(w)) => n == w,
+                        (Dim::Fixed(_), None) => false,
+                        (Dim::Symbolic(_), _) => true,
                     });
             if !fits {
                 return bad(

@@ -157,13 +157,6 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let placeholder = ModelFile {
-        file: String::new(),
-        sha256: String::new(),
-        data: vec![],
-        inputs: vec![],
-        outputs: vec![],
-    };
     let mut manifest = Manifest {
         format: bundle::FORMAT.into(),
         version: bundle::VERSION,
@@ -179,19 +172,10 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
         hi_chunk: c,
         hi_segments: n,
         normalization: stats.normalization,
-        scheduler: stats.scheduler.unwrap_or(SchedulerSpec {
-            train_steps: 100,
-            beta_schedule: "squaredcos_cap_v2".into(),
-            prediction: "epsilon".into(),
-            clip_sample: true,
-            inference: crate::diffusion::Method::Ddim,
-            inference_steps: 10,
-        }),
-        models: bundle::Models {
-            policy: placeholder.clone(),
-            hi: placeholder.clone(),
-            lo: placeholder,
-        },
+        scheduler: stats
+            .scheduler
+            .unwrap_or_else(|| SchedulerSpec::diffusion_policy(10)),
+        models: bundle::Models::default(),
         training: stats.training,
     };
     if manifest.env_id.is_empty() {
@@ -214,6 +198,11 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
                 parent.display()
             ))
         })?;
+    // A file of the new bundle, in the folder being built.
+    let put = |name: &str, bytes: &[u8]| {
+        std::fs::write(tmp.path().join(name), bytes)
+            .map_err(|e| Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display())))
+    };
     let mut taken: Vec<String> = Vec::new();
     for (which, src) in [("policy", &a.policy), ("hi", &a.hi), ("lo", &a.lo)] {
         let file = format!("{which}.onnx");
@@ -249,18 +238,14 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             let d = std::fs::read(src_dir.join(&r)).map_err(|e| {
                 Failure::usage(format!("cannot read `{}`: {e}", src_dir.join(&r).display()))
             })?;
-            std::fs::write(tmp.path().join(&r), &d).map_err(|e| {
-                Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display()))
-            })?;
+            put(&r, &d)?;
             data.push(DataFile {
                 file: r.clone(),
                 sha256: bundle::sha256_hex(&d),
             });
             taken.push(r);
         }
-        std::fs::write(tmp.path().join(&file), &bytes).map_err(|e| {
-            Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display()))
-        })?;
+        put(&file, &bytes)?;
         let (ins, outs) = manifest.contract(which);
         let mf = ModelFile {
             file,
@@ -269,17 +254,12 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             inputs: bundle::tensor_specs(&ins),
             outputs: bundle::tensor_specs(&outs),
         };
-        match which {
-            "policy" => manifest.models.policy = mf,
-            "hi" => manifest.models.hi = mf,
-            _ => manifest.models.lo = mf,
-        }
+        manifest.models.set(which, mf);
     }
     let mut text =
         serde_json::to_string_pretty(&manifest).map_err(|e| Failure::usage(e.to_string()))?;
     text.push('\n');
-    std::fs::write(tmp.path().join("manifest.json"), text)
-        .map_err(|e| Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display())))?;
+    put("manifest.json", text.as_bytes())?;
     let b = Bundle::load(tmp.path())
         .map_err(|e| Failure::usage(format!("the new bundle does not load: {e}")))?;
     let summary = bundle_summary(&b);

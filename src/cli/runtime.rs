@@ -825,8 +825,8 @@ pub(crate) fn random_feeds(
     decls: &[(String, Vec<Option<usize>>)],
     batch: usize,
 ) -> Result<Vec<crate::nn::Tensor>, String> {
-    let mut r = Rng::new(7);
     let mut total = 0usize;
+    let mut named = Vec::with_capacity(decls.len());
     for (name, dims) in decls {
         let n = dims
             .iter()
@@ -839,22 +839,12 @@ pub(crate) fn random_feeds(
                 "the inputs at batch {batch} hold more than {MAX_FEED_VALUES} values"
             ));
         }
+        named.push((
+            name.as_str(),
+            dims.iter().map(|d| d.unwrap_or(batch)).collect(),
+        ));
     }
-    Ok(decls
-        .iter()
-        .map(|(name, dims)| {
-            let shape: Vec<usize> = dims.iter().map(|d| d.unwrap_or(batch)).collect();
-            let n = shape.iter().product();
-            let data = (0..n)
-                .map(|_| match name.as_str() {
-                    "label" => r.below(2) as f32,
-                    "timestep" => r.below(100) as f32,
-                    _ => r.range(-1.0, 1.0) as f32,
-                })
-                .collect();
-            crate::nn::Tensor::new(shape, data)
-        })
-        .collect())
+    Ok(crate::bundle::seeded_inputs(&named, 100, 7))
 }
 
 /// Median ms of `reps` forward passes of a bundle model on seeded inputs of

@@ -47,6 +47,9 @@ pub struct Model {
     pub input_names: Vec<String>,
     /// The contract's output names, in the order results come back.
     pub output_names: Vec<String>,
+    /// Where each contract output stands among ONNX Runtime's outputs
+    /// (`None`: missing; the bundle loader reports it by name).
+    output_index: Vec<Option<usize>>,
     /// The contract's output shapes (`None`: the batch), checked on every
     /// forward pass: a model whose outputs follow the batch in another way
     /// than the contract says fails with a message, never a wrong read.
@@ -57,22 +60,26 @@ pub struct Model {
 }
 
 impl Model {
-    /// Opens `path` on ONNX Runtime; `grad` is the gradient engine's graph
-    /// (or why there is none), `None` when the model is not used for gradients.
+    /// Opens `path` on ONNX Runtime, for the contract's inputs and outputs;
+    /// the gradient engine is not loaded (`grad` says so until it is set).
     pub fn load(
         path: &Path,
         opts: SessionOptions,
         inputs: &[(&str, Vec<Option<usize>>)],
         outputs: &[(&str, Vec<Option<usize>>)],
-        grad: Option<Result<FrozenGraph, String>>,
     ) -> Result<Model, OrtError> {
         let ort = OrtModel::load(path, opts)?;
+        let output_index = outputs
+            .iter()
+            .map(|(n, _)| ort.outputs.iter().position(|d| d.name == *n))
+            .collect();
         Ok(Model {
             ort,
             input_names: inputs.iter().map(|(n, _)| n.to_string()).collect(),
             output_names: outputs.iter().map(|(n, _)| n.to_string()).collect(),
+            output_index,
             output_shapes: outputs.iter().map(|(_, s)| s.clone()).collect(),
-            grad: grad.unwrap_or_else(|| Err("not loaded for gradients".into())),
+            grad: Err("not loaded for gradients".into()),
         })
     }
 
@@ -150,20 +157,13 @@ impl Forward for Model {
             .and_then(|t| t.shape.first())
             .copied()
             .unwrap_or(1);
-        let mut out: Vec<Option<Tensor>> = out.into_iter().map(Some).collect();
         let res = self
             .output_names
             .iter()
-            .map(|n| {
-                let k = self
-                    .ort
-                    .outputs
-                    .iter()
-                    .position(|d| d.name == *n)
-                    .ok_or_else(|| NnError(format!("the model has no output `{n}`")))?;
-                out[k]
-                    .take()
-                    .ok_or_else(|| NnError(format!("output `{n}` is named twice")))
+            .zip(&self.output_index)
+            .map(|(n, k)| {
+                k.map(|k| out[k].clone())
+                    .ok_or_else(|| NnError(format!("the model has no output `{n}`")))
             })
             .collect::<Result<Vec<Tensor>, NnError>>()?;
         self.check_outputs(batch, &res.iter().collect::<Vec<_>>())?;

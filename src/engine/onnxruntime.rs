@@ -228,7 +228,7 @@ impl OrtModel {
     pub fn load(path: &Path, opts: SessionOptions) -> Result<OrtModel, OrtError> {
         let env = environment()?;
         let fail = |what: &str, e: &dyn fmt::Display| {
-            OrtError(format!("ONNX Runtime {what}: {}", clean(&e.to_string())))
+            OrtError(format!("ONNX Runtime {what}: {}", e.to_string().trim()))
         };
         let mut b = Session::builder(env)
             .map_err(|e| fail("cannot make a session", &e))?
@@ -265,7 +265,7 @@ impl OrtModel {
     /// Runs the model on named f32 inputs; returns every output, in the
     /// model's output order.
     pub fn run_named(&self, feeds: &[(&str, &Tensor)]) -> Result<Vec<Tensor>, OrtError> {
-        let fail = |e: ort::Error| OrtError(format!("ONNX Runtime: {}", clean(&e.to_string())));
+        let fail = |e: ort::Error| OrtError(format!("ONNX Runtime: {}", e.to_string().trim()));
         let mut values = Vec::with_capacity(feeds.len());
         for (name, t) in feeds {
             let v =
@@ -314,9 +314,4 @@ fn with_cuda(
         "`--provider cuda` needs hint2 built with `--features cuda` and a GPU build of ONNX Runtime in HINT2_ORT_LIB"
             .into(),
     ))
-}
-
-/// ONNX Runtime's messages start with a bracketed status code; keep the text.
-fn clean(s: &str) -> String {
-    s.trim().to_string()
 }

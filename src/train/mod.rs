@@ -12,8 +12,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::bundle::{Bundle, Manifest, ModelFile, Models, Normalization, Range, SchedulerSpec};
-use crate::diffusion::{Method, Schedule};
+use crate::bundle::{Bundle, Manifest, Models, Normalization, Range, SchedulerSpec};
+use crate::diffusion::Schedule;
 use crate::nn::adam::AdamW;
 use crate::nn::{Graph, Tensor};
 use crate::rng::Rng;
@@ -484,13 +484,6 @@ pub fn toy_squares(cfg: &Config, out: &Path, log: &mut dyn FnMut(&str)) -> Resul
         final_loss: serde_json::Value::Object(losses),
         seconds,
     };
-    let placeholder = || ModelFile {
-        data: vec![],
-        file: String::new(),
-        sha256: String::new(),
-        inputs: vec![],
-        outputs: vec![],
-    };
     let manifest = Manifest {
         format: crate::bundle::FORMAT.into(),
         version: crate::bundle::VERSION,
@@ -508,17 +501,9 @@ pub fn toy_squares(cfg: &Config, out: &Path, log: &mut dyn FnMut(&str)) -> Resul
         normalization: norm,
         scheduler: SchedulerSpec {
             train_steps: schedule.train_steps,
-            beta_schedule: "squaredcos_cap_v2".into(),
-            prediction: "epsilon".into(),
-            clip_sample: true,
-            inference: Method::Ddim,
-            inference_steps: cfg.inference_steps,
+            ..SchedulerSpec::diffusion_policy(cfg.inference_steps)
         },
-        models: Models {
-            policy: placeholder(),
-            hi: placeholder(),
-            lo: placeholder(),
-        },
+        models: Models::default(),
         training: serde_json::json!({
             "command": "hint2 train --env toy-squares",
             "config": cfg,
