@@ -64,9 +64,12 @@ impl std::fmt::Debug for SpecCache {
 }
 
 impl SpecCache {
-    fn get(&self, key: &[Vec<usize>]) -> Option<Arc<[Op]>> {
+    /// The ops specialized to the inputs' shapes, if cached (no allocation).
+    fn get(&self, inputs: &[Tensor]) -> Option<Arc<[Op]>> {
         let c = self.0.lock().ok()?;
-        c.iter().find(|(k, _)| k == key).map(|(_, o)| o.clone())
+        c.iter()
+            .find(|(k, _)| k.iter().eq(inputs.iter().map(|t| &t.shape)))
+            .map(|(_, o)| o.clone())
     }
 
     fn put(&self, key: Vec<Vec<usize>>, ops: Arc<[Op]>) {
@@ -165,10 +168,11 @@ impl Graph {
             ops: None,
         };
         if !self.shape_program.is_empty() {
-            let key: Vec<Vec<usize>> = tape.inputs.iter().map(|t| t.shape.clone()).collect();
-            match self.spec_cache.get(&key) {
+            match self.spec_cache.get(&tape.inputs) {
                 Some(ops) => tape.ops = Some(ops),
                 None => {
+                    let key: Vec<Vec<usize>> =
+                        tape.inputs.iter().map(|t| t.shape.clone()).collect();
                     let ops = self.specialize_run(&mut tape, packs)?;
                     self.spec_cache.put(key, ops.clone());
                     tape.ops = Some(ops);

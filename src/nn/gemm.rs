@@ -158,8 +158,13 @@ impl PackedB {
     pub fn new(b: &[f32], k: usize, n: usize, rs: usize, cs: usize) -> Option<PackedB> {
         #[cfg(all(target_arch = "x86_64", hint2_avx512))]
         if super::simd::available() && k > 0 && n > 0 {
-            let span = (k - 1) * rs + (n - 1) * cs + 1;
-            assert!(b.len() >= span, "the matrix fits its slice");
+            let view = View {
+                rows: k,
+                cols: n,
+                rs,
+                cs,
+            };
+            assert!(b.len() >= view.span(), "the matrix fits its slice");
             return Some(PackedB {
                 k,
                 n,

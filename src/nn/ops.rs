@@ -25,7 +25,8 @@ fn shape_str(s: &[usize]) -> String {
     format!("{s:?}")
 }
 
-fn axis(a: i64, rank: usize) -> R<usize> {
+/// A possibly negative ONNX axis as an index below `rank`.
+pub(super) fn axis(a: i64, rank: usize) -> R<usize> {
     let r = rank as i64;
     let x = if a < 0 { a + r } else { a };
     if x < 0 || x >= r {

@@ -15,7 +15,6 @@
 //! truncates toward zero (as ONNX Runtime's does), `Mod` follows `fmod`,
 //! booleans are 0 and 1, and negative axes and indices count from the end.
 
-use super::graph::Op;
 use super::onnx::{self, AttrValue};
 use super::tensor::{broadcast_shape, broadcast_strides, for_each_broadcast, strides};
 
@@ -310,15 +309,6 @@ pub enum In<'a> {
     Absent,
 }
 
-fn norm_axis(a: i64, rank: usize) -> R<usize> {
-    let r = rank as i64;
-    let x = if a < 0 { a + r } else { a };
-    if x < 0 || x >= r {
-        return Err(format!("axis {a} is out of range for rank {rank}"));
-    }
-    Ok(x as usize)
-}
-
 fn to_dims(v: &[i64], what: &str) -> R<Vec<usize>> {
     v.iter()
         .map(|&d| usize::try_from(d).map_err(|_| format!("{what}: negative dimension {d}")))
@@ -380,7 +370,7 @@ pub fn slice_plan(
     let mut seen = vec![false; shape.len()];
     for i in 0..starts.len() {
         let ax = match axes {
-            Some(a) => norm_axis(*a.get(i).ok_or("fewer axes than starts")?, shape.len())?,
+            Some(a) => super::ops::axis(*a.get(i).ok_or("fewer axes than starts")?, shape.len())?,
             None => i,
         };
         if ax >= shape.len() {
@@ -488,7 +478,10 @@ pub fn reshape_dims(spec: &[i64], x: &[usize], allowzero: bool) -> R<Vec<usize>>
 /// The output shape of Unsqueeze.
 pub fn unsqueeze_dims(x: &[usize], axes: &[i64]) -> R<Vec<usize>> {
     let r = x.len() + axes.len();
-    let mut ax: Vec<usize> = axes.iter().map(|&a| norm_axis(a, r)).collect::<R<_>>()?;
+    let mut ax: Vec<usize> = axes
+        .iter()
+        .map(|&a| super::ops::axis(a, r))
+        .collect::<R<_>>()?;
     ax.sort_unstable();
     if ax.windows(2).any(|w| w[0] == w[1]) {
         return Err(format!("repeated axes {axes:?}"));
@@ -508,7 +501,10 @@ pub fn unsqueeze_dims(x: &[usize], axes: &[i64]) -> R<Vec<usize>> {
 /// The output shape of Squeeze (`None`: every axis of size 1).
 pub fn squeeze_dims(x: &[usize], axes: Option<&[i64]>) -> R<Vec<usize>> {
     let ax: Vec<usize> = match axes {
-        Some(a) if !a.is_empty() => a.iter().map(|&a| norm_axis(a, x.len())).collect::<R<_>>()?,
+        Some(a) if !a.is_empty() => a
+            .iter()
+            .map(|&a| super::ops::axis(a, x.len()))
+            .collect::<R<_>>()?,
         _ => (0..x.len()).filter(|&i| x[i] == 1).collect(),
     };
     for &a in &ax {
@@ -632,7 +628,7 @@ pub fn eval(op: &IntOp, ins: &[In<'_>]) -> R<IntTensor> {
         IntOp::Size => IntTensor::scalar(shape_of(&first())?.iter().product::<usize>() as i64),
         IntOp::Gather { axis } => {
             let (x, idx) = (x()?, y(1)?);
-            let ax = norm_axis(*axis, x.shape.len())?;
+            let ax = super::ops::axis(*axis, x.shape.len())?;
             let dim = x.shape[ax] as i64;
             let mut ids = Vec::with_capacity(idx.numel());
             for &i in &idx.data {
@@ -681,7 +677,7 @@ pub fn eval(op: &IntOp, ins: &[In<'_>]) -> R<IntTensor> {
         IntOp::Concat { axis } => {
             let ts: Vec<IntTensor> = (0..ins.len()).map(y).collect::<R<_>>()?;
             let r = ts.first().ok_or("no inputs")?.shape.len();
-            let ax = norm_axis(*axis, r)?;
+            let ax = super::ops::axis(*axis, r)?;
             for t in &ts {
                 if t.shape.len() != r || (0..r).any(|i| i != ax && t.shape[i] != ts[0].shape[i]) {
                     return Err(format!(
@@ -845,7 +841,10 @@ pub fn eval(op: &IntOp, ins: &[In<'_>]) -> R<IntTensor> {
             };
             let r = x.shape.len();
             let ax: Vec<usize> = match axes {
-                Some(a) if !a.is_empty() => a.iter().map(|&a| norm_axis(a, r)).collect::<R<_>>()?,
+                Some(a) if !a.is_empty() => a
+                    .iter()
+                    .map(|&a| super::ops::axis(a, r))
+                    .collect::<R<_>>()?,
                 _ => (0..r).collect(),
             };
             let kept: Vec<usize> = (0..r)
@@ -935,21 +934,4 @@ impl ShapeProgram {
             s.ints.iter_mut().for_each(|(_, s)| fix(s));
         }
     }
-
-    /// The last step whose output shape some node reads, if any.
-    pub fn last_step_read(&self, first_step_slot: usize) -> Option<usize> {
-        self.nodes
-            .iter()
-            .flat_map(|n| &n.inputs)
-            .filter_map(|s| match s {
-                Src::Float(x) if *x >= first_step_slot => Some(x - first_step_slot),
-                _ => None,
-            })
-            .max()
-    }
-}
-
-/// A placeholder op for a shaped step (never run: specialization replaces it).
-pub fn placeholder() -> Op {
-    Op::ShapeDependent
 }

@@ -19,11 +19,10 @@ use std::arch::x86_64::*;
 
 pub use super::gemm::Line;
 
-/// Whether the CPU runs these kernels (checked once; the result is cached).
+/// Whether the CPU runs these kernels (`is_x86_feature_detected!` caches
+/// its answer).
 pub fn available() -> bool {
-    use std::sync::OnceLock;
-    static AVX512: OnceLock<bool> = OnceLock::new();
-    *AVX512.get_or_init(|| is_x86_feature_detected!("avx512f"))
+    is_x86_feature_detected!("avx512f")
 }
 
 /// How many rows ahead the `nn` kernel prefetches B (on its first row block).

@@ -55,7 +55,8 @@ pub fn zoo() -> Vec<Fixture> {
         .collect()
 }
 
-fn max_abs(a: &Tensor, b: &Tensor) -> f32 {
+/// Largest |a − b| (the shapes must be equal).
+pub fn max_abs(a: &Tensor, b: &Tensor) -> f32 {
     assert_eq!(a.shape, b.shape);
     a.data
         .iter()

@@ -14,7 +14,7 @@ use hint2::nn::{FrozenGraph, Graph, LoadError, Tensor};
 use hint2::rng::Rng;
 use serde_json::{Value, json};
 
-use crate::common::{oracle, root, tempdir};
+use crate::common::{oracle, tempdir};
 
 fn random_inputs(g: &Graph, batch: usize, rng: &mut Rng) -> Vec<Tensor> {
     g.inputs
@@ -495,84 +495,6 @@ fn batch() -> Dim {
 /// Inputs for `g` at batch `b` (seeded).
 fn inputs_at(g: &Graph, b: usize, seed: u64) -> Vec<Tensor> {
     random_inputs(g, b, &mut Rng::new(seed))
-}
-
-/// A small reader of numpy's `.npz` (an uncompressed ZIP of `.npy` files,
-/// as `np.savez` writes it): float32 arrays by name.
-mod npz {
-    use std::collections::HashMap;
-
-    use hint2::nn::Tensor;
-
-    fn u16_at(b: &[u8], o: usize) -> usize {
-        u16::from_le_bytes([b[o], b[o + 1]]) as usize
-    }
-
-    fn u32_at(b: &[u8], o: usize) -> usize {
-        u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as usize
-    }
-
-    fn npy(b: &[u8]) -> Tensor {
-        assert_eq!(&b[..6], b"\x93NUMPY", "an .npy entry");
-        let (hlen, start) = if b[6] == 1 {
-            (u16_at(b, 8), 10)
-        } else {
-            (u32_at(b, 8), 12)
-        };
-        let header = std::str::from_utf8(&b[start..start + hlen]).unwrap();
-        assert!(header.contains("'descr': '<f4'"), "float32 only: {header}");
-        assert!(header.contains("'fortran_order': False"), "{header}");
-        let sh = header
-            .split("'shape': (")
-            .nth(1)
-            .unwrap()
-            .split(')')
-            .next()
-            .unwrap();
-        let shape: Vec<usize> = sh
-            .split(',')
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-            .map(|s| s.parse().unwrap())
-            .collect();
-        let data: Vec<f32> = b[start + hlen..]
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect();
-        assert_eq!(data.len(), shape.iter().product::<usize>(), "{header}");
-        Tensor::new(shape, data)
-    }
-
-    /// Every array of the archive, by name (without `.npy`).
-    pub fn read(path: &std::path::Path) -> HashMap<String, Tensor> {
-        let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        // End of central directory, then its entries.
-        let eocd = (0..b.len() - 21)
-            .rev()
-            .find(|&i| b[i..i + 4] == [0x50, 0x4b, 0x05, 0x06])
-            .expect("a ZIP archive");
-        let (count, mut at) = (u16_at(&b, eocd + 10), u32_at(&b, eocd + 16));
-        let mut out = HashMap::new();
-        for _ in 0..count {
-            assert_eq!(b[at..at + 4], [0x50, 0x4b, 0x01, 0x02]);
-            assert_eq!(u16_at(&b, at + 10), 0, "stored (uncompressed) entries only");
-            let size = u32_at(&b, at + 20);
-            let (nlen, xlen, clen) = (
-                u16_at(&b, at + 28),
-                u16_at(&b, at + 30),
-                u16_at(&b, at + 32),
-            );
-            let local = u32_at(&b, at + 42);
-            let name = String::from_utf8(b[at + 46..at + 46 + nlen].to_vec()).unwrap();
-            let data = local + 30 + u16_at(&b, local + 26) + u16_at(&b, local + 28);
-            out.insert(
-                name.trim_end_matches(".npy").to_string(),
-                npy(&b[data..data + size]),
-            );
-            at += 46 + nlen + xlen + clen;
-        }
-        out
-    }
 }
 
 // ------------------------------------------------------------ external data
@@ -1089,16 +1011,6 @@ fn frozen_graphs_match_their_graphs() {
 
 // ------------------------------------------------------------ PyTorch exports
 
-fn exports_dir() -> std::path::PathBuf {
-    let d = root().join("tests/data/exports");
-    assert!(
-        d.join("zoo.json").exists(),
-        "{} is missing: the PyTorch export fixtures (scripts/export_fixtures.py) must be in the repository",
-        d.display()
-    );
-    d
-}
-
 /// Every MLP world model and MLP policy PyTorch exports (both exporters;
 /// the default one with external data) loads into the gradient engine,
 /// reproduces onnxruntime's stored outputs, runs at other batch sizes like
@@ -1107,17 +1019,13 @@ fn exports_dir() -> std::path::PathBuf {
 /// unsupported node.
 #[test]
 fn pytorch_exports_load_run_and_differentiate() {
-    let dir = exports_dir();
-    let zoo: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("zoo.json")).unwrap()).unwrap();
     let mut rng = Rng::new(12);
     let mut checked = 0;
     let mut loaded = Vec::new();
-    for e in zoo.as_array().unwrap() {
-        let file = dir.join(e["file"].as_str().unwrap());
-        let name = e["name"].as_str().unwrap();
+    for e in crate::exports::zoo() {
+        let (file, name) = (&e.file, e.name.as_str());
         let what = file.file_name().unwrap().to_string_lossy().into_owned();
-        let r = Graph::from_onnx_file(&file);
+        let r = Graph::from_onnx_file(file);
         if name == "unet" || name == "transformer" {
             let err = r.expect_err(&what);
             let u = err.unsupported().unwrap_or_else(|| panic!("{what}: {err}"));
@@ -1134,39 +1042,25 @@ fn pytorch_exports_load_run_and_differentiate() {
             continue;
         }
         let g = r.unwrap_or_else(|e| panic!("{what}: {e}"));
-        let io = npz::read(&dir.join(e["io"].as_str().unwrap()));
-        let ins: Vec<Tensor> = g
+        let io: std::collections::HashMap<String, Tensor> = e
             .inputs
             .iter()
-            .map(|p| io[&format!("input.{}", p.name)].clone())
+            .cloned()
+            .chain(e.outputs.iter().cloned())
             .collect();
+        let ins: Vec<Tensor> = g.inputs.iter().map(|p| io[&p.name].clone()).collect();
         let ys = g.run(ins.clone()).unwrap();
         let fys = FrozenGraph::new(g.clone()).run(ins.clone()).unwrap();
         for (((p, _), y), fy) in g.outputs.iter().zip(&ys).zip(&fys) {
-            let want = &io[&format!("output.{}", p.name)];
-            assert_eq!(y.shape, want.shape, "{what}: {}", p.name);
-            let worst = y
-                .data
-                .iter()
-                .zip(&want.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0f32, f32::max);
-            assert!(
-                worst <= 1e-5,
-                "{what}: output {} off onnxruntime's by {worst}",
-                p.name
-            );
-            let worst = fy
-                .data
-                .iter()
-                .zip(&want.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0f32, f32::max);
-            assert!(
-                worst <= 1e-5,
-                "{what} (frozen): output {} off by {worst}",
-                p.name
-            );
+            let want = &io[&p.name];
+            for (engine, got) in [("", y), (" (frozen)", fy)] {
+                let worst = crate::exports::max_abs(got, want);
+                assert!(
+                    worst <= 1e-5,
+                    "{what}{engine}: output {} off onnxruntime's by {worst}",
+                    p.name
+                );
+            }
         }
         checked += check_gradients(&what, &g, &ins, &mut rng);
         loaded.push((file.to_string_lossy().into_owned(), g));
