@@ -518,6 +518,17 @@ impl Bundle {
     /// Does the artifact speak about the same labels, Σ_M, state and env?
     pub fn check_artifact(&self, a: &Artifact) -> Result<(), BundleError> {
         let m = &self.manifest;
+        if let Some(id) = &a.source.env_id {
+            if *id != m.env_id {
+                return bad(
+                    "artifact and bundle",
+                    format!(
+                        "the artifact is for env `{id}`, the bundle for `{}`",
+                        m.env_id
+                    ),
+                );
+            }
+        }
         if a.labels != m.labels {
             return bad(
                 "artifact and bundle",
@@ -545,17 +556,6 @@ impl Bundle {
                     format!(
                         "the artifact's atoms read a state of {d} components, the bundle's is {}",
                         m.state_dim
-                    ),
-                );
-            }
-        }
-        if let Some(id) = &a.source.env_id {
-            if *id != m.env_id {
-                return bad(
-                    "artifact and bundle",
-                    format!(
-                        "the artifact is for env `{id}`, the bundle for `{}`",
-                        m.env_id
                     ),
                 );
             }

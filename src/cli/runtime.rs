@@ -16,7 +16,7 @@ use crate::engine::{Provider, SessionOptions};
 use crate::rng::Rng;
 use crate::runtime::episode::{self, Episode, Outcome};
 use crate::runtime::{Controller, Guide, Mode, Options, Timings};
-use crate::sim::toy;
+use crate::sim::{World, toy};
 use crate::train;
 
 /// `hint2 train --env ENV --out DIR`.
@@ -109,9 +109,17 @@ pub struct RunArgs {
     /// Write the results as JSON.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Draw the map and the trajectories (PNG).
+    /// Draw the map and the trajectories (PNG; toy-squares).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Frames of every episode (calvin-ur5e; a build with --features render):
+    /// DIR/episode_SEED/frame_TTTTTT.png every --render-every steps and a
+    /// film strip DIR/episode_SEED/strip.png.
+    #[arg(long)]
+    pub render: Option<PathBuf>,
+    /// Steps between rendered frames.
+    #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 100_000))]
+    pub render_every: usize,
     /// Only the summary line.
     #[arg(long, short)]
     pub quiet: bool,
@@ -152,6 +160,21 @@ pub struct EpisodeRow {
     pub seed: u64,
     pub outcome: Outcome,
     pub steps: usize,
+    /// The label sets the episode went through, in order (repeats merged,
+    /// the empty set left out), each as its labels joined by `&`.
+    #[serde(default)]
+    pub events: Vec<String>,
+}
+
+/// A label set as its names joined by `&`.
+fn label_names(labels: &[String], set: u64) -> String {
+    labels
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| set >> i & 1 == 1)
+        .map(|(_, l)| l.as_str())
+        .collect::<Vec<_>>()
+        .join("&")
 }
 
 /// Wilson score interval for k successes of n at 95%.
@@ -215,8 +238,10 @@ pub(crate) struct Batch {
     pub max_steps: usize,
 }
 
-/// Runs episodes of one artifact with one guide (shared by `run` and `eval`).
+/// Runs episodes of one artifact with one guide (shared by `run` and `eval`)
+/// on the bundle's env.
 pub(crate) fn run_episodes(
+    world: &World,
     artifact: &Artifact,
     bundle: &Bundle,
     opts: &Options,
@@ -224,12 +249,12 @@ pub(crate) fn run_episodes(
     label: &str,
     quiet: bool,
 ) -> Result<(Vec<(u64, Episode)>, Timings), Failure> {
-    if bundle.manifest.env_id != toy::ID {
+    if bundle.manifest.env_id != world.id() {
         return Err(Failure::usage(format!(
-            "bundle `{}` is for env `{}`; guided rollouts run on {} (calvin-ur5e rollouts come with its trained bundle)",
+            "bundle `{}` is for env `{}`, not `{}`",
             bundle.dir.display(),
             bundle.manifest.env_id,
-            toy::ID
+            world.id()
         )));
     }
     Controller::check_engines(bundle, artifact, opts).map_err(Failure::usage)?;
@@ -243,7 +268,8 @@ pub(crate) fn run_episodes(
         tty: std::io::stderr().is_terminal(),
         quiet,
     };
-    let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
+    let state_labeler = world.state_labeler();
+    let labeler = state_labeler.as_ref().map(|f| f as &dyn Fn(&[f64]) -> u64);
     let mut out = Vec::with_capacity(episodes);
     let mut timings = Timings::default();
     let mut satisfied = 0;
@@ -252,10 +278,13 @@ pub(crate) fn run_episodes(
         let ep_seed = seed.wrapping_add(i as u64);
         let base = Rng::new(ep_seed);
         // The start depends on the seed only, so every guide sees the same starts.
-        let mut env = toy::ToySquares::reset(&mut base.fork(1));
+        let mut env = world
+            .reset(&mut base.fork(1))
+            .map_err(|e| Failure::usage(format!("episode seed {ep_seed}: {e}")))?;
         let mut rng = base.fork(2);
-        let mut ctrl = Controller::new(bundle, artifact, opts.clone(), Some(&labeler));
-        let ep = episode::run(&mut ctrl, &mut env, max_steps, &mut rng).map_err(Failure::usage)?;
+        let mut ctrl = Controller::new(bundle, artifact, opts.clone(), labeler);
+        let ep = episode::run(&mut ctrl, env.as_mut(), max_steps, &mut rng)
+            .map_err(|e| Failure::usage(format!("episode seed {ep_seed}: {e}")))?;
         let t = ctrl.timings;
         timings.decisions += t.decisions;
         timings.sampling += t.sampling;
@@ -323,6 +352,11 @@ pub(crate) fn summarize(
                 seed: *s,
                 outcome: e.outcome,
                 steps: e.steps,
+                events: e
+                    .events()
+                    .into_iter()
+                    .map(|l| label_names(&artifact.labels, l))
+                    .collect(),
             })
             .collect(),
     }
@@ -393,6 +427,82 @@ fn check_output(flag: &str, p: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `--render DIR`: a folder (created if missing), never a file; refused in
+/// a build without rendering before any work.
+fn check_render_dir(d: &Path) -> Result<(), Failure> {
+    if cfg!(not(feature = "render")) {
+        return Err(Failure::usage(
+            "built without rendering support; build with --features render to use --render",
+        ));
+    }
+    if d.exists() && !d.is_dir() {
+        return Err(Failure::usage(format!(
+            "--render `{}` exists and is not a folder",
+            d.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Frames and a film strip of each episode, by replaying its actions from
+/// its seed (calvin-ur5e).
+#[cfg(feature = "render")]
+fn render_episodes(
+    world: &World,
+    eps: &[(u64, Episode)],
+    dir: &Path,
+    every: usize,
+) -> Result<(), Failure> {
+    use crate::sim::calvin::render;
+    let World::Calvin(scene) = world else {
+        return Err(Failure::usage("--render needs a MuJoCo env"));
+    };
+    let io = |e: std::io::Error, p: &Path| {
+        Failure::usage(format!("cannot write `{}`: {e}", p.display()))
+    };
+    let mut frames = render::Frames::new(scene).map_err(|e| Failure::usage(e.to_string()))?;
+    for (seed, ep) in eps {
+        let sub = dir.join(format!("episode_{seed:06}"));
+        std::fs::create_dir_all(&sub).map_err(|e| io(e, &sub))?;
+        let last = ep.states.last().cloned().unwrap_or_default();
+        let shots = render::replay(
+            &mut frames,
+            scene,
+            &mut Rng::new(*seed).fork(1),
+            &ep.actions,
+            &last,
+            every,
+        )
+        .map_err(|e| Failure::usage(format!("episode seed {seed}: {e}")))?;
+        for (t, c) in &shots {
+            let p = sub.join(format!("frame_{t:06}.png"));
+            c.write_png(&p).map_err(|e| io(e, &p))?;
+        }
+        if let Some(s) = render::strip(&shots, 6, 2) {
+            let p = sub.join("strip.png");
+            s.write_png(&p).map_err(|e| io(e, &p))?;
+        }
+        eprintln!(
+            "rendered {} frames of episode seed {seed} to {}",
+            shots.len(),
+            sub.display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "render"))]
+fn render_episodes(
+    _world: &World,
+    _eps: &[(u64, Episode)],
+    _dir: &Path,
+    _every: usize,
+) -> Result<(), Failure> {
+    Err(Failure::usage(
+        "built without rendering support; build with --features render to use --render",
+    ))
+}
+
 /// `hint2 run`.
 pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
     if a.episodes == 0 {
@@ -403,6 +513,9 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
     }
     if let Some(p) = &a.plot {
         check_output("--plot", p)?;
+    }
+    if let Some(d) = &a.render {
+        check_render_dir(d)?;
     }
     let artifact = load_artifact(&a.artifact)?;
     let bundle = load_bundle(&a.bundle, a.engine)?;
@@ -429,11 +542,27 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
         ))
     })?;
     let opts = options(&a, &bundle)?;
-    let max_steps = a.max_steps.unwrap_or_else(|| auto_max_steps(&artifact));
+    let world = World::new(&bundle.manifest.env_id)
+        .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", a.bundle.display())))?;
+    if a.plot.is_some() && world.id() != toy::ID {
+        return Err(Failure::usage(format!(
+            "--plot draws the Toy Squares map; for {} use --render DIR",
+            world.id()
+        )));
+    }
+    if a.render.is_some() && world.id() == toy::ID {
+        return Err(Failure::usage(
+            "--render renders MuJoCo scenes; for toy-squares use --plot FILE.png",
+        ));
+    }
+    let max_steps = a
+        .max_steps
+        .unwrap_or_else(|| auto_max_steps(&artifact, world.steps_per_distance()));
     if max_steps == 0 {
         return Err(Failure::usage("--max-steps must be at least 1"));
     }
     let (eps, timings) = run_episodes(
+        &world,
         &artifact,
         &bundle,
         &opts,
@@ -457,7 +586,16 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
                 Outcome::Violated => "violated",
                 Outcome::Undecided => "undecided",
             };
-            println!("episode seed {:>6}  {o:<9}  {} steps", row.seed, row.steps);
+            if row.events.is_empty() {
+                println!("episode seed {:>6}  {o:<9}  {} steps", row.seed, row.steps);
+            } else {
+                println!(
+                    "episode seed {:>6}  {o:<9}  {} steps  labels: {}",
+                    row.seed,
+                    row.steps,
+                    row.events.join(" → ")
+                );
+            }
         }
     }
     println!(
@@ -469,6 +607,9 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
             serde_json::to_string_pretty(&r).map_err(|e| Failure::usage(e.to_string()))?;
         text.push('\n');
         super::write_atomic(path, text.as_bytes())?;
+    }
+    if let Some(dir) = &a.render {
+        render_episodes(&world, &eps, dir, a.render_every)?;
     }
     if let Some(path) = &a.plot {
         let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
@@ -495,12 +636,13 @@ pub fn automaton_distance(a: &Artifact) -> Option<usize> {
     Some((v.ln() / a.gamma.ln()).round().max(0.0) as usize)
 }
 
-/// The default step limit: 100 steps per unit of automaton distance (a leg
-/// between squares takes 25–45 steps), at least 100; twice that for
-/// recurrence specs, which must be completed twice.
-pub fn auto_max_steps(a: &Artifact) -> usize {
+/// The default step limit: `per_unit` steps per unit of automaton distance
+/// (the env's [`World::steps_per_distance`]: 100 on Toy Squares, where a leg
+/// between squares takes 25–45 steps; 360 on calvin-ur5e), at least one
+/// unit; twice that for recurrence specs, which must be completed twice.
+pub fn auto_max_steps(a: &Artifact, per_unit: usize) -> usize {
     let d = automaton_distance(a).unwrap_or(8).max(1);
-    let base = 100 * d;
+    let base = per_unit * d;
     base * episode::required_visits(&a.analysis.semantic_class)
 }
 
@@ -583,6 +725,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
         }
     }
     let root = crate_root();
+    let world = World::new(toy::ID).map_err(Failure::usage)?;
     let hint2c = std::env::current_exe()
         .ok()
         .and_then(|p| p.parent().map(|d| d.join("hint2c")))
@@ -619,7 +762,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
         bundle
             .check_artifact(&artifact)
             .map_err(|e| Failure::usage(format!("{name}: {e}")))?;
-        let max_steps = auto_max_steps(&artifact);
+        let max_steps = auto_max_steps(&artifact, world.steps_per_distance());
         for g in &guides {
             let run_args = RunArgs {
                 artifact: art_path.clone(),
@@ -636,12 +779,15 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 max_steps: Some(max_steps),
                 out: None,
                 plot: None,
+                render: None,
+                render_every: 8,
                 quiet: false,
                 engine: a.engine,
             };
             let opts = options(&run_args, &bundle)?;
             let label = format!("{name:<8} {g:<7}");
             let (eps, timings) = run_episodes(
+                &world,
                 &artifact,
                 &bundle,
                 &opts,
@@ -889,19 +1035,21 @@ pub(crate) fn bench_guide(
         .map_err(|e| Failure::usage(e.to_string()))?;
     let opts = Options::new(Guide::Hint2, &b);
     Controller::check_engines(&b, &art, &opts).map_err(Failure::usage)?;
-    let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
+    let world = World::new(&b.manifest.env_id)
+        .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", bundle.display())))?;
+    let state_labeler = world.state_labeler();
+    let labeler = state_labeler.as_ref().map(|f| f as &dyn Fn(&[f64]) -> u64);
     let mut rng = Rng::new(seed);
     let mut per: Vec<[f64; 3]> = Vec::with_capacity(decisions);
-    let mut env = toy::ToySquares::reset(&mut rng);
-    let mut ctrl = Controller::new(&b, &art, opts.clone(), Some(&labeler));
-    use crate::runtime::episode::Env;
-    ctrl.observe(&env.state(), Env::labels(&env))
+    let mut env = world.reset(&mut rng).map_err(Failure::usage)?;
+    let mut ctrl = Controller::new(&b, &art, opts.clone(), labeler);
+    ctrl.observe(&env.state(), env.labels())
         .map_err(Failure::usage)?;
     for i in 0..decisions {
         if i % 20 == 0 {
-            env = toy::ToySquares::reset(&mut rng);
-            ctrl = Controller::new(&b, &art, opts.clone(), Some(&labeler));
-            ctrl.observe(&env.state(), Env::labels(&env))
+            env = world.reset(&mut rng).map_err(Failure::usage)?;
+            ctrl = Controller::new(&b, &art, opts.clone(), labeler);
+            ctrl.observe(&env.state(), env.labels())
                 .map_err(Failure::usage)?;
         }
         let before = ctrl.timings;
@@ -913,8 +1061,8 @@ pub(crate) fn bench_guide(
             t.low_level - before.low_level,
         ]);
         for act in &plan {
-            Env::step(&mut env, act);
-            ctrl.observe(&env.state(), Env::labels(&env))
+            env.step(act).map_err(Failure::usage)?;
+            ctrl.observe(&env.state(), env.labels())
                 .map_err(Failure::usage)?;
         }
     }

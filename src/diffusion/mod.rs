@@ -93,13 +93,21 @@ impl Schedule {
     }
 
     /// One reverse step from t to `prev` (None: the last step) for one
-    /// element, given the (clipped, possibly guided) x̂₀ and, for DDPM, a
-    /// standard normal draw `z`.
+    /// element, given the (clipped, possibly guided) x̂₀, the policy's ε̂ and,
+    /// for DDPM, a standard normal draw `z`.
+    ///
+    /// As diffusers' schedulers step (`use_clipped_model_output=False`, what
+    /// diffusion_policy calls): DDPM's posterior mean uses x̂₀ and x_t; DDIM's
+    /// direction term uses the policy's ε̂ as it came, not one recomputed
+    /// from the clipped x̂₀ (checked against diffusers 0.43 by
+    /// `tests/it/schedulers.rs`).
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &self,
         method: Method,
         xt: f32,
         x0: f32,
+        eps: f32,
         t: usize,
         prev: Option<usize>,
         z: f32,
@@ -121,11 +129,7 @@ impl Schedule {
                 };
                 (mean + noise) as f32
             }
-            Method::Ddim => {
-                // ε recomputed from x̂₀ (as diffusers does when clipping).
-                let eps = (xt - a_t.sqrt() * x0) / (1.0 - a_t).sqrt();
-                (a_prev.sqrt() * x0 + (1.0 - a_prev).sqrt() * eps) as f32
-            }
+            Method::Ddim => (a_prev.sqrt() * x0 + (1.0 - a_prev).sqrt() * f64::from(eps)) as f32,
         }
     }
 }
@@ -171,7 +175,7 @@ mod tests {
                 let a = s.alphas_cumprod[t];
                 let e = ((f64::from(x) - a.sqrt() * f64::from(x0)) / (1.0 - a).sqrt()) as f32;
                 let x0_hat = s.predict_x0(x, e, t);
-                x = s.step(method, x, x0_hat, t, ts.get(i + 1).copied(), 0.0);
+                x = s.step(method, x, x0_hat, e, t, ts.get(i + 1).copied(), 0.0);
             }
             assert!((x - x0).abs() < 1e-4, "{method:?}: {x}");
         }

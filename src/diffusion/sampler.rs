@@ -69,9 +69,9 @@ impl Sampler<'_> {
                 } else {
                     0.0
                 };
-                x.data[k] = self
-                    .schedule
-                    .step(self.method, x.data[k], x0.data[k], t, prev, z);
+                x.data[k] =
+                    self.schedule
+                        .step(self.method, x.data[k], x0.data[k], eps.data[k], t, prev, z);
             }
         }
         Ok(x)

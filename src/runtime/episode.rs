@@ -26,7 +26,8 @@ pub trait Env {
     fn state(&self) -> Vec<f64>;
     /// The label set (bit i = label i of the artifact).
     fn labels(&self) -> u64;
-    fn step(&mut self, action: &[f64]);
+    /// One control step; an error (e.g. an unstable simulation) ends the run.
+    fn step(&mut self, action: &[f64]) -> Result<(), String>;
 }
 
 impl Env for crate::sim::toy::ToySquares {
@@ -36,8 +37,9 @@ impl Env for crate::sim::toy::ToySquares {
     fn labels(&self) -> u64 {
         crate::sim::toy::ToySquares::labels(self)
     }
-    fn step(&mut self, a: &[f64]) {
+    fn step(&mut self, a: &[f64]) -> Result<(), String> {
         crate::sim::toy::ToySquares::step(self, [a[0], a[1]]);
+        Ok(())
     }
 }
 
@@ -49,6 +51,27 @@ pub struct Episode {
     /// Arrivals at accepting states.
     pub accepting_visits: usize,
     pub states: Vec<Vec<f64>>,
+    /// The executed actions (`states.len() == actions.len() + 1`).
+    pub actions: Vec<Vec<f64>>,
+    /// The label set the env reported at each state (bit i = label i).
+    pub labels: Vec<u64>,
+}
+
+impl Episode {
+    /// The label sets the run went through, consecutive repeats merged and
+    /// the empty set left out: for behaviour-event labels, the behaviours
+    /// completed, in order.
+    pub fn events(&self) -> Vec<u64> {
+        let mut out: Vec<u64> = Vec::new();
+        let mut last = None;
+        for &l in &self.labels {
+            if Some(l) != last && l != 0 {
+                out.push(l);
+            }
+            last = Some(l);
+        }
+        out
+    }
 }
 
 /// How many accepting arrivals count as satisfaction for this artifact.
@@ -65,6 +88,8 @@ pub fn run(
 ) -> Result<Episode, String> {
     let required = required_visits(&ctrl.artifact.analysis.semantic_class);
     let mut states = vec![env.state()];
+    let mut labels = vec![env.labels()];
+    let mut actions = Vec::new();
     let mut visits = 0;
     let mut decisions = 0;
     let mut prev_accepting = false;
@@ -103,9 +128,11 @@ pub fn run(
                 decisions += 1;
             }
             let act = plan.pop().expect("a plan");
-            env.step(&act);
+            env.step(&act)?;
+            actions.push(act);
             steps += 1;
             states.push(env.state());
+            labels.push(env.labels());
             if let Some(o) = observe(ctrl, env, &mut visits, &mut prev_accepting)? {
                 outcome = o;
                 break;
@@ -118,5 +145,7 @@ pub fn run(
         decisions,
         accepting_visits: visits,
         states,
+        actions,
+        labels,
     })
 }

@@ -16,5 +16,6 @@ mod parse;
 mod robustness;
 mod roundtrip;
 mod runtime;
+mod schedulers;
 mod specs;
 mod tidy;

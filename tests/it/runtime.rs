@@ -203,7 +203,8 @@ fn bad_bundles_are_refused_naming_the_problem() {
             .to_string()
             .contains("invalid JSON at line")
     );
-    // An artifact of another env: the labels differ.
+    // An artifact of another env: the env ids differ (and, without an env
+    // id, the labels).
     let b = Bundle::load(&good).unwrap();
     let spec = root().join("specs/calvin/chained.spec");
     let env = root().join("specs/calvin/env.json");
@@ -211,7 +212,13 @@ fn bad_bundles_are_refused_naming_the_problem() {
         "hint2c",
         &["compile", &path_str(&spec), "--env", &path_str(&env)],
     );
-    let calvin = Artifact::from_json(&out).unwrap();
+    let mut calvin = Artifact::from_json(&out).unwrap();
+    let e = b.check_artifact(&calvin).unwrap_err().to_string();
+    assert!(
+        e.contains("the artifact is for env `calvin-ur5e`, the bundle for `toy-squares`"),
+        "{e}"
+    );
+    calvin.source.env_id = None;
     let e = b.check_artifact(&calvin).unwrap_err().to_string();
     assert!(e.contains("labels differ"), "{e}");
     // Through the CLI: exit 2 and the message.
@@ -230,7 +237,7 @@ fn bad_bundles_are_refused_naming_the_problem() {
         ],
     );
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("labels differ"), "{err}");
+    assert!(err.contains("is for env `calvin-ur5e`"), "{err}");
 }
 
 /// The committed models compute what onnxruntime (Python) computes on the

@@ -6,7 +6,7 @@
 //! `episode_NNNNN.json` per episode and a `summary.json`. An episode file is
 //! `{"format": "hint2-calvin-episode", "version": 1, "episode", "seed",
 //! "dt", "state_dim", "action_dim", "labels", "states", "actions",
-//! "label_sets", "segments"}` where `states` has T+1 rows of `state_dim`
+//! "label_sets", "feasible_at_reset", "segments"}` where `states` has T+1 rows of `state_dim`
 //! numbers, `actions` T rows of 7, `label_sets` T+1 integers (bit i set when
 //! `labels[i]` holds at that state) and `segments` the behaviours with their
 //! state index range `[start, end]` and success.
@@ -117,6 +117,9 @@ struct EpisodeJson<'a> {
     states: Vec<Vec<f32>>,
     actions: Vec<Vec<f32>>,
     label_sets: &'a [u64],
+    /// The behaviours feasible from the reset state (`Behaviour::feasible`
+    /// on `states[0]`): what a policy could do first from this reset.
+    feasible_at_reset: Vec<&'a str>,
     segments: Vec<SegmentJson<'a>>,
 }
 
@@ -143,6 +146,17 @@ pub fn episode_json(ep: &Episode, episode: usize, seed: u64) -> String {
             .map(|a| a.iter().map(|&x| x as f32).collect())
             .collect(),
         label_sets: &ep.labels,
+        feasible_at_reset: ep
+            .states
+            .first()
+            .map(|s0| {
+                Behaviour::ALL
+                    .into_iter()
+                    .filter(|b| b.feasible(s0))
+                    .map(|b| b.name())
+                    .collect()
+            })
+            .unwrap_or_default(),
         segments: ep
             .segments
             .iter()

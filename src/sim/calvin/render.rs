@@ -10,8 +10,9 @@ use std::path::Path;
 use mujoco_rs::prelude::*;
 use mujoco_rs::renderer::MjRenderer;
 
-use super::env::CalvinEnv;
+use super::env::{CalvinEnv, Rng};
 use super::scene::{Scene, SimError, sim_err};
+use crate::plot::Canvas;
 
 /// Frame size in pixels (the scene's offscreen buffer is this size).
 pub const WIDTH: u32 = 640;
@@ -55,4 +56,104 @@ impl Frames {
             sim_err(format!("cannot write frame `{}`: {e}", path.display()))
         })
     }
+
+    /// Renders the env's current state into a canvas.
+    pub fn capture(&mut self, env: &mut CalvinEnv) -> Result<Canvas, SimError> {
+        self.renderer
+            .sync_data(env.data_mut())
+            .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
+        self.renderer
+            .render()
+            .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
+        let rgb = self
+            .renderer
+            .rgb_flat()
+            .ok_or_else(|| sim_err("the renderer has no RGB buffer"))?;
+        let (w, h) = (WIDTH as usize, HEIGHT as usize);
+        if rgb.len() != w * h * 3 {
+            return Err(sim_err(format!(
+                "the renderer returned {} bytes for a {w}×{h} frame",
+                rgb.len()
+            )));
+        }
+        let mut c = Canvas::new(w, h, [0, 0, 0]);
+        for (p, q) in c.px.iter_mut().zip(rgb.chunks_exact(3)) {
+            *p = [q[0], q[1], q[2]];
+        }
+        Ok(c)
+    }
+}
+
+/// Frames of a rollout, replayed: resets the env from `reset_rng` (the
+/// episode's reset stream), applies `actions`, and captures the state every
+/// `every` steps and at the end. The replay must end in `last_state` (the
+/// simulation is deterministic), or it is an error.
+pub fn replay(
+    frames: &mut Frames,
+    scene: &Scene,
+    reset_rng: &mut Rng,
+    actions: &[Vec<f64>],
+    last_state: &[f64],
+    every: usize,
+) -> Result<Vec<(usize, Canvas)>, SimError> {
+    let mut plant = super::plant::Plant::reset(scene, reset_rng)?;
+    let every = every.max(1);
+    let mut out = vec![(0, frames.capture(&mut plant.env)?)];
+    for (t, a) in actions.iter().enumerate() {
+        plant.env.step(a)?;
+        let step = t + 1;
+        if step % every == 0 || step == actions.len() {
+            out.push((step, frames.capture(&mut plant.env)?));
+        }
+    }
+    let now = plant.env.state();
+    if now
+        .iter()
+        .zip(last_state)
+        .any(|(a, b)| (a - b).abs() > 1e-6)
+    {
+        return Err(sim_err(
+            "the replay for rendering diverged from the recorded rollout",
+        ));
+    }
+    Ok(out)
+}
+
+/// A film strip: `count` frames evenly spaced over `frames` (first and
+/// last included), each scaled down by `shrink`, side by side.
+pub fn strip(frames: &[(usize, Canvas)], count: usize, shrink: usize) -> Option<Canvas> {
+    let first = &frames.first()?.1;
+    let shrink = shrink.max(1);
+    let (w, h) = (first.w / shrink, first.h / shrink);
+    let count = count.clamp(1, frames.len());
+    let picks: Vec<usize> = if count == 1 {
+        vec![frames.len() - 1]
+    } else {
+        (0..count)
+            .map(|i| i * (frames.len() - 1) / (count - 1))
+            .collect()
+    };
+    let gap = 4;
+    let mut out = Canvas::new(count * w + (count - 1) * gap, h, [255, 255, 255]);
+    for (slot, &k) in picks.iter().enumerate() {
+        let src = &frames[k].1;
+        for y in 0..h {
+            for x in 0..w {
+                // Box filter over the shrink × shrink block.
+                let mut acc = [0u32; 3];
+                for dy in 0..shrink {
+                    for dx in 0..shrink {
+                        let p = src.px[(y * shrink + dy) * src.w + x * shrink + dx];
+                        for c in 0..3 {
+                            acc[c] += u32::from(p[c]);
+                        }
+                    }
+                }
+                let n = (shrink * shrink) as u32;
+                out.px[y * out.w + slot * (w + gap) + x] =
+                    [(acc[0] / n) as u8, (acc[1] / n) as u8, (acc[2] / n) as u8];
+            }
+        }
+    }
+    Some(out)
 }

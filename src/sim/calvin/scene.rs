@@ -18,7 +18,7 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 
 /// The environment id of this simulator (as in `specs/calvin/env.json`).
-pub const ENV_ID: &str = "calvin-ur5e";
+pub const ENV_ID: &str = super::ID;
 
 /// The MuJoCo version mujoco-rs 7.0.0 requires (`mj_version()`).
 const MUJOCO_VERSION: i32 = 3017000;
