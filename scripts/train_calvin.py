@@ -8,12 +8,14 @@ Run by hand (never by the test suite); the venv has PyTorch 2.15 (CPU) and diffu
     $PY scripts/train_calvin.py data  --play target/calvin/play --work target/calvin/work
     $PY scripts/train_calvin.py lo     --work target/calvin/work        # these three are independent:
     $PY scripts/train_calvin.py hi     --work target/calvin/work        # run them side by side, one
-    $PY scripts/train_calvin.py policy --work target/calvin/work        # thread each (--threads)
+    $PY scripts/train_calvin.py policy --work target/calvin/work --lr 1e-3 --steps 12000  # thread each (--threads)
     $PY scripts/train_calvin.py export --work target/calvin/work --out target/calvin/export
     target/release/hint2 bundle new --env specs/calvin/env.json --policy target/calvin/export/policy.onnx \\
         --hi target/calvin/export/hi.onnx --lo target/calvin/export/lo.onnx \\
         --stats target/calvin/export/stats.json --out models/calvin-ur5e
+    cp target/calvin/export/reference-io.npz tests/data/calvin-ur5e-io.npz
     $PY scripts/train_calvin.py scheduler-ref --out tests/data/diffusers-schedulers.npz
+    $PY scripts/train_calvin.py sizes --out target/calvin/sizes   # untrained policies to time
 
 The models (written for this project from the published descriptions; the building blocks are
 scripts/export_fixtures.py's):
@@ -22,7 +24,8 @@ scripts/export_fixtures.py's):
   conditioning on the flattened last T_o = 2 states, prediction horizon H = 16 (the runtime
   executes 8), down_dims (32, 64, 128), kernel 3, step embedding 64, GroupNorm(8). ε-prediction
   with diffusers' DDPMScheduler (100 steps, squaredcos_cap_v2, clip_sample), AdamW
-  (lr 3e-4, betas (0.95, 0.999), weight decay 1e-6), cosine decay after 500 warm-up steps,
+  (lr 1e-3 (--lr; 3e-4 learned three times slower per step here), betas (0.95, 0.999),
+  weight decay 1e-6), cosine decay after 500 warm-up steps,
   batch 256, EMA of the weights after diffusion_policy's EMAModel (power 0.75, max 0.9999);
   the EMA weights are exported.
 - hi (Appendix E): MLP encoders (2 x 128, Mish) for the state, the current label vector and the
@@ -570,6 +573,9 @@ def cmd_export(args):
         p = work / f"{name}.log.jsonl"
         return [json.loads(x) for x in p.read_text().splitlines()][-1] if p.exists() else None
 
+    policy_log = [json.loads(x) for x in (work / "policy.log.jsonl").read_text().splitlines()]
+    peak_lr = max((r.get("lr", 0.0) for r in policy_log), default=0.0)
+
     def count(model):
         return sum(p.numel() for p in model.parameters())
 
@@ -583,7 +589,7 @@ def cmd_export(args):
         "policy": {"architecture": "ConditionalUnet1D", **{k: list(v) if isinstance(v, tuple) else v
                                                            for k, v in UNET.items()},
                    "params": count(policy), "obs_horizon": T_O, "pred_horizon": H,
-                   "optimizer": "AdamW lr 3e-4 betas (0.95, 0.999) wd 1e-6, cosine, 500 warm-up",
+                   "optimizer": f"AdamW lr {peak_lr:g} betas (0.95, 0.999) wd 1e-6, cosine, 500 warm-up",
                    "batch": 256, "ema": "power 0.75, max 0.9999", "steps": ck["step"],
                    "last_log": last("policy")},
         "hi": {"widths": HI_WIDTHS, "segments": n, "params": count(hi),
@@ -683,7 +689,7 @@ def main():
     p = sub.add_parser("policy")
     p.add_argument("--work", required=True)
     p.add_argument("--steps", type=int, default=12000, help="steps of this run")
-    p.add_argument("--lr", type=float, default=3e-4)
+    p.add_argument("--lr", type=float, default=1e-3)
     p.add_argument("--resume", action="store_true", help="continue from WORK/policy.pt")
     p.add_argument("--max-minutes", type=float, default=45)
     p.add_argument("--log-every", type=int, default=500)

@@ -117,6 +117,11 @@ pub struct RunArgs {
     /// film strip DIR/episode_SEED/strip.png.
     #[arg(long)]
     pub render: Option<PathBuf>,
+    /// calvin-ur5e: reset only where a behaviour completing each of these
+    /// labels can be done first (comma-separated, e.g. `drawer_open` for
+    /// `F drawer_open`: the drawer starts closed); default: any play reset.
+    #[arg(long, value_delimiter = ',')]
+    pub feasible: Vec<String>,
     /// Steps between rendered frames.
     #[arg(long, default_value_t = 8, value_parser = crate::cli::count(1, 100_000))]
     pub render_every: usize,
@@ -143,6 +148,9 @@ pub struct RunResults {
     pub safety_steps: usize,
     pub denoise_safety: bool,
     pub max_steps: usize,
+    /// `--feasible`: labels whose behaviours were feasible at every reset.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub feasible: Vec<String>,
     pub episodes: usize,
     pub satisfied: usize,
     pub violated: usize,
@@ -236,6 +244,8 @@ pub(crate) struct Batch {
     pub episodes: usize,
     pub seed: u64,
     pub max_steps: usize,
+    /// Labels whose behaviours must be feasible at each reset (`--feasible`).
+    pub feasible: Vec<String>,
 }
 
 /// Runs episodes of one artifact with one guide (shared by `run` and `eval`)
@@ -262,6 +272,7 @@ pub(crate) fn run_episodes(
         episodes,
         seed,
         max_steps,
+        feasible,
     } = batch;
     let progress = Progress {
         total: episodes,
@@ -279,7 +290,7 @@ pub(crate) fn run_episodes(
         let base = Rng::new(ep_seed);
         // The start depends on the seed only, so every guide sees the same starts.
         let mut env = world
-            .reset(&mut base.fork(1))
+            .reset_feasible(&mut base.fork(1), &feasible)
             .map_err(|e| Failure::usage(format!("episode seed {ep_seed}: {e}")))?;
         let mut rng = base.fork(2);
         let mut ctrl = Controller::new(bundle, artifact, opts.clone(), labeler);
@@ -330,6 +341,7 @@ pub(crate) fn summarize(
         safety_steps: a.safety_steps,
         denoise_safety: !a.no_denoise_safety,
         max_steps: a.max_steps.unwrap_or(0),
+        feasible: a.feasible.clone(),
         episodes: n,
         satisfied,
         violated: count(Outcome::Violated),
@@ -452,8 +464,10 @@ fn render_episodes(
     eps: &[(u64, Episode)],
     dir: &Path,
     every: usize,
+    feasible: &[String],
 ) -> Result<(), Failure> {
     use crate::sim::calvin::render;
+    let feasible = world.check_feasible(feasible).map_err(Failure::usage)?;
     let World::Calvin(scene) = world else {
         return Err(Failure::usage("--render needs a MuJoCo env"));
     };
@@ -469,6 +483,7 @@ fn render_episodes(
             &mut frames,
             scene,
             &mut Rng::new(*seed).fork(1),
+            &feasible,
             &ep.actions,
             &last,
             every,
@@ -497,6 +512,7 @@ fn render_episodes(
     _eps: &[(u64, Episode)],
     _dir: &Path,
     _every: usize,
+    _feasible: &[String],
 ) -> Result<(), Failure> {
     Err(Failure::usage(
         "built without rendering support; build with --features render to use --render",
@@ -550,6 +566,12 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
             world.id()
         )));
     }
+    if !a.feasible.is_empty() {
+        // Names, and that such a reset exists, before any episode runs.
+        world
+            .reset_feasible(&mut Rng::new(a.seed).fork(1), &a.feasible)
+            .map_err(Failure::usage)?;
+    }
     if a.render.is_some() && world.id() == toy::ID {
         return Err(Failure::usage(
             "--render renders MuJoCo scenes; for toy-squares use --plot FILE.png",
@@ -570,6 +592,7 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
             episodes: a.episodes,
             seed: a.seed,
             max_steps,
+            feasible: a.feasible.clone(),
         },
         a.guide.name(),
         a.quiet,
@@ -609,7 +632,7 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
         super::write_atomic(path, text.as_bytes())?;
     }
     if let Some(dir) = &a.render {
-        render_episodes(&world, &eps, dir, a.render_every)?;
+        render_episodes(&world, &eps, dir, a.render_every, &a.feasible)?;
     }
     if let Some(path) = &a.plot {
         let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
@@ -780,6 +803,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                 out: None,
                 plot: None,
                 render: None,
+                feasible: Vec::new(),
                 render_every: 8,
                 quiet: false,
                 engine: a.engine,
@@ -795,6 +819,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
                     episodes: a.episodes,
                     seed: a.seed,
                     max_steps,
+                    feasible: Vec::new(),
                 },
                 &label,
                 false,

@@ -50,13 +50,51 @@ impl World {
 
     /// A fresh episode's plant, reset from `rng` (a function of the seed only).
     pub fn reset(&self, rng: &mut Rng) -> Result<Box<dyn Env>, String> {
+        self.reset_feasible(rng, &[])
+    }
+
+    /// [`World::reset`] where a behaviour completing each of `labels` can be
+    /// done first (calvin-ur5e: redrawn until it can; the labels are checked
+    /// by [`World::check_feasible`]). Toy Squares has no such labels.
+    pub fn reset_feasible(&self, rng: &mut Rng, labels: &[String]) -> Result<Box<dyn Env>, String> {
         match self {
-            World::Toy => Ok(Box::new(toy::ToySquares::reset(rng))),
+            World::Toy => {
+                if let Some(l) = labels.first() {
+                    return Err(format!(
+                        "--feasible `{l}`: toy-squares resets have no start conditions"
+                    ));
+                }
+                Ok(Box::new(toy::ToySquares::reset(rng)))
+            }
             #[cfg(feature = "mujoco")]
-            World::Calvin(scene) => calvin::plant::Plant::reset(scene, rng)
-                .map(|p| Box::new(p) as Box<dyn Env>)
-                .map_err(|e| e.to_string()),
+            World::Calvin(scene) => {
+                let ls = self.check_feasible(labels)?;
+                calvin::plant::Plant::reset_feasible(scene, rng, &ls)
+                    .map(|p| Box::new(p) as Box<dyn Env>)
+                    .map_err(|e| e.to_string())
+            }
         }
+    }
+
+    /// The labels of `--feasible`, checked against the env's label names.
+    #[cfg(feature = "mujoco")]
+    pub fn check_feasible(&self, labels: &[String]) -> Result<Vec<calvin::labels::Label>, String> {
+        use calvin::labels::Label;
+        labels
+            .iter()
+            .map(|n| {
+                Label::ALL
+                    .into_iter()
+                    .find(|l| l.name() == n)
+                    .ok_or_else(|| {
+                        format!(
+                            "--feasible `{n}`: not a label of {}; the labels are: {}",
+                            self.id(),
+                            calvin::labels::LABELS.join(", ")
+                        )
+                    })
+            })
+            .collect()
     }
 
     /// Labels of a single state, where they are a function of the state

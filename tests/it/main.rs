@@ -4,6 +4,8 @@ mod artifact;
 mod automata;
 mod bench;
 mod calvin;
+mod calvin_bundle;
+
 mod cli;
 mod common;
 mod diagnostics;

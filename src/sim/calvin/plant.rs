@@ -8,8 +8,20 @@
 
 use super::env::{CalvinEnv, Rng};
 use super::expert::random_reachable_init;
-use super::labels::Labeler;
-use super::scene::{Scene, SimError};
+use super::labels::{Label, Labeler};
+use super::scene::{Scene, SimError, sim_err};
+use super::tasks::Behaviour;
+
+/// Draws before [`Plant::reset_feasible`] gives up.
+pub const FEASIBLE_TRIES: usize = 1000;
+
+/// Can a behaviour completing `label` be done from `state`? (For
+/// `button_pressed`, pressing toggles the LED either way: always.)
+pub fn label_feasible(label: Label, state: &[f64]) -> bool {
+    Behaviour::ALL
+        .into_iter()
+        .any(|b| b.label() == label && b.feasible(state))
+}
 
 /// One episode's simulation and labels.
 pub struct Plant {
@@ -22,8 +34,38 @@ impl Plant {
     /// A plant on `scene`, reset from `rng` as play data is (randomized TCP
     /// pose, door, drawer, switch and LED; see docs/calvin.md).
     pub fn reset(scene: &Scene, rng: &mut Rng) -> Result<Plant, SimError> {
+        Plant::reset_feasible(scene, rng, &[])
+    }
+
+    /// [`Plant::reset`], redrawn from the same stream until a behaviour
+    /// completing each of `labels` is feasible at the reset (CALVIN-style
+    /// matching start states: `F drawer_open` from a closed drawer); an
+    /// error after [`FEASIBLE_TRIES`] draws.
+    pub fn reset_feasible(
+        scene: &Scene,
+        rng: &mut Rng,
+        labels: &[Label],
+    ) -> Result<Plant, SimError> {
         let mut env = CalvinEnv::new(scene)?;
-        random_reachable_init(&mut env, rng)?;
+        let mut tries = 0;
+        loop {
+            random_reachable_init(&mut env, rng)?;
+            let s = env.state();
+            if labels.iter().all(|&l| label_feasible(l, &s)) {
+                break;
+            }
+            tries += 1;
+            if tries >= FEASIBLE_TRIES {
+                return Err(sim_err(format!(
+                    "no reset in {FEASIBLE_TRIES} draws makes all of [{}] feasible",
+                    labels
+                        .iter()
+                        .map(|l| l.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+        }
         let labeler = Labeler::new(&env.state());
         Ok(Plant {
             env,

@@ -85,18 +85,19 @@ impl Frames {
 }
 
 /// Frames of a rollout, replayed: resets the env from `reset_rng` (the
-/// episode's reset stream), applies `actions`, and captures the state every
+/// episode's reset stream, with the same `feasible` labels), applies `actions`, and captures the state every
 /// `every` steps and at the end. The replay must end in `last_state` (the
 /// simulation is deterministic), or it is an error.
 pub fn replay(
     frames: &mut Frames,
     scene: &Scene,
     reset_rng: &mut Rng,
+    feasible: &[super::labels::Label],
     actions: &[Vec<f64>],
     last_state: &[f64],
     every: usize,
 ) -> Result<Vec<(usize, Canvas)>, SimError> {
-    let mut plant = super::plant::Plant::reset(scene, reset_rng)?;
+    let mut plant = super::plant::Plant::reset_feasible(scene, reset_rng, feasible)?;
     let every = every.max(1);
     let mut out = vec![(0, frames.capture(&mut plant.env)?)];
     for (t, a) in actions.iter().enumerate() {

@@ -1,0 +1,269 @@
+//! The committed calvin-ur5e bundle (`models/calvin-ur5e/`, trained and
+//! exported by `scripts/train_calvin.py`): it loads, its ONNX Runtime outputs
+//! equal PyTorch's reference outputs stored at export, its world models run on
+//! the gradient engine, it refuses Toy Squares artifacts (and the Toy Squares
+//! bundle refuses CALVIN artifacts) naming the difference; with the `mujoco`
+//! feature, guided rollouts in the MuJoCo scene complete specs the base
+//! policy does not, from the same resets.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use hint2::artifact::Artifact;
+use hint2::bundle::Bundle;
+use hint2::engine::Forward;
+use hint2::nn::Tensor;
+
+use crate::common::{path_str, root, run};
+
+fn calvin_bundle() -> PathBuf {
+    root().join("models/calvin-ur5e")
+}
+
+fn compile(spec: &str, env: &str) -> (String, Artifact) {
+    let (code, out, err) = run(
+        "hint2c",
+        &[
+            "compile",
+            &path_str(&root().join(spec)),
+            "--env",
+            &path_str(&root().join(env)),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let a = Artifact::from_json(&out).unwrap();
+    (out, a)
+}
+
+#[test]
+fn the_committed_bundle_equals_its_pytorch_reference_outputs() {
+    let b = Bundle::load(&calvin_bundle()).unwrap();
+    let m = &b.manifest;
+    assert_eq!(m.env_id, "calvin-ur5e");
+    assert_eq!((m.state_dim, m.action_dim), (23, 7));
+    assert_eq!((m.obs_horizon, m.pred_horizon, m.exec_horizon), (2, 16, 8));
+    assert_eq!(m.hi_chunk, 8);
+    let bytes = std::fs::read(root().join("tests/data/calvin-ur5e-io.npz")).unwrap();
+    let io: HashMap<String, Tensor> = hint2::npy::read_npz(&bytes).unwrap().into_iter().collect();
+    for (which, model) in [("policy", &b.policy), ("hi", &b.hi), ("lo", &b.lo)] {
+        let ins: Vec<Tensor> = model
+            .input_names
+            .iter()
+            .map(|n| io[&format!("{which}.input.{n}")].clone())
+            .collect();
+        let out = model.forward(ins).unwrap();
+        let want = &io[&format!("{which}.output.{}", model.output_names[0])];
+        assert_eq!(out[0].shape, want.shape, "{which}");
+        let worst = out[0]
+            .data
+            .iter()
+            .zip(&want.data)
+            .map(|(a, b)| (a - b).abs() / (1.0 + b.abs()))
+            .fold(0f32, f32::max);
+        assert!(
+            worst < 1e-5,
+            "{which}: ONNX Runtime differs from PyTorch by {worst}"
+        );
+    }
+    // Gradients (∇ log J, safety) need both world models on the gradient engine.
+    assert!(b.hi.graph().is_ok(), "{:?}", b.hi.graph().err());
+    assert!(b.lo.graph().is_ok(), "{:?}", b.lo.graph().err());
+}
+
+#[test]
+fn toy_and_calvin_artifacts_and_bundles_do_not_mix() {
+    let calvin = Bundle::load(&calvin_bundle()).unwrap();
+    let toy = Bundle::load(&root().join("models/toy-squares")).unwrap();
+    let (_, toy_art) = compile(
+        "specs/toy-squares/chain-2.spec",
+        "specs/toy-squares/env.json",
+    );
+    let (calvin_text, calvin_art) = compile("specs/calvin/chained.spec", "specs/calvin/env.json");
+    let e = calvin.check_artifact(&toy_art).unwrap_err().to_string();
+    assert!(
+        e.contains("the artifact is for env `toy-squares`, the bundle for `calvin-ur5e`"),
+        "{e}"
+    );
+    let e = toy.check_artifact(&calvin_art).unwrap_err().to_string();
+    assert!(
+        e.contains("the artifact is for env `calvin-ur5e`, the bundle for `toy-squares`"),
+        "{e}"
+    );
+    // Through the CLI: exit 2, nothing run.
+    let dir = std::env::temp_dir().join(format!("hint2-calvin-mix-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let art = dir.join("chained.json");
+    std::fs::write(&art, calvin_text).unwrap();
+    let (code, _, err) = run(
+        "hint2",
+        &[
+            "run",
+            "--artifact",
+            &path_str(&art),
+            "--bundle",
+            &path_str(&root().join("models/toy-squares")),
+        ],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("is for env `calvin-ur5e`, the bundle for `toy-squares`"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Toy Squares has no start conditions and no MuJoCo frames: `--feasible`
+/// and `--render` are refused there (exit 2, before any episode).
+#[test]
+fn toy_squares_refuses_the_calvin_reset_and_render_flags() {
+    let dir = std::env::temp_dir().join(format!("hint2-toy-flags-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (text, _) = compile(
+        "specs/toy-squares/chain-2.spec",
+        "specs/toy-squares/env.json",
+    );
+    let art = dir.join("chain-2.json");
+    std::fs::write(&art, text).unwrap();
+    let toy = path_str(&root().join("models/toy-squares"));
+    let a = path_str(&art);
+    let (code, _, err) = run(
+        "hint2",
+        &[
+            "run",
+            "--artifact",
+            &a,
+            "--bundle",
+            &toy,
+            "--feasible",
+            "at_red",
+        ],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("toy-squares resets have no start conditions"),
+        "{err}"
+    );
+    let frames = dir.join("frames");
+    let (code, _, err) = run(
+        "hint2",
+        &[
+            "run",
+            "--artifact",
+            &a,
+            "--bundle",
+            &toy,
+            "--render",
+            &path_str(&frames),
+        ],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("render"), "{err}");
+    assert!(!frames.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[cfg(feature = "mujoco")]
+mod rollouts {
+    use super::*;
+    use hint2::rng::Rng;
+    use hint2::runtime::episode::{self, Outcome};
+    use hint2::runtime::{Controller, Guide, Options};
+    use hint2::sim::World;
+    use hint2::sim::calvin::labels::label_sequence;
+
+    /// Episodes from seeds `seed..seed + n` (the same resets for every
+    /// guide), from resets where a behaviour for each of `feasible` can be
+    /// done first.
+    fn rollouts(
+        art: &Artifact,
+        guide: Guide,
+        seed: u64,
+        n: u64,
+        feasible: &[&str],
+    ) -> Vec<episode::Episode> {
+        let b = Bundle::load(&calvin_bundle()).unwrap();
+        b.check_artifact(art).unwrap();
+        let world = World::new("calvin-ur5e").unwrap();
+        let feasible: Vec<String> = feasible.iter().map(|s| s.to_string()).collect();
+        let max = hint2::sim::calvin::STEPS_PER_BEHAVIOUR
+            * (art.potentials[art.automaton.initial as usize].ln() / art.gamma.ln()).round()
+                as usize;
+        (seed..seed + n)
+            .map(|s| {
+                let base = Rng::new(s);
+                let mut env = world.reset_feasible(&mut base.fork(1), &feasible).unwrap();
+                let mut c = Controller::new(&b, art, Options::new(guide, &b), None);
+                episode::run(&mut c, env.as_mut(), max, &mut base.fork(2)).unwrap()
+            })
+            .collect()
+    }
+
+    fn count(eps: &[episode::Episode]) -> usize {
+        eps.iter()
+            .filter(|e| e.outcome == Outcome::Satisfied)
+            .count()
+    }
+
+    /// From resets with the drawer closed, hint2 opens it more often than
+    /// the base policy on the same resets, and each satisfied episode's
+    /// states (labels recomputed from them alone) end with the drawer opened.
+    #[test]
+    fn hint2_opens_the_drawer_more_often_than_the_base_policy() {
+        let (_, art) = compile(
+            "specs/calvin/single/drawer_open.spec",
+            "specs/calvin/env.json",
+        );
+        let guided = rollouts(&art, Guide::Hint2, 500, 4, &["drawer_open"]);
+        let base = rollouts(&art, Guide::None, 500, 4, &["drawer_open"]);
+        let (g, n) = (count(&guided), count(&base));
+        assert!(g > n, "hint2 {g}/4 against the base policy's {n}/4");
+        for e in guided.iter().filter(|e| e.outcome == Outcome::Satisfied) {
+            let mut seq = label_sequence(&e.states);
+            seq.dedup();
+            assert_eq!(seq.last(), Some(&(1u64 << 3)), "ends with drawer_open");
+            assert!(e.states[0][18] < 0.05, "the drawer started closed");
+        }
+    }
+
+    /// `--feasible` names unknown labels, and the MuJoCo-only and
+    /// Toy-Squares-only output flags are refused on the other env, before
+    /// any episode runs (exit 2).
+    #[test]
+    fn calvin_run_flags_are_checked_before_any_episode() {
+        let dir = std::env::temp_dir().join(format!("hint2-calvin-flags-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (text, _) = compile(
+            "specs/calvin/single/drawer_open.spec",
+            "specs/calvin/env.json",
+        );
+        let art = dir.join("drawer_open.json");
+        std::fs::write(&art, text).unwrap();
+        let bundle = path_str(&calvin_bundle());
+        let base = [
+            "run",
+            "--artifact",
+            &path_str(&art),
+            "--bundle",
+            &bundle,
+            "--episodes",
+            "1",
+        ];
+        let with = |extra: &[&str]| {
+            let mut v: Vec<&str> = base.to_vec();
+            v.extend_from_slice(extra);
+            run("hint2", &v)
+        };
+        let (code, _, err) = with(&["--feasible", "drawer_opne"]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("--feasible `drawer_opne`: not a label of calvin-ur5e"),
+            "{err}"
+        );
+        let plot = dir.join("p.png");
+        let (code, _, err) = with(&["--plot", &path_str(&plot)]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("--plot draws the Toy Squares map"), "{err}");
+        assert!(!plot.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
