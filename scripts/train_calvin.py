@@ -58,7 +58,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from export_fixtures import ConditionalUnet1D, mish_mlp  # noqa: E402
+from export_fixtures import ConditionalUnet1D, HiWorldModel, LoWorldModel  # noqa: E402
 
 S, A, L = 23, 7, 7
 T_O, H, C, EXEC = 2, 16, 8, 8
@@ -226,28 +226,14 @@ def log(work, name, rec):
 # ---------------------------------------------------------------- models
 
 
-class HiModel(nn.Module):
-    def __init__(self, n, enc, head):
-        super().__init__()
-        self.n = n
-        self.state_enc = mish_mlp([S, enc, enc], last_act=True)
-        self.label_enc = mish_mlp([L, enc, enc], last_act=True)
-        self.action_enc = mish_mlp([C * A, enc, enc], last_act=True)
-        self.head = mish_mlp([3 * enc, head, head, n * L])
-
-    def forward(self, state, label, actions):
-        z = torch.cat([self.state_enc(state), self.label_enc(label),
-                       self.action_enc(torch.flatten(actions, 1))], dim=-1)
-        return self.head(z).reshape(-1, self.n, L)
+def HiModel(n, enc, head):
+    """Appendix E's f_hi (scripts/export_fixtures.py's HiWorldModel) at CALVIN's sizes."""
+    return HiWorldModel(S, A, L, C, n, enc=enc, head=head)
 
 
-class LoModel(nn.Module):
-    def __init__(self, width=512, depth=4, dropout=0.02):
-        super().__init__()
-        self.net = mish_mlp([S + A] + [width] * depth + [S], dropout=dropout)
-
-    def forward(self, state, action):
-        return self.net(torch.cat([state, action], dim=-1))
+def LoModel(width=512, depth=4, dropout=0.02):
+    """Appendix E's f_lo (scripts/export_fixtures.py's LoWorldModel) at CALVIN's sizes."""
+    return LoWorldModel(S, A, width=width, depth=depth, dropout=dropout)
 
 
 def make_policy():
@@ -407,7 +393,7 @@ def hi_metrics(model, ho, tg):
     prev = ho.label_bits[np.maximum(rows - 8, 0)]
     fresh = (lab != prev) | (ho.t[rows] < 8)
     out["next_label_accuracy_first_8_steps"] = float(np.mean((first_pred == first_true)[fresh]))
-    if model.n >= 2:
+    if model.N >= 2:
         ok = t[:, 1] >= 0
         second_true = np.log2(np.maximum(t[ok, 1], 1)).astype(np.int64)
         out["second_label_accuracy"] = float(np.mean(logits[ok, 1].argmax(-1).numpy() == second_true))

@@ -35,6 +35,16 @@ fn compile(spec: &str, env: &str) -> (String, Artifact) {
     (out, a)
 }
 
+/// A fresh scratch folder holding the artifact of `spec` compiled against `env`.
+fn artifact_file(tag: &str, spec: &str, env: &str) -> (PathBuf, PathBuf) {
+    let dir = std::env::temp_dir().join(format!("hint2-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (text, _) = compile(spec, env);
+    let art = dir.join("artifact.json");
+    std::fs::write(&art, text).unwrap();
+    (dir, art)
+}
+
 #[test]
 fn the_committed_bundle_equals_its_pytorch_reference_outputs() {
     let b = Bundle::load(&calvin_bundle()).unwrap();
@@ -116,14 +126,11 @@ fn toy_and_calvin_artifacts_and_bundles_do_not_mix() {
 /// and `--render` are refused there (exit 2, before any episode).
 #[test]
 fn toy_squares_refuses_the_calvin_reset_and_render_flags() {
-    let dir = std::env::temp_dir().join(format!("hint2-toy-flags-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (text, _) = compile(
+    let (dir, art) = artifact_file(
+        "toy-flags",
         "specs/toy-squares/chain-2.spec",
         "specs/toy-squares/env.json",
     );
-    let art = dir.join("chain-2.json");
-    std::fs::write(&art, text).unwrap();
     let toy = path_str(&root().join("models/toy-squares"));
     let a = path_str(&art);
     let (code, _, err) = run(
@@ -230,14 +237,11 @@ mod rollouts {
     /// any episode runs (exit 2).
     #[test]
     fn calvin_run_flags_are_checked_before_any_episode() {
-        let dir = std::env::temp_dir().join(format!("hint2-calvin-flags-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let (text, _) = compile(
+        let (dir, art) = artifact_file(
+            "calvin-flags",
             "specs/calvin/single/drawer_open.spec",
             "specs/calvin/env.json",
         );
-        let art = dir.join("drawer_open.json");
-        std::fs::write(&art, text).unwrap();
         let bundle = path_str(&calvin_bundle());
         let base = [
             "run",

@@ -35,14 +35,20 @@ impl Frames {
         Ok(Frames { renderer })
     }
 
-    /// Renders the env's current state and writes it to `path` (PNG).
-    pub fn write(&mut self, env: &mut CalvinEnv, path: &Path) -> Result<(), SimError> {
+    /// Renders the env's current state into the renderer's buffer.
+    fn draw(&mut self, env: &mut CalvinEnv) -> Result<(), SimError> {
         self.renderer
             .sync_data(env.data_mut())
             .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
         self.renderer
             .render()
             .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
+        Ok(())
+    }
+
+    /// Renders the env's current state and writes it to `path` (PNG).
+    pub fn write(&mut self, env: &mut CalvinEnv, path: &Path) -> Result<(), SimError> {
+        self.draw(env)?;
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -59,12 +65,7 @@ impl Frames {
 
     /// Renders the env's current state into a canvas.
     pub fn capture(&mut self, env: &mut CalvinEnv) -> Result<Canvas, SimError> {
-        self.renderer
-            .sync_data(env.data_mut())
-            .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
-        self.renderer
-            .render()
-            .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
+        self.draw(env)?;
         let rgb = self
             .renderer
             .rgb_flat()
