@@ -170,7 +170,7 @@ class Split:
         self.ep, self.t, self.ep_len = z["ep"], z["t"], z["ep_len"]
         # label at state t (the label arrays have T+1 entries per episode: rebuild per row).
         labels = z["label"]
-        offs, rows, pos = [], [], 0
+        offs, pos = [], 0
         self.label_bits = np.zeros(len(self.t), np.int64)
         self.ep_start = self.t * 0
         starts = np.flatnonzero(self.t == 0)
@@ -388,7 +388,6 @@ def hi_metrics(model, ho, tg):
            "next_label_accuracy": float(np.mean(first_pred == first_true)),
            "held_rows": int(len(rows))}
     # At segment starts (the first 8 steps after a label change), where the chunk decides.
-    fresh = np.zeros(len(rows), bool)
     lab = ho.label_bits[rows]
     prev = ho.label_bits[np.maximum(rows - 8, 0)]
     fresh = (lab != prev) | (ho.t[rows] < 8)

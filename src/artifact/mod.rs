@@ -230,6 +230,16 @@ impl Artifact {
         self.sigma_m.len() << self.atoms.len()
     }
 
+    /// The names of the labels in a label set (bit i = label i), in order.
+    pub fn label_names(&self, set: u64) -> Vec<&str> {
+        self.labels
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| set >> i & 1 == 1)
+            .map(|(_, l)| l.as_str())
+            .collect()
+    }
+
     /// The index h of a label set (bit i = label i) in Σ_M.
     pub fn sigma_index(&self, labels: u64) -> Option<usize> {
         self.sigma_m

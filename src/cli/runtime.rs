@@ -174,17 +174,6 @@ pub struct EpisodeRow {
     pub events: Vec<String>,
 }
 
-/// A label set as its names joined by `&`.
-fn label_names(labels: &[String], set: u64) -> String {
-    labels
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| set >> i & 1 == 1)
-        .map(|(_, l)| l.as_str())
-        .collect::<Vec<_>>()
-        .join("&")
-}
-
 /// Wilson score interval for k successes of n at 95%.
 pub fn wilson(k: usize, n: usize) -> [f64; 2] {
     if n == 0 {
@@ -279,8 +268,7 @@ pub(crate) fn run_episodes(
         tty: std::io::stderr().is_terminal(),
         quiet,
     };
-    let state_labeler = world.state_labeler();
-    let labeler = state_labeler.as_ref().map(|f| f as &dyn Fn(&[f64]) -> u64);
+    let labeler = world.state_labeler();
     let mut out = Vec::with_capacity(episodes);
     let mut timings = Timings::default();
     let mut satisfied = 0;
@@ -367,7 +355,7 @@ pub(crate) fn summarize(
                 events: e
                     .events()
                     .into_iter()
-                    .map(|l| label_names(&artifact.labels, l))
+                    .map(|l| artifact.label_names(l).join("&"))
                     .collect(),
             })
             .collect(),
@@ -443,9 +431,7 @@ fn check_output(flag: &str, p: &Path) -> Result<(), Failure> {
 /// a build without rendering before any work.
 fn check_render_dir(d: &Path) -> Result<(), Failure> {
     if cfg!(not(feature = "render")) {
-        return Err(Failure::usage(
-            "built without rendering support; build with --features render to use --render",
-        ));
+        return Err(Failure::usage(crate::sim::NO_RENDER));
     }
     if d.exists() && !d.is_dir() {
         return Err(Failure::usage(format!(
@@ -467,7 +453,7 @@ fn render_episodes(
     feasible: &[String],
 ) -> Result<(), Failure> {
     use crate::sim::calvin::render;
-    let feasible = world.check_feasible(feasible).map_err(Failure::usage)?;
+    let feasible = world.feasible_labels(feasible).map_err(Failure::usage)?;
     let World::Calvin(scene) = world else {
         return Err(Failure::usage("--render needs a MuJoCo env"));
     };
@@ -514,9 +500,7 @@ fn render_episodes(
     _every: usize,
     _feasible: &[String],
 ) -> Result<(), Failure> {
-    Err(Failure::usage(
-        "built without rendering support; build with --features render to use --render",
-    ))
+    Err(Failure::usage(crate::sim::NO_RENDER))
 }
 
 /// `hint2 run`.
@@ -566,12 +550,7 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
             world.id()
         )));
     }
-    if !a.feasible.is_empty() {
-        // Names, and that such a reset exists, before any episode runs.
-        world
-            .reset_feasible(&mut Rng::new(a.seed).fork(1), &a.feasible)
-            .map_err(Failure::usage)?;
-    }
+    world.check_feasible(&a.feasible).map_err(Failure::usage)?;
     if a.render.is_some() && world.id() == toy::ID {
         return Err(Failure::usage(
             "--render renders MuJoCo scenes; for toy-squares use --plot FILE.png",
@@ -1062,8 +1041,7 @@ pub(crate) fn bench_guide(
     Controller::check_engines(&b, &art, &opts).map_err(Failure::usage)?;
     let world = World::new(&b.manifest.env_id)
         .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", bundle.display())))?;
-    let state_labeler = world.state_labeler();
-    let labeler = state_labeler.as_ref().map(|f| f as &dyn Fn(&[f64]) -> u64);
+    let labeler = world.state_labeler();
     let mut rng = Rng::new(seed);
     let mut per: Vec<[f64; 3]> = Vec::with_capacity(decisions);
     let mut env = world.reset(&mut rng).map_err(Failure::usage)?;

@@ -49,9 +49,7 @@ fn check_args(a: &CollectArgs) -> Result<(), Failure> {
     }
     #[cfg(not(feature = "render"))]
     if a.render.is_some() {
-        return Err(Failure::usage(
-            "built without rendering support; build with --features render to use --render",
-        ));
+        return Err(Failure::usage(crate::sim::NO_RENDER));
     }
     if !a.noise.is_finite() || a.noise < 0.0 || a.noise > 1.0 {
         return Err(Failure::usage(format!(

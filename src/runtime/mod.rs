@@ -219,13 +219,7 @@ impl<'a> Controller<'a> {
         let h = self.artifact.sigma_index(labels).ok_or_else(|| {
             format!(
                 "the env produced the label set {:?}, which is not in the artifact's Σ_M",
-                self.artifact
-                    .labels
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| labels >> i & 1 == 1)
-                    .map(|(_, l)| l.as_str())
-                    .collect::<Vec<_>>()
+                self.artifact.label_names(labels)
             )
         })?;
         self.q = self.artifact.step(self.q, h, self.artifact.low_bits(state));

@@ -5,7 +5,16 @@ pub mod calvin;
 pub mod toy;
 
 use crate::rng::Rng;
+use crate::runtime::Labeler;
 use crate::runtime::episode::Env;
+
+/// What a build without the `render` feature says to `--render`.
+pub const NO_RENDER: &str =
+    "built without rendering support; build with --features render to use --render";
+
+fn toy_labels(s: &[f64]) -> u64 {
+    toy::labels_at([s[0], s[1]])
+}
 
 /// The env ids the runtime can roll out.
 pub const ROLLOUT_ENVS: [&str; 2] = [toy::ID, calvin::ID];
@@ -54,31 +63,39 @@ impl World {
     }
 
     /// [`World::reset`] where a behaviour completing each of `labels` can be
-    /// done first (calvin-ur5e: redrawn until it can; the labels are checked
-    /// by [`World::check_feasible`]). Toy Squares has no such labels.
+    /// done first (calvin-ur5e: redrawn until it can; see
+    /// [`World::check_feasible`] for the labels allowed).
     pub fn reset_feasible(&self, rng: &mut Rng, labels: &[String]) -> Result<Box<dyn Env>, String> {
+        self.check_feasible(labels)?;
         match self {
-            World::Toy => {
-                if let Some(l) = labels.first() {
-                    return Err(format!(
-                        "--feasible `{l}`: toy-squares resets have no start conditions"
-                    ));
-                }
-                Ok(Box::new(toy::ToySquares::reset(rng)))
-            }
+            World::Toy => Ok(Box::new(toy::ToySquares::reset(rng))),
             #[cfg(feature = "mujoco")]
             World::Calvin(scene) => {
-                let ls = self.check_feasible(labels)?;
-                calvin::plant::Plant::reset_feasible(scene, rng, &ls)
+                calvin::plant::Plant::reset_feasible(scene, rng, &self.feasible_labels(labels)?)
                     .map(|p| Box::new(p) as Box<dyn Env>)
                     .map_err(|e| e.to_string())
             }
         }
     }
 
-    /// The labels of `--feasible`, checked against the env's label names.
+    /// Are these `--feasible` labels start conditions of this env? Toy
+    /// Squares has none; calvin-ur5e's are its label names.
+    pub fn check_feasible(&self, labels: &[String]) -> Result<(), String> {
+        match self {
+            World::Toy => match labels.first() {
+                Some(l) => Err(format!(
+                    "--feasible `{l}`: toy-squares resets have no start conditions"
+                )),
+                None => Ok(()),
+            },
+            #[cfg(feature = "mujoco")]
+            World::Calvin(_) => self.feasible_labels(labels).map(|_| ()),
+        }
+    }
+
+    /// The `--feasible` labels as calvin-ur5e labels (unknown names refused).
     #[cfg(feature = "mujoco")]
-    pub fn check_feasible(&self, labels: &[String]) -> Result<Vec<calvin::labels::Label>, String> {
+    pub fn feasible_labels(&self, labels: &[String]) -> Result<Vec<calvin::labels::Label>, String> {
         use calvin::labels::Label;
         labels
             .iter()
@@ -100,9 +117,9 @@ impl World {
     /// Labels of a single state, where they are a function of the state
     /// (Toy Squares); `None` where labels are events of a history
     /// (calvin-ur5e), so predicted rollouts keep the current label set.
-    pub fn state_labeler(&self) -> Option<fn(&[f64]) -> u64> {
+    pub fn state_labeler(&self) -> Option<Labeler<'static>> {
         match self {
-            World::Toy => Some(|s: &[f64]| toy::labels_at([s[0], s[1]])),
+            World::Toy => Some(&toy_labels),
             #[cfg(feature = "mujoco")]
             World::Calvin(_) => None,
         }

@@ -192,9 +192,7 @@ mod rollouts {
         b.check_artifact(art).unwrap();
         let world = World::new("calvin-ur5e").unwrap();
         let feasible: Vec<String> = feasible.iter().map(|s| s.to_string()).collect();
-        let max = hint2::sim::calvin::STEPS_PER_BEHAVIOUR
-            * (art.potentials[art.automaton.initial as usize].ln() / art.gamma.ln()).round()
-                as usize;
+        let max = hint2::cli::runtime::auto_max_steps(art, world.steps_per_distance());
         (seed..seed + n)
             .map(|s| {
                 let base = Rng::new(s);

@@ -413,8 +413,7 @@ fn rollouts(
     let b = Bundle::load(&committed()).unwrap();
     let art = artifact(spec);
     let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
-    let steps = 100
-        * (art.potentials[art.automaton.initial as usize].ln() / art.gamma.ln()).round() as usize;
+    let steps = hint2::cli::runtime::auto_max_steps(&art, 100);
     (0..episodes)
         .map(|i| {
             let base = Rng::new(1000 + i);

@@ -293,9 +293,7 @@ pub fn collect(
     };
     #[cfg(not(feature = "render"))]
     if cfg.render.is_some() {
-        return Err(
-            "built without rendering support; build with --features render to use --render".into(),
-        );
+        return Err(crate::sim::NO_RENDER.into());
     }
     let mut env = CalvinEnv::new(scene).map_err(|e| e.to_string())?;
     let style = Style {
