@@ -23,3 +23,10 @@ pub mod letters;
 pub mod stutter;
 pub mod tgba;
 pub mod translate;
+
+/// A construction would exceed its state limit (`--max-states`); it stopped
+/// when the limit was reached, with `states` built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TooLarge {
+    pub states: usize,
+}

@@ -17,7 +17,8 @@
 //! Every automaton built is bounded by `Options::max_states`; exceeding it is an
 //! error, never an out-of-memory.
 
-use super::dba::Dba;
+use super::TooLarge;
+use super::dba::{Dba, product};
 use super::dba::minimize::minimize;
 use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba};
 use super::dpa::buchi_type::{self, Witness};
@@ -318,7 +319,7 @@ fn compose(arena: &mut Arena, g: Formula, aps: &[Ap], opts: Options) -> Result<O
             return Ok(t
                 .result
                 .ok()
-                .map(|d| minimize(&super::dba::product::next(&d))));
+                .map(|d| minimize(&product::next(&d))));
         }
         Node::Globally(x) => match arena.node(x).clone() {
             Node::And(ch) => (ch.iter().map(|&c| arena.globally(c)).collect(), true),
@@ -330,23 +331,26 @@ fn compose(arena: &mut Arena, g: Formula, aps: &[Ap], opts: Options) -> Result<O
     for p in parts {
         let t = translate(arena, p, aps, opts)?;
         let Ok(d) = t.result else { return Ok(None) };
+        let too_large = |e: TooLarge| Error::TooLarge {
+            stage: "DBA product",
+            states: e.states,
+            limit: opts.max_states,
+        };
         acc = Some(match acc {
             None => d,
             Some(x) if is_and => {
-                minimize(&super::dba::product::intersection(&x, &d).to_state_based(x.aps.clone()))
+                let p = product::intersection(&x, &d, opts.max_states).map_err(too_large)?;
+                // State-based: at most twice the product's states.
+                let sb = p.to_state_based(x.aps.clone());
+                if sb.num_states() > opts.max_states {
+                    return Err(too_large(TooLarge {
+                        states: sb.num_states(),
+                    }));
+                }
+                minimize(&sb)
             }
-            Some(x) => minimize(&super::dba::product::union(&x, &d)),
+            Some(x) => minimize(&product::union(&x, &d, opts.max_states).map_err(too_large)?),
         });
-        if acc
-            .as_ref()
-            .is_some_and(|d| d.num_states() > opts.max_states)
-        {
-            return Err(Error::TooLarge {
-                stage: "DBA product",
-                states: acc.map_or(0, |d| d.num_states()),
-                limit: opts.max_states,
-            });
-        }
     }
     Ok(acc)
 }

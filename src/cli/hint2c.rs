@@ -168,7 +168,7 @@ fn load_env_text(
     path: Option<&std::path::Path>,
 ) -> Result<Option<(crate::env::Env, String)>, Failure> {
     let Some(p) = path else { return Ok(None) };
-    let text = read_file(p, "env file")?;
+    let text = super::read_file_limited(p, "env file", super::MAX_ENV_INPUT)?;
     let env = crate::env::Env::from_json(&text)
         .map_err(|e| Failure::usage(format!("env file `{}`: {e}", p.display())))?;
     Ok(Some((env, text)))

@@ -127,13 +127,39 @@ pub(crate) fn finish(r: Result<(), Failure>) -> i32 {
     }
 }
 
+/// Largest text input read (a spec, an env file, an artifact, a table): larger
+/// files are refused before they are read.
+pub(crate) const MAX_INPUT: u64 = 64 << 20;
+
+/// Largest env file (a real one is a few kilobytes).
+pub(crate) const MAX_ENV_INPUT: u64 = 1 << 20;
+
 pub(crate) fn read_file(path: &Path, what: &str) -> Result<String, Failure> {
-    std::fs::read_to_string(path)
-        .map_err(|e| Failure::usage(format!("cannot read {what} `{}`: {e}", path.display())))
+    read_file_limited(path, what, MAX_INPUT)
+}
+
+/// Reads a UTF-8 text file of at most `limit` bytes (checked while reading, so
+/// a device or a file that grows is stopped too).
+pub(crate) fn read_file_limited(path: &Path, what: &str, limit: u64) -> Result<String, Failure> {
+    use std::io::Read;
+    let fail = |e: String| Failure::usage(format!("cannot read {what} `{}`: {e}", path.display()));
+    let f = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+    let mut bytes = Vec::new();
+    f.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > limit {
+        return Err(fail(format!(
+            "it is larger than {} MiB, the limit for a{} {what}",
+            limit >> 20,
+            if what.starts_with(['a', 'e', 'i', 'o', 'u']) { "n" } else { "" }
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text ({e})")))
 }
 
 pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {
-    let text = read_file(path, "env file")?;
+    let text = read_file_limited(path, "env file", MAX_ENV_INPUT)?;
     Env::from_json(&text).map_err(|e| Failure::usage(format!("env file `{}`: {e}", path.display())))
 }
 

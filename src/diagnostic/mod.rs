@@ -111,11 +111,16 @@ pub fn did_you_mean<'a>(
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Option<&'a str> {
     let mut best: Option<(usize, &str)> = None;
+    let n = name.chars().count();
     for c in candidates {
+        let m = c.chars().count();
+        let limit = n.max(m).div_ceil(3).max(1);
+        // The distance is at least the difference in length: skip the
+        // quadratic count when that alone rules `c` out (a 20 MB name).
+        if n.abs_diff(m) > limit {
+            continue;
+        }
         let d = edit_distance(name, c);
-        let limit = (name.chars().count().max(c.chars().count()))
-            .div_ceil(3)
-            .max(1);
         if d <= limit && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
             best = Some((d, c));
         }

@@ -22,6 +22,35 @@ pub const VERSION: u64 = 1;
 /// At most this many labels (a letter of Σ_M is a `u64` bit set).
 pub const MAX_LABELS: usize = 64;
 
+/// Longest label or signal name, in bytes.
+pub const MAX_NAME: usize = 256;
+
+/// Most state indices of one signal.
+pub const MAX_SIGNAL_INDICES: usize = 4096;
+
+/// `name` for a message: cut at 60 bytes (a name read from a hostile file may
+/// be megabytes long).
+fn short(name: &str) -> String {
+    if name.len() <= 60 {
+        return name.to_string();
+    }
+    let mut cut = 60;
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    format!("{}… ({} bytes)", &name[..cut], name.len())
+}
+
+/// A JSON value for a message, cut like [`short`].
+fn short_value(v: &Value) -> String {
+    match v {
+        Value::Array(a) => format!("an array of {}", a.len()),
+        Value::Object(o) => format!("an object of {} fields", o.len()),
+        Value::String(x) => format!("\"{}\"", short(x)),
+        _ => v.to_string(),
+    }
+}
+
 /// A label set (a letter of 2^AP_hi): bit `i` is label `i` of [`Env::labels`].
 pub type LabelSet = u64;
 
@@ -213,12 +242,32 @@ impl Env {
         }
 
         let labels_v = top.get("labels").ok_or_else(|| err("labels", "missing"))?;
+        let labels_a = expect_arr(labels_v, "labels")?;
+        // The count first: what follows compares labels pairwise.
+        if labels_a.len() > MAX_LABELS {
+            return Err(err(
+                "labels",
+                format!(
+                    "{} labels; at most {MAX_LABELS} are supported",
+                    labels_a.len()
+                ),
+            ));
+        }
         let mut labels: Vec<String> = Vec::new();
-        for (k, l) in expect_arr(labels_v, "labels")?.iter().enumerate() {
+        for (k, l) in labels_a.iter().enumerate() {
             let path = format!("labels[{k}]");
             let name = expect_str(l, &path)?;
             if name.is_empty() {
                 return Err(err(path, "a label name cannot be empty"));
+            }
+            if name.len() > MAX_NAME {
+                return Err(err(
+                    path,
+                    format!(
+                        "the label \"{}\" is longer than {MAX_NAME} bytes",
+                        short(name)
+                    ),
+                ));
             }
             if let Some(j) = labels.iter().position(|x| x == name) {
                 return Err(err(
@@ -228,20 +277,11 @@ impl Env {
             }
             labels.push(name.to_string());
         }
-        if labels.len() > MAX_LABELS {
-            return Err(err(
-                "labels",
-                format!(
-                    "{} labels; at most {MAX_LABELS} are supported",
-                    labels.len()
-                ),
-            ));
-        }
 
         let label_index = |name: &Value, path: &str| -> Result<usize, EnvError> {
             let name = expect_str(name, path)?;
             labels.iter().position(|l| l == name).ok_or_else(|| {
-                let mut e = err(path, format!("unknown label \"{name}\""));
+                let mut e = err(path, format!("unknown label \"{}\"", short(name)));
                 e.hint = Some(
                     match did_you_mean(name, labels.iter().map(String::as_str)) {
                         Some(s) => format!("did you mean \"{s}\"?"),
@@ -291,6 +331,8 @@ impl Env {
                     }
                     (None, Some(sets)) => {
                         let mut out: Vec<LabelSet> = Vec::new();
+                        let mut seen: std::collections::HashMap<LabelSet, usize> =
+                            std::collections::HashMap::new();
                         for (s, set) in expect_arr(sets, "feasible.sets")?.iter().enumerate() {
                             let spath = format!("feasible.sets[{s}]");
                             let mut bits: LabelSet = 0;
@@ -305,7 +347,7 @@ impl Env {
                                 }
                                 bits |= 1 << i;
                             }
-                            if let Some(j) = out.iter().position(|&b| b == bits) {
+                            if let Some(j) = seen.insert(bits, s) {
                                 return Err(err(
                                     spath,
                                     format!("the same set as feasible.sets[{j}]"),
@@ -336,7 +378,13 @@ impl Env {
         let mut signals = BTreeMap::new();
         if let Some(s) = top.get("signals") {
             for (name, sig) in expect_obj(s, "signals")? {
-                let spath = format!("signals.{name}");
+                let spath = format!("signals.{}", short(name));
+                if name.len() > MAX_NAME {
+                    return Err(err(
+                        &spath,
+                        format!("the signal name is longer than {MAX_NAME} bytes"),
+                    ));
+                }
                 if !crate::syntax::lexer::is_bare_name(name) {
                     let mut e = err(
                         &spath,
@@ -358,14 +406,25 @@ impl Env {
                 let ipath = format!("{spath}.index");
                 let idx = obj.get("index").ok_or_else(|| err(&ipath, "missing"))?;
                 let mut index = Vec::new();
-                for (k, x) in expect_arr(idx, &ipath)?.iter().enumerate() {
+                let mut seen = std::collections::HashSet::new();
+                let idx = expect_arr(idx, &ipath)?;
+                if idx.len() > MAX_SIGNAL_INDICES {
+                    return Err(err(
+                        ipath,
+                        format!(
+                            "{} indices; a signal has at most {MAX_SIGNAL_INDICES}",
+                            idx.len()
+                        ),
+                    ));
+                }
+                for (k, x) in idx.iter().enumerate() {
                     let path = format!("{ipath}[{k}]");
                     let i = match x.as_u64() {
                         Some(i) if i <= u64::from(u32::MAX) => i as u32,
                         _ => {
                             return Err(err(
                                 path,
-                                format!("expected a non-negative integer, found {x}"),
+                                format!("expected a non-negative integer, found {}", short_value(x)),
                             ));
                         }
                     };
@@ -377,7 +436,7 @@ impl Env {
                             format!("index {i} is outside the state (state_dim is {d})"),
                         ));
                     }
-                    if index.contains(&i) {
+                    if !seen.insert(i) {
                         return Err(err(path, format!("index {i} repeated")));
                     }
                     index.push(i);
@@ -401,7 +460,7 @@ impl Env {
                 _ => {
                     return Err(err(
                         "dt",
-                        format!("expected a positive number of seconds, found {x}"),
+                        format!("expected a positive number of seconds, found {}", short_value(x)),
                     ));
                 }
             },

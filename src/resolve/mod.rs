@@ -95,6 +95,11 @@ pub fn resolve(
         preds: Vec::new(),
         errors: Vec::new(),
         used: HashSet::new(),
+        measures: HashMap::new(),
+        expanded: HashMap::new(),
+        limits: Vec::new(),
+        work: 0,
+        steps: 0,
     };
     for d in &spec.defs {
         if let Some(prev) = r.defs.get(d.name.name.as_str()) {
@@ -126,22 +131,50 @@ pub fn resolve(
             }
         }
         // Check the definition's own body now, so that errors in unused
-        // definitions are reported too.
+        // definitions are reported too; a macro is expanded once, here.
+        let name = d.name.name.as_str();
         match &d.value {
             DefValue::Expr(e) => {
-                let _ = r.expr(e, 0);
+                let mut m = r.measure_expr(e);
+                let ok = r.within_limits(m, d.name.span, "this definition");
+                m.broken |= !ok;
+                r.measures.insert(name, m);
+                if ok {
+                    let _ = r.expr(e, 0);
+                }
             }
             DefValue::Formula(f) => {
                 if let FormulaKind::Pred(p) = &f.kind {
-                    let _ = r.predicate(p);
+                    let mut m = r.measure(f);
+                    let ok = r.within_limits(m, d.name.span, "this definition");
+                    m.broken |= !ok;
+                    r.measures.insert(name, m);
+                    if ok {
+                        let _ = r.predicate(p);
+                    }
                 } else {
-                    let _ = r.formula(f, 0);
+                    let mut m = r.measure(f);
+                    let ok = r.within_limits(m, d.name.span, "this definition");
+                    m.broken |= !ok;
+                    r.measures.insert(name, m);
+                    let before = r.steps;
+                    let body = if ok { r.formula(f) } else { None };
+                    // Steps count where the macro is used, once per use.
+                    let steps = r.steps - before;
+                    r.steps = before;
+                    r.expanded.insert(name, (body, steps));
                 }
             }
         }
-        r.defs.insert(d.name.name.as_str(), d);
+        r.defs.insert(name, d);
     }
-    let formula = r.formula(&spec.formula, 0);
+    let m = r.measure(&spec.formula);
+    let formula = if r.within_limits(m, spec.formula.span, "this formula") {
+        r.formula(&spec.formula)
+    } else {
+        None
+    };
+    r.errors.append(&mut r.limits);
     if !r.errors.is_empty() {
         return Err(r.errors);
     }
@@ -199,10 +232,51 @@ struct Resolver<'a> {
     preds: Vec<(String, stl::Predicate, String)>,
     errors: Vec<Diagnostic>,
     used: HashSet<&'a str>,
+    /// Each macro's size and nesting once expanded ([`Resolver::measure`]).
+    measures: HashMap<&'a str, Measure>,
+    /// Each macro expanded (once, where it is defined); `None` if it failed.
+    /// With it, the bounded-operator steps of one use.
+    expanded: HashMap<&'a str, (Option<Formula>, u64)>,
+    /// Limits hit (at most one per code), reported even from inside a
+    /// definition whose other errors were reported where it is defined.
+    limits: Vec<Diagnostic>,
+    /// Expression nodes expanded so far (bounded by [`MAX_WORK`]).
+    work: u64,
+    /// `X` steps written by expanding bounded operators so far (bounded by
+    /// [`MAX_BOUNDED_STEPS`]).
+    steps: u64,
 }
 
-/// Definitions may nest (a macro using a macro); this bounds the expansion.
+/// Definitions may nest (a macro using a macro); this bounds the nesting.
 const MAX_EXPANSION: usize = 64;
+
+/// Upper bound on the nodes of the formula with every macro expanded (the
+/// tree, not the shared DAG: the STL form is a tree). A formula of 4 million
+/// terms is allowed; repeated doubling by `let` is refused before any of it is
+/// expanded.
+pub const MAX_EXPANDED: u64 = 1 << 22;
+
+/// Upper bound on the `X` steps that expanding bounded operators writes, in
+/// all: `F[a,b]` and `G[a,b]` cost b, `X[n]` n, `U[a,b]` a + b. The translation's
+/// cost grows with the square of the chain it gets (each tableau state is a
+/// suffix of the chain), so 256 steps compile in about two seconds and
+/// `F[4000,4096] p` is refused at once.
+pub const MAX_BOUNDED_STEPS: u64 = 256;
+
+/// Upper bound on arithmetic nodes expanded in all (every definition checked,
+/// every predicate resolved): a backstop on the total time of resolution.
+pub const MAX_WORK: u64 = 16 * MAX_EXPANDED;
+
+/// The size and macro nesting of a formula with every macro expanded.
+#[derive(Clone, Copy, Debug, Default)]
+struct Measure {
+    /// Tree nodes, saturating.
+    size: u64,
+    /// Macros nested inside one another (0: none used).
+    nesting: usize,
+    /// A macro beyond the limits is used (its error is already reported).
+    broken: bool,
+}
 
 impl<'a> Resolver<'a> {
     fn error(&mut self, d: Diagnostic) -> Option<Formula> {
@@ -210,10 +284,16 @@ impl<'a> Resolver<'a> {
         None
     }
 
+    fn limit(&mut self, d: Diagnostic) {
+        if !self.limits.iter().any(|e| e.code == d.code) {
+            self.limits.push(d);
+        }
+    }
+
     fn budget_ok(&mut self, span: Span) -> bool {
         if self.arena.len() > MAX_NODES {
-            if !self.errors.iter().any(|e| e.code == Some("E0110")) {
-                self.errors.push(
+            if !self.limits.iter().any(|e| e.code == Some("E0110")) {
+                self.limits.push(
                     Diagnostic::error("the formula is too large after expanding bounded operators")
                         .with_code("E0110")
                         .with_primary(Label::new(span, "while expanding this"))
@@ -225,6 +305,25 @@ impl<'a> Resolver<'a> {
             return false;
         }
         true
+    }
+
+    /// Counts `cost` expansion steps of the bounded operator at `span`.
+    fn spend_steps(&mut self, cost: u64, span: Span) -> Option<()> {
+        self.steps += cost;
+        if self.steps <= MAX_BOUNDED_STEPS {
+            return Some(());
+        }
+        self.limit(
+            Diagnostic::error(format!(
+                "bounded operators expand to more than {MAX_BOUNDED_STEPS} steps"
+            ))
+            .with_code("E0116")
+            .with_primary(Label::new(span, format!("{} steps so far, with this", self.steps)))
+            .with_hint(
+                "the automaton spells every step of a bound out; use smaller bounds, or unbounded F/G where the exact step does not matter",
+            ),
+        );
+        None
     }
 
     fn label(&mut self, name: &str) -> Formula {
@@ -245,19 +344,129 @@ impl<'a> Resolver<'a> {
         self.arena.ap(name)
     }
 
-    fn formula(&mut self, f: &'a ast::Formula, depth: usize) -> Option<Formula> {
+    /// The size and macro nesting of `f` once expanded, from the measures of
+    /// the macros defined so far (linear in `f`; recursion is bounded by the
+    /// parser's depth limit, chains are loops).
+    fn measure(&self, f: &ast::Formula) -> Measure {
+        let one = |size: u64, nesting: usize| Measure {
+            size,
+            nesting,
+            broken: false,
+        };
+        let join = |a: Measure, b: Measure| Measure {
+            size: a.size.saturating_add(b.size),
+            nesting: a.nesting.max(b.nesting),
+            broken: a.broken || b.broken,
+        };
+        match &f.kind {
+            FormulaKind::Bool(_) => one(1, 0),
+            FormulaKind::Pred(p) => join(
+                one(1, 0),
+                join(self.measure_expr(&p.lhs), self.measure_expr(&p.rhs)),
+            ),
+            FormulaKind::Atom(name) => match self.measures.get(name.as_str()) {
+                Some(m) => Measure {
+                    nesting: m.nesting + 1,
+                    ..*m
+                },
+                None => one(1, 0),
+            },
+            FormulaKind::Unary { arg, .. } => join(one(1, 0), self.measure(arg)),
+            FormulaKind::Binary { lhs, rhs, .. } => {
+                join(one(1, 0), join(self.measure(lhs), self.measure(rhs)))
+            }
+            FormulaKind::Chain { operands, .. } => operands
+                .iter()
+                .fold(one(1, 0), |acc, g| join(acc, self.measure(g))),
+        }
+    }
+
+    /// [`Resolver::measure`] for an arithmetic expression.
+    fn measure_expr(&self, e: &ast::Expr) -> Measure {
+        let one = Measure {
+            size: 1,
+            nesting: 0,
+            broken: false,
+        };
+        let join = |a: Measure, b: Measure| Measure {
+            size: a.size.saturating_add(b.size),
+            nesting: a.nesting.max(b.nesting),
+            broken: a.broken || b.broken,
+        };
+        match &e.kind {
+            ExprKind::Num(_) => one,
+            ExprKind::Name(name) => match self.measures.get(name.as_str()) {
+                Some(m) => Measure {
+                    nesting: m.nesting + 1,
+                    ..*m
+                },
+                None => one,
+            },
+            ExprKind::Vector(items) | ExprKind::Call(_, items) => items
+                .iter()
+                .fold(one, |acc, x| join(acc, self.measure_expr(x))),
+            ExprKind::Index(x, _) | ExprKind::Neg(x) => join(one, self.measure_expr(x)),
+            ExprKind::Binary(_, a, b) => {
+                join(one, join(self.measure_expr(a), self.measure_expr(b)))
+            }
+        }
+    }
+
+    /// Reports (at `span`, naming `what`) a measure beyond the limits.
+    fn within_limits(&mut self, m: Measure, span: Span, what: &str) -> bool {
+        if m.broken {
+            return false;
+        }
+        if m.nesting > MAX_EXPANSION {
+            self.errors.push(
+                Diagnostic::error("definitions nest too deeply")
+                    .with_code("E0111")
+                    .with_primary(Label::new(
+                        span,
+                        format!("{what} nests {} definitions", m.nesting),
+                    ))
+                    .with_hint(format!(
+                        "at most {MAX_EXPANSION} definitions may use one another in a chain"
+                    )),
+            );
+            return false;
+        }
+        if m.size > MAX_EXPANDED {
+            let size = if m.size == u64::MAX {
+                "more than 2^64".to_string()
+            } else {
+                m.size.to_string()
+            };
+            self.errors.push(
+                Diagnostic::error("the formula is too large once its definitions are expanded")
+                    .with_code("E0110")
+                    .with_primary(Label::new(span, format!("{what} expands to {size} nodes")))
+                    .with_hint(format!(
+                        "the limit is {MAX_EXPANDED} nodes; a definition used twice in the next one doubles the size"
+                    )),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn formula(&mut self, f: &'a ast::Formula) -> Option<Formula> {
         match &f.kind {
             FormulaKind::Bool(b) => Some(self.arena.constant(*b)),
-            FormulaKind::Atom(name) => self.atom(name, f.span, depth),
+            FormulaKind::Atom(name) => self.atom(name, f.span),
             FormulaKind::Pred(p) => {
                 let pred = self.predicate(p)?;
                 let name = print::formula(f);
                 Some(self.low_level(&name, pred, name.clone()))
             }
             FormulaKind::Unary { op, bound, arg } => {
-                let g = self.formula(arg, depth)?;
+                let g = self.formula(arg)?;
                 if !self.budget_ok(f.span) {
                     return None;
+                }
+                if let Some(b) = bound {
+                    let cost = u64::from(b.hi.unwrap_or(b.lo));
+                    self.spend_steps(cost, f.span)?;
                 }
                 Some(self.unary(*op, bound.as_ref(), g))
             }
@@ -267,13 +476,30 @@ impl<'a> Resolver<'a> {
                 lhs,
                 rhs,
             } => {
-                let l = self.formula(lhs, depth);
-                let r = self.formula(rhs, depth);
+                let l = self.formula(lhs);
+                let r = self.formula(rhs);
                 let (l, r) = (l?, r?);
                 if !self.budget_ok(f.span) {
                     return None;
                 }
+                if let Some(b) = bound {
+                    let cost = u64::from(b.lo) + u64::from(b.hi.unwrap_or(b.lo));
+                    self.spend_steps(cost, f.span)?;
+                }
                 Some(self.binary(*op, bound.as_ref(), l, r))
+            }
+            FormulaKind::Chain { op, operands } => {
+                // Every operand is resolved, so that all their errors are reported.
+                let parts: Vec<Option<Formula>> = operands.iter().map(|g| self.formula(g)).collect();
+                let parts: Vec<Formula> = parts.into_iter().collect::<Option<_>>()?;
+                if !self.budget_ok(f.span) {
+                    return None;
+                }
+                Some(match op {
+                    BinaryOp::Or => self.arena.or(parts),
+                    BinaryOp::And => self.arena.and(parts),
+                    _ => balanced(parts, &mut |l, r| self.binary(*op, None, l, r)),
+                })
             }
         }
     }
@@ -355,7 +581,7 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    fn atom(&mut self, name: &str, span: Span, depth: usize) -> Option<Formula> {
+    fn atom(&mut self, name: &str, span: Span) -> Option<Formula> {
         if let Some(&def) = self.defs.get(name) {
             self.used.insert(def.name.name.as_str());
             return match &def.value {
@@ -364,18 +590,10 @@ impl<'a> Resolver<'a> {
                         let pred = self.predicate(p)?;
                         return Some(self.low_level(name, pred, print::formula(f)));
                     }
-                    if depth >= MAX_EXPANSION {
-                        return self.error(
-                            Diagnostic::error("definitions nest too deeply")
-                                .with_code("E0111")
-                                .with_primary(Label::new(span, "expanding this")),
-                        );
-                    }
-                    // Errors inside the definition were reported when it was checked.
-                    let before = self.errors.len();
-                    let out = self.formula(f, depth + 1);
-                    self.errors.truncate(before);
-                    out
+                    // Expanded where it was defined; its errors were reported there.
+                    let (body, steps) = self.expanded.get(name).copied()?;
+                    self.spend_steps(steps, span)?;
+                    body
                 }
                 DefValue::Expr(e) => self.error(
                     Diagnostic::error(format!(
@@ -491,6 +709,18 @@ impl<'a> Resolver<'a> {
     }
 
     fn expr(&mut self, e: &'a ast::Expr, depth: usize) -> Option<stl::Expr> {
+        self.work += 1;
+        if self.work > MAX_WORK {
+            self.limit(
+                Diagnostic::error("the spec's definitions take too much work to expand")
+                    .with_code("E0110")
+                    .with_primary(Label::new(e.span, "the limit was reached expanding this"))
+                    .with_hint(format!(
+                        "the limit is {MAX_WORK} expression nodes expanded in all; use fewer or smaller definitions"
+                    )),
+            );
+            return None;
+        }
         match &e.kind {
             ExprKind::Num(v) => Some(stl::Expr::Const(*v)),
             ExprKind::Name(name) => self.expr_name(name, e.span, depth),
@@ -609,11 +839,15 @@ impl<'a> Resolver<'a> {
         if let Some(&def) = self.defs.get(name) {
             self.used.insert(def.name.name.as_str());
             if depth >= MAX_EXPANSION {
-                return self.error_expr(
+                self.limit(
                     Diagnostic::error("definitions nest too deeply")
                         .with_code("E0111")
-                        .with_primary(Label::new(span, "expanding this")),
+                        .with_primary(Label::new(span, "expanding this"))
+                        .with_hint(format!(
+                            "at most {MAX_EXPANSION} definitions may use one another in a chain"
+                        )),
                 );
+                return None;
             }
             return match &def.value {
                 DefValue::Expr(e) => {
@@ -689,6 +923,17 @@ impl<'a> Resolver<'a> {
         self.errors.push(d);
         None
     }
+}
+
+/// `xs` combined pairwise into a balanced tree (depth log n, not n).
+fn balanced<T>(mut xs: Vec<T>, f: &mut impl FnMut(T, T) -> T) -> T {
+    if xs.len() == 1 {
+        return xs.pop().expect("one item");
+    }
+    let r = xs.split_off(xs.len() / 2);
+    let l = balanced(xs, f);
+    let r = balanced(r, f);
+    f(l, r)
 }
 
 /// The spec's formula as STL: macros expanded, predicates as atom indices (in
@@ -792,6 +1037,22 @@ fn lower_stl(
                     BinaryOp::WeakUntil => Stl::WeakUntil(Box::new(l), Box::new(r)),
                     BinaryOp::Release => Stl::Release(Box::new(l), Box::new(r)),
                     BinaryOp::StrongRelease => Stl::StrongRelease(Box::new(l), Box::new(r)),
+                }
+            }
+            FormulaKind::Chain { op, operands } => {
+                let mut parts = Vec::with_capacity(operands.len());
+                for g in operands {
+                    match (rec(g), op) {
+                        (Stl::And(xs), BinaryOp::And) | (Stl::Or(xs), BinaryOp::Or) => {
+                            parts.extend(xs)
+                        }
+                        (x, _) => parts.push(x),
+                    }
+                }
+                match op {
+                    BinaryOp::And => Stl::And(parts),
+                    BinaryOp::Or => Stl::Or(parts),
+                    _ => balanced(parts, &mut |l, r| Stl::Xor(Box::new(l), Box::new(r))),
                 }
             }
         }

@@ -2,13 +2,17 @@
 //!
 //! The AST is a faithful tree of what was written: no simplification, no name
 //! resolution, operator spellings folded (`&&`, `/\`, `and` are all [`BinaryOp::And`]).
-//! Binary operators are binary and nested as parsed (`a & b & c` is `(a & b) & c`);
-//! flattening happens later, in [`crate::ltl`].
+//! The associative operators `|`, `xor` and `&` are flat chains
+//! ([`FormulaKind::Chain`]: `a & b & c` is one node with three operands, so a
+//! formula of millions of terms is not millions of levels deep); the other binary
+//! operators are binary and nested as parsed.
 //!
 //! Invariants (relied on by [`super::print`], checked by the round-trip tests):
 //! - a [`ExprKind::Num`] is finite and non-negative (unary minus is [`ExprKind::Neg`]);
 //! - a [`Bound`] has `lo <= hi`; on `X` it is a single step count (`lo == hi`);
-//! - a bound appears only on `X`, `F`, `G` and `U`.
+//! - a bound appears only on `X`, `F`, `G` and `U`;
+//! - a [`FormulaKind::Chain`] has at least two operands and its operator is `|`,
+//!   `xor` or `&`; [`FormulaKind::Binary`] never has one of those three.
 
 use super::span::Span;
 pub use crate::stl::{ArithOp, Cmp, Func};
@@ -68,6 +72,12 @@ pub enum FormulaKind {
         bound: Option<Bound>,
         lhs: Box<Formula>,
         rhs: Box<Formula>,
+    },
+    /// `a | b | …`, `a xor b xor …`, `a & b & …` as written (a parenthesized
+    /// operand of the same operator stays its own chain).
+    Chain {
+        op: BinaryOp,
+        operands: Vec<Formula>,
     },
 }
 
@@ -256,6 +266,11 @@ impl EraseSpans for Formula {
                 }
                 lhs.erase_spans();
                 rhs.erase_spans();
+            }
+            FormulaKind::Chain { operands, .. } => {
+                for f in operands {
+                    f.erase_spans();
+                }
             }
         }
     }

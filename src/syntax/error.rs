@@ -76,6 +76,8 @@ pub enum SyntaxErrorKind {
         name: String,
         suggestion: Option<&'static str>,
     },
+    /// A name longer than the limit.
+    NameTooLong { len: usize, limit: usize },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,6 +118,7 @@ impl SyntaxError {
             Arity { .. } => "E0019",
             TooDeep { .. } => "E0020",
             UnknownFunction { .. } => "E0021",
+            NameTooLong { .. } => "E0022",
         }
     }
 
@@ -247,6 +250,11 @@ impl SyntaxError {
                 "nesting limit reached here",
             )
             .with_hint("split the spec with `let` definitions"),
+            NameTooLong { len, limit } => d(
+                format!("a name of {len} bytes; names have at most {limit}"),
+                "this name",
+            )
+            .with_hint("labels, signals and definitions have short names"),
             UnknownFunction { name, suggestion } => {
                 let d = d(format!("unknown function `{name}`"), "not a function");
                 match suggestion {

@@ -29,6 +29,10 @@ use super::span::Span;
 /// Deepest nesting of operators and brackets the parser accepts.
 pub const MAX_DEPTH: usize = 200;
 
+/// Longest name (a label, a signal, a definition), in bytes; the same limit
+/// as the env file's ([`crate::env::MAX_NAME`]).
+pub const MAX_NAME: usize = crate::env::MAX_NAME;
+
 /// Largest step count in a bound or `X[n]`.
 pub const MAX_STEPS: u32 = 4096;
 
@@ -347,6 +351,9 @@ impl<'s> Parser<'s> {
                 },
             ));
         }
+        if let Some(w) = lexer::word(i) {
+            self.check_name_len(i, w.len())?;
+        }
         match lexer::word(i) {
             Some(w) if lexer::is_bare_name(w) => Ok((
                 &i[w.len()..],
@@ -376,10 +383,27 @@ impl<'s> Parser<'s> {
         }
     }
 
+    /// Refuses a name (at `i`, `len` bytes long) longer than [`MAX_NAME`].
+    fn check_name_len(&self, i: &str, len: usize) -> Result<(), Fail> {
+        if len > MAX_NAME {
+            return Err(self.hard(
+                K::NameTooLong {
+                    len,
+                    limit: MAX_NAME,
+                },
+                self.span_len(i, len),
+            ));
+        }
+        Ok(())
+    }
+
     /// After an opening `"` (at `open`), the quoted text.
     fn quoted<'a>(&self, open: &'a str, body: &'a str) -> Res<'a, String> {
         match lexer::quoted_body(body) {
-            Ok((rest, s)) => Ok((rest, s)),
+            Ok((rest, s)) => {
+                self.check_name_len(open, open.len() - rest.len())?;
+                Ok((rest, s))
+            }
             Err(()) => Err(self.hard(
                 K::Unclosed {
                     open: "\"",
@@ -470,18 +494,30 @@ impl<'s> Parser<'s> {
         next: impl Fn(&Self, &'a str) -> Res<'a, Formula>,
         token: impl Fn(&'a str) -> Res<'a, &'a str>,
     ) -> Res<'a, Formula> {
-        let (mut rest, mut acc) = next(self, i)?;
+        let (mut rest, first) = next(self, i)?;
+        let mut operands = vec![first];
         loop {
             let r = self.ws(rest)?;
             let Ok((after, tok)) = token(r) else {
-                return Ok((rest, acc));
+                break;
             };
             let op_span = self.span(r, after);
             let res = next(self, after);
             let (r2, rhs) = self.operand_of(res, after, tok, op_span, Side::Right)?;
-            acc = binary(op, None, acc, rhs);
+            operands.push(rhs);
             rest = r2;
         }
+        if operands.len() == 1 {
+            return Ok((rest, operands.pop().expect("one operand")));
+        }
+        let span = operands[0].span.to(operands[operands.len() - 1].span);
+        Ok((
+            rest,
+            Formula {
+                kind: FormulaKind::Chain { op, operands },
+                span,
+            },
+        ))
     }
 
     /// temporal := unary [ ("U" [bound] | "R" | "W" | "M") temporal ]   (right-assoc.)
@@ -754,6 +790,7 @@ impl<'s> Parser<'s> {
             if w.len() == 1 && w.starts_with(lexer::BINARY_LETTERS) {
                 return Err(self.no_formula_here(i));
             }
+            self.check_name_len(i, w.len())?;
             return Ok((
                 &i[w.len()..],
                 Formula {
@@ -1053,6 +1090,7 @@ impl<'s> Parser<'s> {
                 },
             ));
         }
+        self.check_name_len(i, w.len())?;
         Ok((
             after,
             Expr {

@@ -84,7 +84,7 @@ fn write_formula(out: &mut String, f: &Formula) {
             if let Some(b) = bound {
                 write_bound(out, b, *op == UnaryOp::Next);
             }
-            let paren = matches!(arg.kind, FormulaKind::Binary { .. });
+            let paren = matches!(arg.kind, FormulaKind::Binary { .. } | FormulaKind::Chain { .. });
             if paren {
                 out.push_str(" (");
                 write_formula(out, arg);
@@ -115,12 +115,22 @@ fn write_formula(out: &mut String, f: &Formula) {
             out.push(' ');
             write_operand(out, rhs, rp);
         }
+        FormulaKind::Chain { op, operands } => {
+            // An operand binding as loosely as the chain is a chain of its own.
+            let level = op.level();
+            for (i, g) in operands.iter().enumerate() {
+                if i > 0 {
+                    let _ = write!(out, " {} ", op.symbol());
+                }
+                write_operand(out, g, binary_level(g).is_some_and(|l| l <= level));
+            }
+        }
     }
 }
 
 fn binary_level(f: &Formula) -> Option<Level> {
     match &f.kind {
-        FormulaKind::Binary { op, .. } => Some(op.level()),
+        FormulaKind::Binary { op, .. } | FormulaKind::Chain { op, .. } => Some(op.level()),
         _ => None,
     }
 }
@@ -293,6 +303,14 @@ fn tree_formula(out: &mut String, f: &Formula) {
             tree_formula(out, lhs);
             out.push(' ');
             tree_formula(out, rhs);
+            out.push(')');
+        }
+        FormulaKind::Chain { op, operands } => {
+            let _ = write!(out, "({}@{:?}", op.symbol(), f.span);
+            for g in operands {
+                out.push(' ');
+                tree_formula(out, g);
+            }
             out.push(')');
         }
     }

@@ -13,6 +13,7 @@ mod env;
 mod exports;
 mod fuzz_corpus;
 mod lasso;
+mod limits;
 mod nn;
 mod parse;
 mod robustness;

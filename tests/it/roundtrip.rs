@@ -158,13 +158,20 @@ fn formula() -> impl Strategy<Value = Formula> {
                     arg: Box::new(arg),
                 })
             });
+        // `|`, `xor` and `&` are flat chains of two or more operands.
+        let chain = (
+            prop_oneof![
+                Just(BinaryOp::Or),
+                Just(BinaryOp::Xor),
+                Just(BinaryOp::And)
+            ],
+            prop::collection::vec(inner.clone(), 2..5),
+        )
+            .prop_map(move |(op, operands)| f(FormulaKind::Chain { op, operands }));
         let binary = (
             prop_oneof![
                 Just(BinaryOp::Implies),
                 Just(BinaryOp::Iff),
-                Just(BinaryOp::Or),
-                Just(BinaryOp::Xor),
-                Just(BinaryOp::And),
                 Just(BinaryOp::Until),
                 Just(BinaryOp::Release),
                 Just(BinaryOp::WeakUntil),
@@ -183,7 +190,7 @@ fn formula() -> impl Strategy<Value = Formula> {
                     rhs: Box::new(r),
                 })
             });
-        prop_oneof![unary, binary]
+        prop_oneof![unary, chain, binary]
     })
 }
 

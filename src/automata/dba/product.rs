@@ -4,16 +4,18 @@
 //! disjunction or `X φ` from the DBAs of its parts.
 //!
 //! Both inputs must be complete, over the same letters. Cost: linear in the
-//! reachable product.
+//! reachable product, which is built only up to `max_states` states: past that
+//! the construction stops at once with [`TooLarge`].
 
 use std::collections::HashMap;
 
 use super::{Dba, Dtba};
+use crate::automata::TooLarge;
 
 /// L(a) ∩ L(b), as a transition-based DBA: states (p, q, phase); phase 0 waits
 /// for an accepting state of a, phase 1 for one of b; the edge that completes
 /// phase 1 is accepting.
-pub fn intersection(a: &Dba, b: &Dba) -> Dtba {
+pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarge> {
     assert_eq!(a.letters, b.letters, "same alphabet");
     let l = a.num_letters();
     let mut index: HashMap<(u32, u32, u8), u32> = HashMap::new();
@@ -35,24 +37,33 @@ pub fn intersection(a: &Dba, b: &Dba) -> Dtba {
                 _ => (1, false),
             };
             let key = (p2, q2, ph2);
-            let id = *index.entry(key).or_insert_with(|| {
-                states.push(key);
-                (states.len() - 1) as u32
-            });
+            let id = match index.get(&key) {
+                Some(&id) => id,
+                None => {
+                    if states.len() >= max_states {
+                        return Err(TooLarge {
+                            states: states.len() + 1,
+                        });
+                    }
+                    states.push(key);
+                    index.insert(key, (states.len() - 1) as u32);
+                    (states.len() - 1) as u32
+                }
+            };
             next.push(id);
             acc.push(done);
         }
     }
-    Dtba {
+    Ok(Dtba {
         letters: a.letters.clone(),
         init: 0,
         next,
         acc,
-    }
+    })
 }
 
 /// L(a) ∪ L(b): the product, accepting where either is.
-pub fn union(a: &Dba, b: &Dba) -> Dba {
+pub fn union(a: &Dba, b: &Dba, max_states: usize) -> Result<Dba, TooLarge> {
     assert_eq!(a.letters, b.letters, "same alphabet");
     let l = a.num_letters();
     let mut index: HashMap<(u32, u32), u32> = HashMap::new();
@@ -65,14 +76,23 @@ pub fn union(a: &Dba, b: &Dba) -> Dba {
         head += 1;
         for i in 0..l {
             let key = (a.succ(p, i), b.succ(q, i));
-            let id = *index.entry(key).or_insert_with(|| {
-                states.push(key);
-                (states.len() - 1) as u32
-            });
+            let id = match index.get(&key) {
+                Some(&id) => id,
+                None => {
+                    if states.len() >= max_states {
+                        return Err(TooLarge {
+                            states: states.len() + 1,
+                        });
+                    }
+                    states.push(key);
+                    index.insert(key, (states.len() - 1) as u32);
+                    (states.len() - 1) as u32
+                }
+            };
             next.push(id);
         }
     }
-    Dba {
+    Ok(Dba {
         aps: a.aps.clone(),
         letters: a.letters.clone(),
         init: 0,
@@ -81,7 +101,7 @@ pub fn union(a: &Dba, b: &Dba) -> Dba {
             .iter()
             .map(|&(p, q)| a.accepting[p as usize] || b.accepting[q as usize])
             .collect(),
-    }
+    })
 }
 
 /// L(X φ) from L(φ): a new initial state that moves to the old one on every letter.
@@ -93,4 +113,41 @@ pub fn next(a: &Dba) -> Dba {
     out.accepting.push(false);
     out.init = n;
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A counter modulo `n` over one proposition: `a` moves it on, `!a` keeps
+    /// it; accepting at 0.
+    fn counter(n: u32) -> Dba {
+        let mut next = Vec::new();
+        for q in 0..n {
+            next.extend([q, (q + 1) % n]);
+        }
+        Dba {
+            aps: vec!["a".into()],
+            letters: vec![0, 1],
+            init: 0,
+            next,
+            accepting: (0..n).map(|q| q == 0).collect(),
+        }
+    }
+
+    #[test]
+    fn products_stop_at_the_state_limit() {
+        let (a, b) = (counter(3), counter(5));
+        // The reachable product of two coprime counters has 15 pairs.
+        let u = union(&a, &b, 15).unwrap();
+        assert_eq!(u.num_states(), 15);
+        assert_eq!(union(&a, &b, 14), Err(TooLarge { states: 15 }));
+        let i = intersection(&a, &b, 1000).unwrap();
+        let n = i.next.len() / 2;
+        assert!(n >= 15, "every pair is reachable: {n}");
+        assert_eq!(
+            intersection(&a, &b, n - 1).map(|d| d.next.len()),
+            Err(TooLarge { states: n })
+        );
+    }
 }

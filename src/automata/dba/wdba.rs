@@ -30,11 +30,7 @@ use crate::automata::graph::sccs;
 use crate::automata::letters::{Letter, LetterSet};
 use crate::automata::tgba::Tgba;
 
-/// The powerset of a TGBA is larger than `max_states`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TooLarge {
-    pub states: usize,
-}
+pub use crate::automata::TooLarge;
 
 /// The minimal WDBA candidate for the TGBA's language (see the module docs).
 pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<Dba, TooLarge> {

@@ -37,11 +37,7 @@ use super::Dpa;
 use crate::automata::letters::Letter;
 use crate::automata::tgba::Tgba;
 
-/// The determinization exceeded `max_states` macrostates.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TooLarge {
-    pub states: usize,
-}
+pub use crate::automata::TooLarge;
 
 const TOP: u32 = u32::MAX;
 

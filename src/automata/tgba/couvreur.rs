@@ -31,7 +31,7 @@
 
 use std::collections::HashMap;
 
-use super::gastin_oddoux::TooLarge;
+use crate::automata::TooLarge;
 use super::{Edge, Tgba};
 use crate::automata::letters::LetterSet;
 use crate::ltl::normalize::{simplify, simplify_state};

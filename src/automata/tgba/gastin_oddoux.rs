@@ -34,11 +34,7 @@ type Conj = Vec<Formula>;
 /// A VWAA transition.
 type Trans = (LetterSet, Conj);
 
-/// The translation exceeded `max_states` TGBA states.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TooLarge {
-    pub states: usize,
-}
+pub use crate::automata::TooLarge;
 
 /// Builds the TGBA of the NNF formula `f`, with letter bit `i` = `aps[i]`.
 pub fn translate(
