@@ -17,6 +17,7 @@ pub mod diagnostic;
 pub mod diffusion;
 pub mod engine;
 pub mod env;
+pub mod experiment;
 pub mod fsutil;
 pub mod fuzzing;
 pub mod ltl;

@@ -18,9 +18,9 @@
 //! error, never an out-of-memory.
 
 use super::TooLarge;
-use super::dba::{Dba, product};
 use super::dba::minimize::minimize;
 use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba};
+use super::dba::{Dba, product};
 use super::dpa::buchi_type::{self, Witness};
 use super::dpa::determinize::determinize;
 use super::graph::sccs;
@@ -316,10 +316,7 @@ fn compose(arena: &mut Arena, g: Formula, aps: &[Ap], opts: Options) -> Result<O
         Node::Or(ch) => (ch.to_vec(), false),
         Node::Next(x) => {
             let t = translate(arena, x, aps, opts)?;
-            return Ok(t
-                .result
-                .ok()
-                .map(|d| minimize(&product::next(&d))));
+            return Ok(t.result.ok().map(|d| minimize(&product::next(&d))));
         }
         Node::Globally(x) => match arena.node(x).clone() {
             Node::And(ch) => (ch.iter().map(|&c| arena.globally(c)).collect(), true),

@@ -94,27 +94,35 @@ enum Command {
     },
     /// Guided rollouts of a compiled spec with a model bundle.
     Run(runtime::RunArgs),
-    /// The paper's Toy Squares experiment: chain specs of automaton distance
-    /// 1–8 and the rich spec (plus the recurrence spec `patrol`), each guide
-    /// on the same episodes; writes JSON, a Markdown table and an SVG figure.
+    /// Run an experiment: every spec of it under every guide on the same
+    /// episodes; writes JSON, a Markdown table and an SVG figure. The
+    /// experiment is a `hint2-experiment` file or the name of one under
+    /// specs/*/experiment.json (toy-squares: the paper's chains 1–8, rich
+    /// and patrol; calvin-ur5e). The flags override the file's values.
     Eval {
-        /// The experiment (toy-squares).
-        env: String,
-        #[arg(long, default_value = "models/toy-squares")]
-        bundle: PathBuf,
-        #[arg(long, default_value_t = 100, value_parser = crate::cli::count(1, 1_000_000))]
-        episodes: usize,
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Comma-separated guides.
-        #[arg(long, default_value = "hint2,none,stl-gpc")]
-        guides: String,
-        #[arg(long, default_value = "docs/results/toy-squares.json")]
-        out: PathBuf,
-        #[arg(long, default_value = "docs/results/toy-squares.md")]
-        table: PathBuf,
-        #[arg(long, default_value = "docs/img/toy-squares.svg")]
-        figure: PathBuf,
+        /// An experiment name (toy-squares, calvin-ur5e) or file.
+        experiment: String,
+        /// The model bundle folder (default: the experiment's).
+        #[arg(long)]
+        bundle: Option<PathBuf>,
+        /// Episodes per spec and guide (default: the experiment's).
+        #[arg(long, value_parser = crate::cli::count(1, crate::experiment::MAX_EPISODES as u64))]
+        episodes: Option<usize>,
+        /// Seed of episode 0 (default: the experiment's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Comma-separated guides (default: the experiment's).
+        #[arg(long)]
+        guides: Option<String>,
+        /// The JSON results (default: the experiment's).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The Markdown table (default: the experiment's).
+        #[arg(long)]
+        table: Option<PathBuf>,
+        /// The SVG figure (default: the experiment's).
+        #[arg(long)]
+        figure: Option<PathBuf>,
         #[command(flatten)]
         engine: runtime::EngineArgs,
     },
@@ -215,7 +223,7 @@ pub fn main() -> i32 {
             } => runtime::train(&env, &out, seed, tiny, policy_steps, world_steps, lr),
             Command::Run(args) => runtime::run(args),
             Command::Eval {
-                env,
+                experiment,
                 bundle,
                 episodes,
                 seed,
@@ -224,8 +232,8 @@ pub fn main() -> i32 {
                 table,
                 figure,
                 engine,
-            } => runtime::eval(runtime::EvalArgs {
-                env,
+            } => super::eval::eval(super::eval::EvalArgs {
+                experiment,
                 bundle,
                 episodes,
                 seed,

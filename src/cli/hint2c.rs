@@ -53,7 +53,7 @@ struct CompileArgs {
     #[arg(short = 'o', long, value_name = "ARTIFACT.json")]
     out: Option<PathBuf>,
     /// Discount γ of the automaton potentials, in (0, 1].
-    #[arg(long, value_name = "G", default_value_t = 0.9, value_parser = parse_gamma)]
+    #[arg(long, value_name = "G", default_value_t = compile::guidance::DEFAULT_GAMMA, value_parser = parse_gamma)]
     gamma: f64,
     /// Refuse a spec that is not stutter-invariant relative to the env (Definition 1).
     #[arg(long)]
@@ -222,37 +222,19 @@ fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
     }
     let env = load_env_text(a.env.as_deref())?;
     let (name, source) = spec_source(&a.spec, &a.formula)?;
-    let opts = Options {
-        max_states: a.max_states,
+    let opts = compile::CompileOptions {
+        translate: Options {
+            max_states: a.max_states,
+        },
+        guidance: compile::guidance::GuidanceOptions {
+            gamma: a.gamma,
+            strict: a.strict,
+        },
     };
-    let (mut resolved, t) = front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
-    let dba = match &t.result {
-        Ok(d) => d.clone(),
-        Err(w) => {
-            render::to_stderr(
-                &name,
-                &source,
-                &[compile::refusal(&resolved, t.semantic_class, w)],
-            );
-            return Err(Failure::rejected());
-        }
-    };
-    let gopts = compile::guidance::GuidanceOptions {
-        gamma: a.gamma,
-        strict: a.strict,
-    };
-    let built = match compile::guidance::build(
-        &mut resolved,
-        &t,
-        &dba,
-        env.as_ref().map(|e| &e.0),
-        env.as_ref().map(|e| e.1.as_str()),
-        &source,
-        gopts,
-    ) {
+    let built = match compile::compile(&source, env.as_ref().map(|e| (&e.0, e.1.as_str())), opts) {
         Ok(b) => b,
-        Err(d) => {
-            render::to_stderr(&name, &source, &[*d]);
+        Err(diags) => {
+            render::to_stderr(&name, &source, &diags);
             return Err(Failure::rejected());
         }
     };

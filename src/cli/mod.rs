@@ -5,6 +5,7 @@
 //! Exit codes (both tools): [`EXIT_OK`] 0, [`EXIT_REJECTED`] 1 (the spec was
 //! refused), [`EXIT_USAGE`] 2 (bad arguments, unreadable or invalid input files).
 
+pub mod eval;
 pub mod hint2;
 pub mod hint2c;
 pub mod models;
@@ -152,7 +153,11 @@ pub(crate) fn read_file_limited(path: &Path, what: &str, limit: u64) -> Result<S
         return Err(fail(format!(
             "it is larger than {} MiB, the limit for a{} {what}",
             limit >> 20,
-            if what.starts_with(['a', 'e', 'i', 'o', 'u']) { "n" } else { "" }
+            if what.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                "n"
+            } else {
+                ""
+            }
         )));
     }
     String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text ({e})")))

@@ -1,6 +1,6 @@
 //! The runtime's commands: `train` (bundle from demonstrations), `run`
-//! (guided rollouts), `eval` (the paper's Toy Squares experiment) and
-//! `bench-guide` (time per guided decision). Models run on ONNX Runtime
+//! (guided rollouts, and the episode loop `eval` uses) and `bench-guide`
+//! (time per guided decision). Models run on ONNX Runtime
 //! (`--threads`, `--provider`), gradients on hint2's engine.
 
 use std::io::IsTerminal;
@@ -88,7 +88,7 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = Mode::Select)]
     pub mode: Mode,
     /// Candidate chunks per decision (K).
-    #[arg(long, default_value_t = 32, value_parser = crate::cli::count(1, 4096))]
+    #[arg(long, default_value_t = crate::runtime::DEFAULT_CANDIDATES, value_parser = crate::cli::count(1, 4096))]
     pub candidates: usize,
     /// ddim or ddpm (default: the bundle's `scheduler.inference`).
     #[arg(long, value_enum)]
@@ -97,7 +97,7 @@ pub struct RunArgs {
     #[arg(long, value_parser = crate::cli::count(1, 10_000))]
     pub denoise_steps: Option<usize>,
     /// Post-denoising safety gradient steps on the executed actions (0: none).
-    #[arg(long, default_value_t = 10, value_parser = crate::cli::count(0, 1000))]
+    #[arg(long, default_value_t = crate::runtime::DEFAULT_SAFETY_STEPS, value_parser = crate::cli::count(0, 1000))]
     pub safety_steps: usize,
     /// No safety guidance inside denoising (only the post-denoising steps).
     #[arg(long)]
@@ -406,7 +406,7 @@ pub(crate) fn outcome_colour(o: Outcome) -> [u8; 3] {
 
 /// Refuses an output path whose folder does not exist, before any work
 /// (a long run should not end in "cannot write").
-fn check_output(flag: &str, p: &Path) -> Result<(), Failure> {
+pub(crate) fn check_output(flag: &str, p: &Path) -> Result<(), Failure> {
     let dir = match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -646,284 +646,6 @@ pub fn auto_max_steps(a: &Artifact, per_unit: usize) -> usize {
     let d = automaton_distance(a).unwrap_or(8).max(1);
     let base = per_unit * d;
     base * episode::required_visits(&a.analysis.semantic_class)
-}
-
-/// `hint2 eval toy-squares`: the paper's Toy Squares experiment.
-pub(crate) struct EvalArgs {
-    pub env: String,
-    pub bundle: PathBuf,
-    pub episodes: usize,
-    pub seed: u64,
-    pub guides: String,
-    pub out: PathBuf,
-    pub table: PathBuf,
-    pub figure: PathBuf,
-    pub engine: EngineArgs,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct EvalRow {
-    pub spec: String,
-    pub distance: Option<usize>,
-    pub max_steps: usize,
-    pub guide: String,
-    pub episodes: usize,
-    pub satisfied: usize,
-    pub violated: usize,
-    pub undecided: usize,
-    pub rate: f64,
-    pub ci95: [f64; 2],
-    pub mean_steps: f64,
-    pub decision_ms: f64,
-}
-
-pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
-    if a.env != toy::ID {
-        return Err(Failure::usage(format!(
-            "unknown experiment `{}` (available: {})",
-            a.env,
-            toy::ID
-        )));
-    }
-    let guides: Vec<&str> = a
-        .guides
-        .split(',')
-        .map(str::trim)
-        .filter(|g| !g.is_empty())
-        .collect();
-    for g in &guides {
-        if Guide::parse(g).is_none() {
-            return Err(Failure::usage(format!(
-                "--guides: `{g}` is not hint2, none or stl-gpc"
-            )));
-        }
-    }
-    if guides.is_empty() {
-        return Err(Failure::usage("--guides: name at least one guide"));
-    }
-    if a.episodes == 0 {
-        return Err(Failure::usage("--episodes must be at least 1"));
-    }
-    check_output("--out", &a.out)?;
-    check_output("--table", &a.table)?;
-    check_output("--figure", &a.figure)?;
-    let bundle = load_bundle(&a.bundle, a.engine)?;
-    let outs = [
-        ("--out", &a.out),
-        ("--table", &a.table),
-        ("--figure", &a.figure),
-    ];
-    for (flag, p) in outs {
-        super::refuse_same(flag, p, &bundle.files())?;
-    }
-    for (i, (f1, p1)) in outs.iter().enumerate() {
-        for (f2, p2) in &outs[i + 1..] {
-            if p1 == p2 || crate::fsutil::same_file(p1, p2) {
-                return Err(Failure::usage(format!(
-                    "{f1} and {f2} are the same file `{}`",
-                    p1.display()
-                )));
-            }
-        }
-    }
-    let root = crate_root();
-    let world = World::new(toy::ID).map_err(Failure::usage)?;
-    let hint2c = std::env::current_exe()
-        .ok()
-        .and_then(|p| p.parent().map(|d| d.join("hint2c")))
-        .filter(|p| p.exists())
-        .ok_or_else(|| Failure::usage("cannot find the `hint2c` binary next to `hint2` (build both: cargo build --release)"))?;
-    let work = std::env::temp_dir().join(format!("hint2-eval-{}", std::process::id()));
-    std::fs::create_dir_all(&work)
-        .map_err(|e| Failure::usage(format!("cannot create `{}`: {e}", work.display())))?;
-    let env_file = root.join("specs/toy-squares/env.json");
-    let specs: Vec<String> = (1..=8)
-        .map(|d| format!("chain-{d}"))
-        .chain(["rich".to_string(), "patrol".to_string()])
-        .collect();
-    let mut rows = Vec::new();
-    for name in &specs {
-        let spec = root.join(format!("specs/toy-squares/{name}.spec"));
-        let art_path = work.join(format!("{name}.json"));
-        let status = std::process::Command::new(&hint2c)
-            .arg("compile")
-            .arg(&spec)
-            .arg("--env")
-            .arg(&env_file)
-            .arg("-o")
-            .arg(&art_path)
-            .status()
-            .map_err(|e| Failure::usage(format!("cannot run `{}`: {e}", hint2c.display())))?;
-        if !status.success() {
-            return Err(Failure::usage(format!(
-                "`hint2c compile {}` failed",
-                spec.display()
-            )));
-        }
-        let artifact = load_artifact(&art_path)?;
-        bundle
-            .check_artifact(&artifact)
-            .map_err(|e| Failure::usage(format!("{name}: {e}")))?;
-        let max_steps = auto_max_steps(&artifact, world.steps_per_distance());
-        for g in &guides {
-            let run_args = RunArgs {
-                artifact: art_path.clone(),
-                bundle: a.bundle.clone(),
-                episodes: a.episodes,
-                seed: a.seed,
-                guide: Guide::parse(g).expect("checked above"),
-                mode: Mode::Select,
-                candidates: 32,
-                sampler: None,
-                denoise_steps: None,
-                safety_steps: 10,
-                no_denoise_safety: false,
-                max_steps: Some(max_steps),
-                out: None,
-                plot: None,
-                render: None,
-                feasible: Vec::new(),
-                render_every: 8,
-                quiet: false,
-                engine: a.engine,
-            };
-            let opts = options(&run_args, &bundle)?;
-            let label = format!("{name:<8} {g:<7}");
-            let (eps, timings) = run_episodes(
-                &world,
-                &artifact,
-                &bundle,
-                &opts,
-                Batch {
-                    episodes: a.episodes,
-                    seed: a.seed,
-                    max_steps,
-                    feasible: Vec::new(),
-                },
-                &label,
-                false,
-            )?;
-            let r = summarize(&run_args, &artifact, &bundle, &eps, timings);
-            if *name == "rich" || *name == "chain-8" {
-                let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
-                    .iter()
-                    .take(20)
-                    .map(|(_, e)| (e.states.clone(), outcome_colour(e.outcome)))
-                    .collect();
-                let png = a
-                    .figure
-                    .with_file_name(format!("toy-squares-{name}-{g}.png"));
-                crate::plot::toy_squares(&trajs, 400)
-                    .write_png(&png)
-                    .map_err(|e| {
-                        Failure::usage(format!("cannot write `{}`: {e}", png.display()))
-                    })?;
-            }
-            rows.push(EvalRow {
-                spec: name.clone(),
-                distance: automaton_distance(&artifact),
-                max_steps,
-                guide: g.to_string(),
-                episodes: r.episodes,
-                satisfied: r.satisfied,
-                violated: r.violated,
-                undecided: r.undecided,
-                rate: r.rate,
-                ci95: r.ci95,
-                mean_steps: r.mean_steps,
-                decision_ms: if timings.decisions == 0 {
-                    0.0
-                } else {
-                    1000.0 * (timings.sampling + timings.scoring + timings.low_level)
-                        / timings.decisions as f64
-                },
-            });
-        }
-    }
-    let _ = std::fs::remove_dir_all(&work);
-    // JSON, the Markdown table, the figure.
-    let doc = serde_json::json!({
-        "experiment": "toy-squares",
-        "command": format!("hint2 eval toy-squares --episodes {} --seed {} --guides {}", a.episodes, a.seed, a.guides),
-        "bundle": a.bundle.display().to_string(),
-        "rows": rows,
-    });
-    let mut text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::usage(e.to_string()))?;
-    text.push('\n');
-    super::write_atomic(&a.out, text.as_bytes())?;
-    let mut md = String::from("| spec | automaton distance | step limit |");
-    for g in &guides {
-        md += &format!(" {g} |");
-    }
-    md += "\n|---|---:|---:|";
-    for _ in &guides {
-        md += "---|";
-    }
-    md += "\n";
-    for name in &specs {
-        let rs: Vec<&EvalRow> = rows.iter().filter(|r| &r.spec == name).collect();
-        let d = rs
-            .first()
-            .and_then(|r| r.distance)
-            .map_or("–".into(), |d| d.to_string());
-        md += &format!(
-            "| {name} | {d} | {} |",
-            rs.first().map_or(0, |r| r.max_steps)
-        );
-        for r in rs {
-            md += &format!(" {}/{} ({:.0}%) |", r.satisfied, r.episodes, 100.0 * r.rate);
-        }
-        md += "\n";
-    }
-    super::write_atomic(&a.table, md.as_bytes())?;
-    let colours = ["#1f77b4", "#7f7f7f", "#d62728"];
-    let series: Vec<(String, Vec<f64>, &str)> = guides
-        .iter()
-        .enumerate()
-        .map(|(k, g)| {
-            (
-                g.to_string(),
-                specs
-                    .iter()
-                    .map(|n| {
-                        rows.iter()
-                            .find(|r| &r.spec == n && r.guide == *g)
-                            .map_or(0.0, |r| r.rate)
-                    })
-                    .collect(),
-                colours[k % colours.len()],
-            )
-        })
-        .collect();
-    let cats: Vec<String> = (1..=8)
-        .map(|d| d.to_string())
-        .chain(["rich".to_string(), "patrol".to_string()])
-        .collect();
-    let svg = crate::plot::rates_svg(
-        &format!(
-            "Toy Squares: satisfaction over {} episodes per spec",
-            a.episodes
-        ),
-        &cats,
-        &series,
-    );
-    super::write_atomic(&a.figure, svg.as_bytes())?;
-    print!("{md}");
-    eprintln!(
-        "wrote {}, {} and {}",
-        a.out.display(),
-        a.table.display(),
-        a.figure.display()
-    );
-    Ok(())
-}
-
-/// The repository root (where `specs/` is): `$HINT2_ROOT`, else the source
-/// tree this binary was built from.
-pub fn crate_root() -> PathBuf {
-    std::env::var_os("HINT2_ROOT")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")))
 }
 
 /// ONNX Runtime options shared by the commands that run models.

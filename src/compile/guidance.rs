@@ -34,10 +34,13 @@ pub struct GuidanceOptions {
     pub strict: bool,
 }
 
+/// The potentials' default discount.
+pub const DEFAULT_GAMMA: f64 = 0.9;
+
 impl Default for GuidanceOptions {
     fn default() -> Self {
         GuidanceOptions {
-            gamma: 0.9,
+            gamma: DEFAULT_GAMMA,
             strict: false,
         }
     }

@@ -5,6 +5,8 @@
 //! [`front`]: spec text (+ env) → [`Resolved`] (parse, then resolve).
 //! [`automaton`]: the resolved formula → its DBA, or a refusal explained as a
 //! [`Diagnostic`] (the semantic class and a witness word).
+//! [`compile`]: all of it, spec text (+ env) → artifact; what `hint2c compile`
+//! and `hint2 eval` call.
 
 pub mod guidance;
 
@@ -48,6 +50,69 @@ pub fn automaton(r: &mut Resolved, opts: Options) -> Result<Translation, Box<Dia
                 .with_primary(Label::new(r.formula_span, "while translating this formula"))
                 .with_hint(hint),
         )
+    })
+}
+
+/// Everything `hint2c compile` decides: the state limit of the translation and
+/// the guidance options. The defaults are the CLI's.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CompileOptions {
+    pub translate: Options,
+    pub guidance: guidance::GuidanceOptions,
+}
+
+/// A compiled spec: its artifact and the warnings on the way.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    pub artifact: crate::artifact::Artifact,
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// The whole pipeline in-process: spec text (and the env with the text it was
+/// read from, whose hash the artifact records) to a guidance artifact, or every
+/// diagnostic that refuses it (warnings found before the refusal first).
+///
+/// ```
+/// use hint2::compile::{CompileOptions, compile};
+/// let out = compile("F (a & X F b)", None, CompileOptions::default()).unwrap();
+/// assert_eq!(out.artifact.labels, ["a", "b"]);
+/// // A persistence formula has no deterministic Büchi automaton: refused, with why.
+/// let refused = compile("F G a", None, CompileOptions::default()).unwrap_err();
+/// assert!(refused.iter().any(|d| d.is_error()));
+/// ```
+pub fn compile(
+    source: &str,
+    env: Option<(&Env, &str)>,
+    opts: CompileOptions,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    let mut resolved = front(source, env.map(|e| e.0))?;
+    let mut warnings = std::mem::take(&mut resolved.warnings);
+    let fail = |mut w: Vec<Diagnostic>, d: Diagnostic| {
+        w.push(d);
+        w
+    };
+    let t = automaton(&mut resolved, opts.translate).map_err(|d| fail(warnings.clone(), *d))?;
+    let dba = match &t.result {
+        Ok(d) => d.clone(),
+        Err(w) => {
+            let d = refusal(&resolved, t.semantic_class, w);
+            return Err(fail(warnings, d));
+        }
+    };
+    let built = guidance::build(
+        &mut resolved,
+        &t,
+        &dba,
+        env.map(|e| e.0),
+        env.map(|e| e.1),
+        source,
+        opts.guidance,
+    )
+    .map_err(|d| fail(warnings.clone(), *d))?;
+    warnings.extend(built.warnings);
+    Ok(Compiled {
+        artifact: built.artifact,
+        warnings,
     })
 }
 

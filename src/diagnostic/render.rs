@@ -70,7 +70,11 @@ impl Shown<'_> {
             let lo = points.partition_point(|&p| p < base);
             let hi = points.partition_point(|&p| p <= body_end);
             let mut windows: Vec<(usize, usize)> = Vec::new();
-            let here: Vec<usize> = if lo == hi { vec![base] } else { points[lo..hi].to_vec() };
+            let here: Vec<usize> = if lo == hi {
+                vec![base]
+            } else {
+                points[lo..hi].to_vec()
+            };
             for p in here {
                 let a = floor_char(source, p.saturating_sub(CONTEXT).max(base));
                 let b = floor_char(source, (p + CONTEXT).min(body_end));

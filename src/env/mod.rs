@@ -424,7 +424,10 @@ impl Env {
                         _ => {
                             return Err(err(
                                 path,
-                                format!("expected a non-negative integer, found {}", short_value(x)),
+                                format!(
+                                    "expected a non-negative integer, found {}",
+                                    short_value(x)
+                                ),
                             ));
                         }
                     };
@@ -460,7 +463,10 @@ impl Env {
                 _ => {
                     return Err(err(
                         "dt",
-                        format!("expected a positive number of seconds, found {}", short_value(x)),
+                        format!(
+                            "expected a positive number of seconds, found {}",
+                            short_value(x)
+                        ),
                     ));
                 }
             },

@@ -490,7 +490,8 @@ impl<'a> Resolver<'a> {
             }
             FormulaKind::Chain { op, operands } => {
                 // Every operand is resolved, so that all their errors are reported.
-                let parts: Vec<Option<Formula>> = operands.iter().map(|g| self.formula(g)).collect();
+                let parts: Vec<Option<Formula>> =
+                    operands.iter().map(|g| self.formula(g)).collect();
                 let parts: Vec<Formula> = parts.into_iter().collect::<Option<_>>()?;
                 if !self.budget_ok(f.span) {
                     return None;

@@ -107,15 +107,21 @@ pub struct Options {
     pub guidance_scale: f64,
 }
 
+/// Candidate chunks per decision (K) unless told otherwise: the paper's 32.
+pub const DEFAULT_CANDIDATES: usize = 32;
+
+/// Post-denoising safety gradient steps unless told otherwise.
+pub const DEFAULT_SAFETY_STEPS: usize = 10;
+
 impl Options {
     pub fn new(guide: Guide, b: &Bundle) -> Options {
         Options {
             guide,
             mode: Mode::Select,
-            candidates: 32,
+            candidates: DEFAULT_CANDIDATES,
             method: b.manifest.scheduler.inference,
             denoise_steps: b.manifest.scheduler.inference_steps,
-            safety_steps: 10,
+            safety_steps: DEFAULT_SAFETY_STEPS,
             denoise_safety: true,
             lambda: 1.0,
             max_action_change: 0.5,

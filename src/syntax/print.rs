@@ -84,7 +84,10 @@ fn write_formula(out: &mut String, f: &Formula) {
             if let Some(b) = bound {
                 write_bound(out, b, *op == UnaryOp::Next);
             }
-            let paren = matches!(arg.kind, FormulaKind::Binary { .. } | FormulaKind::Chain { .. });
+            let paren = matches!(
+                arg.kind,
+                FormulaKind::Binary { .. } | FormulaKind::Chain { .. }
+            );
             if paren {
                 out.push_str(" (");
                 write_formula(out, arg);

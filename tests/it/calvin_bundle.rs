@@ -269,3 +269,54 @@ mod rollouts {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `hint2 eval calvin-ur5e` is the same loop as Toy Squares': its specs
+/// compiled in-process against the CALVIN env, each reset where its behaviours
+/// are feasible, a row per (spec, guide).
+#[cfg(feature = "mujoco")]
+#[test]
+fn eval_runs_the_calvin_experiment() {
+    let dir = crate::common::tempdir("calvin-eval");
+    let p = |f: &str| path_str(&dir.join(f));
+    let (code, out, err) = run(
+        "hint2",
+        &[
+            "eval",
+            "calvin-ur5e",
+            "--episodes",
+            "1",
+            "--guides",
+            "none",
+            "--out",
+            &p("r.json"),
+            "--table",
+            &p("r.md"),
+            "--figure",
+            &p("r.svg"),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
+    let rows: Vec<(String, u64, u64)> = r["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| {
+            (
+                x["spec"].as_str().unwrap().to_string(),
+                x["distance"].as_u64().unwrap(),
+                x["max_steps"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        rows,
+        [
+            ("drawer_open".to_string(), 1, 360),
+            ("chained".to_string(), 4, 1440),
+            ("region".to_string(), 1, 360)
+        ]
+    );
+    assert!(out.contains("| chained | 4 | 1440 |"), "{out}");
+}

@@ -51,7 +51,10 @@ fn a_twenty_megabyte_name_is_refused_in_a_short_message() {
     let dir = tempdir("limits-name");
     let (code, err) = compile(&dir, &format!("F {}", "a".repeat(20 << 20)), &[]);
     assert_eq!(code, 1);
-    assert!(err.contains("E0022") && err.contains("names have at most 256"), "{err}");
+    assert!(
+        err.contains("E0022") && err.contains("names have at most 256"),
+        "{err}"
+    );
     assert!(err.len() < 4000, "the diagnostic is {} bytes", err.len());
 }
 
@@ -80,7 +83,11 @@ fn doubling_definitions_are_caught_by_the_size_limit() {
         for i in 1..60 {
             spec += &format!("let a{i} = a{} {op} a{};\n", i - 1, i - 1);
         }
-        spec += if op == "&" { "F a59\n" } else { "F (a59 < 3)\n" };
+        spec += if op == "&" {
+            "F a59\n"
+        } else {
+            "F (a59 < 3)\n"
+        };
         let (code, err) = compile(&dir, &spec, &[]);
         assert_eq!(code, 1, "{op}");
         assert!(err.contains("E0110"), "{op}: {err}");
@@ -151,7 +158,10 @@ fn huge_env_files_are_refused_without_quadratic_work() {
     .unwrap();
     let (code, _, err) = run("hint2c", &["inspect", &spec, "--env", &path_str(&many)]);
     assert_eq!(code, 2);
-    assert!(err.contains("signals.s.index") && err.contains("4097 indices"), "{err}");
+    assert!(
+        err.contains("signals.s.index") && err.contains("4097 indices"),
+        "{err}"
+    );
 }
 
 #[test]

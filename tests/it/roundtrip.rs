@@ -160,11 +160,7 @@ fn formula() -> impl Strategy<Value = Formula> {
             });
         // `|`, `xor` and `&` are flat chains of two or more operands.
         let chain = (
-            prop_oneof![
-                Just(BinaryOp::Or),
-                Just(BinaryOp::Xor),
-                Just(BinaryOp::And)
-            ],
+            prop_oneof![Just(BinaryOp::Or), Just(BinaryOp::Xor), Just(BinaryOp::And)],
             prop::collection::vec(inner.clone(), 2..5),
         )
             .prop_map(move |(op, operands)| f(FormulaKind::Chain { op, operands }));

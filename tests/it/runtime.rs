@@ -643,3 +643,116 @@ fn eval_writes_the_table_and_the_figure() {
         assert!(err.contains(expect), "{flags:?}: {err}");
     }
 }
+
+/// An experiment is data: a file of its own (paths relative to it) runs the
+/// same loop, with the specs compiled in-process; a name is looked up under
+/// specs/*/experiment.json of the current folder or HINT2_ROOT, never of the
+/// build folder; a bad file is named with the field at fault.
+#[test]
+fn eval_runs_an_experiment_file_and_finds_named_ones() {
+    let dir = tempdir("rt-eval-file");
+    let specs = root().join("specs/toy-squares");
+    let x = json!({
+        "format": "hint2-experiment", "version": 1, "name": "mine",
+        "env": path_str(&specs.join("env.json")),
+        "bundle": path_str(&committed()),
+        "episodes": 3, "seed": 7, "guides": ["hint2", "none"],
+        "specs": [{"name": "two", "file": path_str(&specs.join("chain-2.spec")), "label": "2"}],
+        "outputs": {"json": "out/r.json", "table": "out/r.md", "figure": "out/r.svg"},
+        "title": "mine over {episodes} episodes"
+    });
+    std::fs::create_dir_all(dir.join("out")).unwrap();
+    let xp = dir.join("mine.json");
+    std::fs::write(&xp, serde_json::to_string_pretty(&x).unwrap()).unwrap();
+    let (code, out, err) = run("hint2", &["eval", &path_str(&xp)]);
+    assert_eq!(code, 0, "{err}");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/r.json")).unwrap()).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2, "one spec under two guides");
+    assert_eq!(rows[0]["spec"], "two");
+    assert_eq!(rows[0]["distance"], 2);
+    assert_eq!(rows[1]["guide"], "none");
+    assert_eq!(rows[0]["episodes"], 3);
+    assert!(out.contains("| two | 2 | 200 |"), "{out}");
+    let svg = std::fs::read_to_string(dir.join("out/r.svg")).unwrap();
+    assert!(svg.contains("mine over 3 episodes"), "{svg}");
+
+    // The same episodes as `hint2 run` on the same seeds.
+    let art = dir.join("two.json");
+    let (code, _, err) = run(
+        "hint2c",
+        &[
+            "compile",
+            &path_str(&specs.join("chain-2.spec")),
+            "--env",
+            &path_str(&specs.join("env.json")),
+            "-o",
+            &path_str(&art),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let rj = dir.join("run.json");
+    let (code, _, err) = run(
+        "hint2",
+        &[
+            "run",
+            "--artifact",
+            &path_str(&art),
+            "--bundle",
+            &path_str(&committed()),
+            "--episodes",
+            "3",
+            "--seed",
+            "7",
+            "--max-steps",
+            "200",
+            "--quiet",
+            "--out",
+            &path_str(&rj),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let rr: Value = serde_json::from_str(&std::fs::read_to_string(&rj).unwrap()).unwrap();
+    assert_eq!(rr["satisfied"], rows[0]["satisfied"]);
+    assert_eq!(rr["mean_steps"], rows[0]["mean_steps"]);
+
+    // Names: looked up in HINT2_ROOT (or the current folder), listed when unknown.
+    let out = std::process::Command::new(crate::common::bin("hint2"))
+        .args(["eval", "nonexistent"])
+        .env("HINT2_ROOT", root())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("calvin-ur5e, toy-squares"), "{err}");
+    let out = std::process::Command::new(crate::common::bin("hint2"))
+        .args(["eval", "toy-squares"])
+        .env("HINT2_ROOT", &dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("HINT2_ROOT"), "{err}");
+
+    // A bad file: the field's path.
+    let mut bad = x.clone();
+    bad["specs"][0]["feasable"] = json!(["at_blue"]);
+    std::fs::write(&xp, bad.to_string()).unwrap();
+    let (code, _, err) = run("hint2", &["eval", &path_str(&xp)]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("specs[0]") && err.contains("unknown field `feasable`"),
+        "{err}"
+    );
+    // An output that is an input is refused before any work.
+    let mut same = x.clone();
+    same["outputs"]["table"] = json!(path_str(&specs.join("chain-2.spec")));
+    std::fs::write(&xp, same.to_string()).unwrap();
+    let (code, _, err) = run("hint2", &["eval", &path_str(&xp)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--table") && err.contains("chain-2.spec"),
+        "{err}"
+    );
+}

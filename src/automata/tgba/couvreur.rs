@@ -31,8 +31,8 @@
 
 use std::collections::HashMap;
 
-use crate::automata::TooLarge;
 use super::{Edge, Tgba};
+use crate::automata::TooLarge;
 use crate::automata::letters::LetterSet;
 use crate::ltl::normalize::{simplify, simplify_state};
 use crate::ltl::{Ap, Arena, Formula, Node};

@@ -62,12 +62,13 @@ impl Assets {
         }
     }
 
-    /// The assets of the checkout this crate was built from, or of the folder
-    /// in `HINT2_ROOT` when set.
+    /// The checkout the assets are in: the folder in `HINT2_ROOT` when set,
+    /// else the current folder (never the folder the binary was built in: an
+    /// installed binary must not depend on it).
     pub fn default_root() -> PathBuf {
         match std::env::var_os("HINT2_ROOT") {
             Some(r) => PathBuf::from(r),
-            None => PathBuf::from(env!("CARGO_MANIFEST_DIR")),
+            None => PathBuf::from("."),
         }
     }
 
@@ -79,7 +80,7 @@ impl Assets {
     pub fn check(&self) -> Result<(), SimError> {
         if !self.scene.is_file() {
             return Err(sim_err(format!(
-                "scene file `{}` not found",
+                "scene file `{}` not found (run from the repository root, or set HINT2_ROOT to it)",
                 self.scene.display()
             )));
         }
