@@ -24,7 +24,10 @@ pub const GUIDES: &[&str] = &["hint2", "none", "stl-gpc"];
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct File {
+    // Checked by `header::check` before the rest is read.
+    #[allow(dead_code)]
     format: String,
+    #[allow(dead_code)]
     version: u64,
     name: String,
     #[serde(default)]
@@ -112,8 +115,16 @@ impl Experiment {
     /// Parses `text` as the experiment file at `path` (paths resolve against
     /// its folder).
     pub fn from_json(text: &str, path: &Path) -> Result<Experiment, String> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let f: File = serde_path_to_error::deserialize(de).map_err(|e| {
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            format!(
+                "invalid JSON at line {}, column {}: {e}",
+                e.line(),
+                e.column()
+            )
+        })?;
+        crate::header::check(&v, FORMAT, VERSION)
+            .map_err(|h| format!("field `{}`: {}", h.field, h.message))?;
+        let f: File = serde_path_to_error::deserialize(v).map_err(|e| {
             let at = e.path().to_string();
             if at == "." {
                 e.inner().to_string()
@@ -121,18 +132,6 @@ impl Experiment {
                 format!("field `{at}`: {}", e.inner())
             }
         })?;
-        if f.format != FORMAT {
-            return Err(format!(
-                "field `format`: expected \"{FORMAT}\", found \"{}\"",
-                f.format
-            ));
-        }
-        if f.version != VERSION {
-            return Err(format!(
-                "field `version`: version {} is not supported (this hint2 reads {VERSION})",
-                f.version
-            ));
-        }
         if !(1..=MAX_EPISODES).contains(&f.episodes) {
             return Err(format!(
                 "field `episodes`: {} is not in 1..={MAX_EPISODES}",
@@ -269,7 +268,7 @@ mod tests {
             (GOOD.replace("\"none\"", "\"hint2\""), "named twice"),
             (
                 GOOD.replace("\"version\": 1", "\"version\": 2"),
-                "version 2",
+                "unsupported version 2",
             ),
             (
                 GOOD.replace("\"name\": \"x\",", "\"name\": \"x\", \"episodes\": 0,"),

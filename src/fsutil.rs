@@ -1,6 +1,18 @@
-//! File-system helpers shared by the compiler and the runtime.
+//! File-system helpers shared by the compiler and the runtime: the one
+//! atomic writer, the same-file check, and the one SHA-256 of file contents
+//! (artifacts record their spec's and env's, bundles their models').
 
 use std::path::Path;
+
+use sha2::{Digest, Sha256};
+
+/// SHA-256 of bytes, as lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
 
 /// Writes `bytes` to `path` so that nothing but a regular file is ever
 /// replaced, and a reader never sees half of one:

@@ -20,6 +20,7 @@ pub mod env;
 pub mod experiment;
 pub mod fsutil;
 pub mod fuzzing;
+pub mod header;
 pub mod ltl;
 pub mod nn;
 pub mod npy;

@@ -191,26 +191,8 @@ impl Artifact {
                 e.column()
             ),
         })?;
-        // Format and version first, so that another file or version is named as such.
-        match v.get("format").and_then(|f| f.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => {
-                return err(
-                    "format",
-                    format!("expected \"{FORMAT}\", found \"{other}\""),
-                );
-            }
-            None => return err("format", format!("missing; expected \"{FORMAT}\"")),
-        }
-        match v.get("version").and_then(|x| x.as_u64()) {
-            Some(VERSION) => {}
-            Some(n) => {
-                return err(
-                    "version",
-                    format!("unsupported version {n}; this hint2 reads version {VERSION}"),
-                );
-            }
-            None => return err("version", "missing or not an integer"),
+        if let Err(h) = crate::header::check(&v, FORMAT, VERSION) {
+            return err(h.field, h.message);
         }
         let a: Artifact = serde_path_to_error(v)?;
         a.validate()?;

@@ -252,31 +252,18 @@ pub fn compare(ours: &Dba, reference: &Hoa) -> Option<Counterexample> {
     None
 }
 
-/// Letters along a shortest path from `from` to `to` through states allowed by `ok`.
+/// Letters along a shortest path from `from` to `to` through states allowed
+/// by `ok` (empty if there is none).
 fn bfs(adj: &[Vec<(u32, usize)>], from: u32, to: u32, ok: impl Fn(u32) -> bool) -> Vec<Letter> {
-    let mut prev: HashMap<u32, (u32, usize)> = HashMap::new();
-    let mut queue = std::collections::VecDeque::from([from]);
-    let mut seen = std::collections::HashSet::from([from]);
-    while let Some(v) = queue.pop_front() {
-        if v == to {
-            break;
-        }
-        for &(d, i) in &adj[v as usize] {
-            if ok(d) && seen.insert(d) {
-                prev.insert(d, (v, i));
-                queue.push_back(d);
-            }
-        }
-    }
-    let mut out = Vec::new();
-    let mut x = to;
-    while x != from {
-        let Some(&(p, i)) = prev.get(&x) else { break };
-        out.push(i as Letter);
-        x = p;
-    }
-    out.reverse();
-    out
+    crate::automata::graph::shortest_path(adj.len(), from, to, |v, out| {
+        out.extend(
+            adj[v as usize]
+                .iter()
+                .filter(|e| ok(e.0))
+                .map(|&(d, i)| (d, i as Letter)),
+        )
+    })
+    .unwrap_or_default()
 }
 
 /// Do two complete DBAs over the same propositions and letters accept the same

@@ -1,4 +1,6 @@
-//! Strongly connected components of automaton graphs (through petgraph).
+//! Graph algorithms on automata: strongly connected components (through
+//! petgraph) and shortest paths with their edge labels (the one breadth-first
+//! search every witness and explanation uses).
 //!
 //! Kosaraju's algorithm, whose depth-first searches are iterative, so deep
 //! automata (long chains of states) cannot overflow the stack.
@@ -62,6 +64,47 @@ pub fn reachable<I: IntoIterator<Item = u32>>(
     seen
 }
 
+/// The edge labels along a shortest path from `from` to `to` (breadth-first;
+/// the first edge listed wins among equally short ones), where `edges(v, out)`
+/// pushes v's admitted outgoing edges as (target, label) onto `out`. `None`
+/// when `to` cannot be reached; the empty path when `from == to`. Cost: linear
+/// in the edges of the states explored.
+pub fn shortest_path<L: Copy>(
+    n: usize,
+    from: u32,
+    to: u32,
+    mut edges: impl FnMut(u32, &mut Vec<(u32, L)>),
+) -> Option<Vec<L>> {
+    let mut prev: Vec<Option<(u32, L)>> = vec![None; n];
+    let mut seen = vec![false; n];
+    let mut queue = std::collections::VecDeque::from([from]);
+    seen[from as usize] = true;
+    let mut out = Vec::new();
+    while let Some(v) = queue.pop_front() {
+        if v == to {
+            let mut path = Vec::new();
+            let mut x = to;
+            while x != from {
+                let (p, l) = prev[x as usize].expect("a reached state has a predecessor");
+                path.push(l);
+                x = p;
+            }
+            path.reverse();
+            return Some(path);
+        }
+        out.clear();
+        edges(v, &mut out);
+        for &(w, l) in &out {
+            if !seen[w as usize] {
+                seen[w as usize] = true;
+                prev[w as usize] = Some((v, l));
+                queue.push_back(w);
+            }
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,5 +119,27 @@ mod tests {
         assert!(comp[3] < comp[1] && comp[1] < comp[0]);
         let r = reachable(4, [1], |v| adj[v as usize].clone());
         assert_eq!(r, vec![false, true, true, true]);
+    }
+
+    #[test]
+    fn shortest_paths_take_the_fewest_edges() {
+        // 0 -a-> 1 -b-> 2 -c-> 3, and 0 -d-> 3 directly; 4 unreachable.
+        let adj: Vec<Vec<(u32, char)>> = vec![
+            vec![(1, 'a'), (3, 'd')],
+            vec![(2, 'b')],
+            vec![(3, 'c')],
+            vec![],
+            vec![(0, 'e')],
+        ];
+        let path = |from, to, ok: &dyn Fn(u32) -> bool| {
+            shortest_path(5, from, to, |v, out| {
+                out.extend(adj[v as usize].iter().filter(|e| ok(e.0)))
+            })
+        };
+        assert_eq!(path(0, 3, &|_| true), Some(vec!['d']));
+        assert_eq!(path(0, 3, &|w| w != 3), None);
+        assert_eq!(path(1, 3, &|_| true), Some(vec!['b', 'c']));
+        assert_eq!(path(0, 0, &|_| true), Some(vec![]));
+        assert_eq!(path(0, 4, &|_| true), None);
     }
 }

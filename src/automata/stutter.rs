@@ -122,33 +122,18 @@ pub fn classic(d: &Dba) -> Result<(), StutterWitness> {
     Ok(())
 }
 
-/// Letter indices along a shortest path from `from` to `to` through allowed states.
+/// Letter indices along a shortest path from `from` to `to` through allowed
+/// states (empty if there is none).
 fn path(adj: &[Vec<(u32, u32, bool)>], from: u32, to: u32, ok: impl Fn(u32) -> bool) -> Vec<u32> {
-    let mut prev: HashMap<u32, (u32, u32)> = HashMap::new();
-    let mut queue = std::collections::VecDeque::from([from]);
-    let mut seen = std::collections::HashSet::from([from]);
-    while let Some(v) = queue.pop_front() {
-        if v == to {
-            break;
-        }
-        for &(w, letter, _) in &adj[v as usize] {
-            if ok(w) && seen.insert(w) {
-                prev.insert(w, (v, letter));
-                queue.push_back(w);
-            }
-        }
-    }
-    let mut out = Vec::new();
-    let mut x = to;
-    while x != from {
-        let Some(&(p, letter)) = prev.get(&x) else {
-            break;
-        };
-        out.push(letter);
-        x = p;
-    }
-    out.reverse();
-    out
+    crate::automata::graph::shortest_path(adj.len(), from, to, |v, out| {
+        out.extend(
+            adj[v as usize]
+                .iter()
+                .filter(|e| ok(e.0))
+                .map(|&(w, letter, _)| (w, letter)),
+        )
+    })
+    .unwrap_or_default()
 }
 
 /// A violation of Definition 1: from `state`, reading `letter` twice does not

@@ -21,7 +21,6 @@
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 use crate::artifact::Artifact;
 use crate::diffusion::{Method, Schedule};
@@ -188,13 +187,7 @@ fn bad<T>(at: impl Into<String>, message: impl Into<String>) -> Result<T, Bundle
     })
 }
 
-/// SHA-256 of bytes, as lowercase hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
+pub use crate::fsutil::sha256_hex;
 
 /// Tensor names with their shapes (`None` = the batch dimension).
 pub type Signature = Vec<(&'static str, Vec<Option<usize>>)>;
@@ -453,36 +446,8 @@ impl Bundle {
                 ),
             )
         })?;
-        // Format and version first, so that another file or version is named as such.
-        match value.get("format").and_then(|f| f.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => {
-                return bad(
-                    "manifest.json: field `format`",
-                    format!("expected \"{FORMAT}\", found \"{other}\""),
-                );
-            }
-            None => {
-                return bad(
-                    "manifest.json: field `format`",
-                    format!("missing; expected \"{FORMAT}\""),
-                );
-            }
-        }
-        match value.get("version").and_then(|x| x.as_u64()) {
-            Some(VERSION) => {}
-            Some(n) => {
-                return bad(
-                    "manifest.json: field `version`",
-                    format!("unsupported version {n}; this hint2 reads version {VERSION}"),
-                );
-            }
-            None => {
-                return bad(
-                    "manifest.json: field `version`",
-                    "missing or not an integer",
-                );
-            }
+        if let Err(h) = crate::header::check(&value, FORMAT, VERSION) {
+            return bad(format!("manifest.json: field `{}`", h.field), h.message);
         }
         let manifest: Manifest =
             serde_json::from_value(value).or_else(|e| bad("manifest.json", e.to_string()))?;

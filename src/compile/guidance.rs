@@ -10,7 +10,7 @@
 //! verified merges) over that alphabet, so it is the automaton of the formula
 //! over Σ_M × 2^AP_lo.
 
-use sha2::{Digest, Sha256};
+use crate::fsutil::sha256_hex;
 
 use crate::artifact::{
     self, Analysis, Artifact, Automaton, LowAtom, LowLevel, Source, Stutter, StutterCounterexample,
@@ -48,13 +48,6 @@ impl Default for GuidanceOptions {
 
 /// Most label sets Σ_M may have.
 pub const MAX_SIGMA: usize = 4096;
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
 
 /// What [`build`] produces: the artifact, the restricted automaton (for
 /// `inspect`), and warnings.
@@ -439,30 +432,10 @@ fn residual_of(
     names: &dyn Fn(usize) -> String,
 ) -> String {
     let l = d.num_letters();
-    let mut prev: Vec<Option<(u32, usize)>> = vec![None; d.num_states()];
-    let mut seen = vec![false; d.num_states()];
-    let mut queue = std::collections::VecDeque::from([d.init]);
-    seen[d.init as usize] = true;
-    while let Some(p) = queue.pop_front() {
-        if p == q {
-            break;
-        }
-        for i in 0..l {
-            let s = d.next[p as usize * l + i];
-            if !seen[s as usize] {
-                seen[s as usize] = true;
-                prev[s as usize] = Some((p, i));
-                queue.push_back(s);
-            }
-        }
-    }
-    let mut word = Vec::new();
-    let mut x = q;
-    while let Some((p, i)) = prev[x as usize] {
-        word.push(i);
-        x = p;
-    }
-    word.reverse();
+    let word = crate::automata::graph::shortest_path(d.num_states(), d.init, q, |p, out| {
+        out.extend((0..l).map(|i| (d.next[p as usize * l + i], i)))
+    })
+    .unwrap_or_default();
     // Letters over the arena's propositions: r.atoms[k] is the DBA's bit k.
     let aps: Vec<crate::ltl::Ap> = crate::compile::automaton_aps(r);
     let arena_word: Vec<u64> = word

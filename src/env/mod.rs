@@ -204,35 +204,7 @@ impl Env {
                 "dt",
             ],
         )?;
-        match top.get("format") {
-            None => return Err(err("format", format!("missing; expected \"{FORMAT}\""))),
-            Some(f) => {
-                let f = expect_str(f, "format")?;
-                if f != FORMAT {
-                    return Err(err(
-                        "format",
-                        format!("expected \"{FORMAT}\", found \"{f}\""),
-                    ));
-                }
-            }
-        }
-        match top.get("version") {
-            None => return Err(err("version", format!("missing; expected {VERSION}"))),
-            Some(x) => match x.as_u64() {
-                Some(VERSION) => {}
-                Some(n) => {
-                    let mut e = err("version", format!("unsupported version {n}"));
-                    e.hint = Some(format!("this hint2 reads version {VERSION}"));
-                    return Err(e);
-                }
-                None => {
-                    return Err(err(
-                        "version",
-                        format!("expected an integer, found {}", kind(x)),
-                    ));
-                }
-            },
-        }
+        crate::header::check(v, FORMAT, VERSION).map_err(|h| err(h.field, h.message))?;
         let id = match top.get("id") {
             None => None,
             Some(x) => Some(expect_str(x, "id")?.to_string()),

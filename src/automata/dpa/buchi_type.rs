@@ -20,8 +20,6 @@
 //!
 //! Cost: O(#colors · |transitions|).
 
-use std::collections::VecDeque;
-
 use super::Dpa;
 use crate::automata::dba::Dtba;
 use crate::automata::graph::sccs;
@@ -105,35 +103,14 @@ pub fn to_dtba(dpa: &Dpa) -> Result<Dtba, Witness> {
 /// transitions allowed by `ok`; `None` if unreachable.
 fn path(dpa: &Dpa, from: usize, to: usize, ok: &dyn Fn(usize) -> bool) -> Option<Vec<usize>> {
     let l = dpa.num_letters();
-    let n = dpa.num_states();
-    let mut prev: Vec<Option<usize>> = vec![None; n];
-    let mut seen = vec![false; n];
-    let mut queue = VecDeque::new();
-    seen[from] = true;
-    queue.push_back(from);
-    while let Some(q) = queue.pop_front() {
-        if q == to {
-            let mut ts = Vec::new();
-            let mut x = to;
-            while x != from {
-                let t = prev[x].expect("path");
-                ts.push(t);
-                x = t / l;
-            }
-            ts.reverse();
-            return Some(ts);
-        }
-        for i in 0..l {
-            let t = q * l + i;
-            let d = dpa.next[t] as usize;
-            if ok(t) && !seen[d] {
-                seen[d] = true;
-                prev[d] = Some(t);
-                queue.push_back(d);
-            }
-        }
-    }
-    None
+    crate::automata::graph::shortest_path(dpa.num_states(), from as u32, to as u32, |q, out| {
+        let q = q as usize;
+        out.extend(
+            (q * l..(q + 1) * l)
+                .filter(|&t| ok(t))
+                .map(|t| (dpa.next[t], t)),
+        )
+    })
 }
 
 fn letters_of(dpa: &Dpa, ts: &[usize]) -> Vec<Letter> {
