@@ -1,7 +1,5 @@
-//! Build script: sets `cfg(hint2_avx512)` when the compiler has stable
-//! AVX-512 intrinsics (rustc 1.89 or newer; the crate's MSRV is older, and
-//! without the cfg `nn`'s matrix products use `matrixmultiply` only). With
-//! the `mujoco` feature, adds an rpath to the MuJoCo library fetched by
+//! Build script of the hint2 package (the binaries and the integration
+//! tests): with the `mujoco` feature, adds an rpath to the MuJoCo library fetched by
 //! `scripts/setup-mujoco.sh`, so that the binaries and tests run without
 //! LD_LIBRARY_PATH. It never fails: a missing library gives a
 //! `cargo:warning` (mujoco-rs's own build script then reports the link
@@ -9,27 +7,9 @@
 
 use std::path::PathBuf;
 
-/// The minor version of `$RUSTC` (1.x), if it can be read.
-fn rustc_minor() -> Option<u32> {
-    let rustc = std::env::var_os("RUSTC")?;
-    let out = std::process::Command::new(rustc)
-        .arg("--version")
-        .output()
-        .ok()?;
-    let text = String::from_utf8(out.stdout).ok()?;
-    let version = text.split_whitespace().nth(1)?;
-    let mut parts = version.split('.');
-    (parts.next()? == "1").then_some(())?;
-    parts.next()?.parse().ok()
-}
-
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
-    println!("cargo::rustc-check-cfg=cfg(hint2_avx512)");
-    if rustc_minor().is_some_and(|m| m >= 89) {
-        println!("cargo:rustc-cfg=hint2_avx512");
-    }
     if std::env::var_os("CARGO_FEATURE_MUJOCO").is_none() {
         return;
     }

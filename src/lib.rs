@@ -1,34 +1,23 @@
-//! hint2: temporal-logic guidance for diffusion policies.
+//! hint2: temporal-logic guidance for diffusion policies; the command-line
+//! tools (`hint2c`, the compiler, and `hint2`, the runtime) over the workspace's
+//! crates, re-exported here under one name.
 //!
-//! The compiler side (`hint2c`) reads a spec ([`syntax`]), resolves its names
-//! against an env description ([`env`], [`resolve`]) into an LTL formula
-//! ([`ltl`]) whose atoms are labels or STL predicates ([`stl`]), and reports on it
-//! through [`diagnostic`]. See `ARCHITECTURE.md` for the map.
+//! - [`hint2_contract`]: the artifact and the STL programs, and the helpers both
+//!   sides share ([`artifact`], [`stl`], [`header`], [`fsutil`], [`rng`]);
+//! - [`hint2_compiler`]: spec → artifact ([`syntax`], [`diagnostic`], [`env`],
+//!   [`ltl`], [`resolve`], [`automata`], [`compile`]);
+//! - [`hint2_runtime`]: artifact + bundle → guided control ([`nn`], [`npy`],
+//!   [`engine`], [`diffusion`], [`bundle`], [`runtime`], [`sim`], [`plot`],
+//!   [`train`]).
+//!
+//! This crate adds [`cli`] (both binaries' commands), [`experiment`] (what
+//! `hint2 eval` runs) and [`fuzzing`] (the fuzz targets' bodies). See
+//! `ARCHITECTURE.md` for the map.
 
-// Automata code indexes several parallel tables by state; index loops are clearer there.
-#![allow(clippy::needless_range_loop)]
+pub use hint2_compiler::{automata, compile, diagnostic, env, ltl, resolve, syntax};
+pub use hint2_contract::{artifact, fsutil, header, rng, stl};
+pub use hint2_runtime::{bundle, diffusion, engine, nn, npy, plot, runtime, sim, train};
 
-pub mod artifact;
-pub mod automata;
-pub mod bundle;
 pub mod cli;
-pub mod compile;
-pub mod diagnostic;
-pub mod diffusion;
-pub mod engine;
-pub mod env;
 pub mod experiment;
-pub mod fsutil;
 pub mod fuzzing;
-pub mod header;
-pub mod ltl;
-pub mod nn;
-pub mod npy;
-pub mod plot;
-pub mod resolve;
-pub mod rng;
-pub mod runtime;
-pub mod sim;
-pub mod stl;
-pub mod syntax;
-pub mod train;

@@ -1,11 +1,12 @@
 //! The lasso property test: random formulas (every operator, constants,
 //! formulas without atoms) × random ultimately periodic words; the DBA (or the
 //! intermediate TGBA) accepts exactly the words the evaluator says satisfy the
-//! formula, and every refusal's witness is checked with the evaluator too.
+//! formula, and every refusal's witness is checked with the evaluator too. Both
+//! tableaux are judged: Couvreur's (the route) and Gastin–Oddoux's.
 //!
 //! `HINT2_LASSO_FORMULAS=N` runs N formulas instead of the default.
 
-use hint2::automata::tgba::couvreur;
+use hint2::automata::tgba::{couvreur, gastin_oddoux};
 use hint2::automata::translate::{Options, translate};
 use hint2::ltl::normalize::normalize;
 use hint2::ltl::{Arena, Formula, eval};
@@ -86,6 +87,8 @@ fn dba_acceptance_equals_the_semantics_on_random_lassos() {
         let g = normalize(&mut tgba_arena, f);
         let tgba =
             couvreur::translate(&mut tgba_arena, g, &ap_ids, 100_000).expect("small formula");
+        // Gastin–Oddoux's very weak alternating route, the other tableau.
+        let go = gastin_oddoux::translate(&tgba_arena, g, &ap_ids, 100_000).expect("small formula");
         let t = translate(&mut a, f, &ap_ids, Options::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         for _ in 0..lassos_per_formula {
@@ -99,6 +102,11 @@ fn dba_acceptance_equals_the_semantics_on_random_lassos() {
                 tgba.accepts_lasso(&prefix, &cycle),
                 truth,
                 "TGBA of {text} on {prefix:?}·{cycle:?}^ω"
+            );
+            assert_eq!(
+                go.accepts_lasso(&prefix, &cycle),
+                truth,
+                "Gastin–Oddoux TGBA of {text} on {prefix:?}·{cycle:?}^ω"
             );
             if let Ok(dba) = &t.result {
                 let acc = dba

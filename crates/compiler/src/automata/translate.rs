@@ -1,0 +1,504 @@
+//! LTL to a deterministic Büchi automaton, or a refusal: the one entry point of
+//! the automata code.
+//!
+//! The route (`docs/automata.md`, "The route"; after Spot's `postproc.cc`):
+//! 1. normalize (NNF and simplification, `ltl::normalize`), then Couvreur's
+//!    tableau to a TGBA, reduced;
+//! 2. try the minimal weak DBA ([`dba::wdba`]); it is right when the formula is
+//!    a syntactic obligation, or when the product of the WDBA with the TGBA of
+//!    the negation is empty. Then the language is an obligation: the semantic
+//!    class is B, S, G or O (from the WDBA's shape), and the WDBA is the answer;
+//! 3. otherwise, if the reduced TGBA is deterministic, degeneralize it; else
+//!    degeneralize, determinize to a parity automaton and test Büchi-typeness
+//!    (KPB). A DBA means the class is R; no DBA means P (the complement is
+//!    DBA-recognizable) or T, with a witness;
+//! 4. make acceptance state-based, minimize (Moore), number states breadth-first.
+//!
+//! Every automaton built is bounded by `Options::max_states`; exceeding it is an
+//! error, never an out-of-memory.
+
+use super::TooLarge;
+use super::dba::minimize::minimize;
+use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba};
+use super::dba::{Dba, product};
+use super::dpa::buchi_type::{self, Witness};
+use super::dpa::determinize::determinize;
+use super::graph::sccs;
+use super::letters::MAX_APS;
+use super::tgba::Tgba;
+use super::tgba::couvreur;
+use crate::ltl::normalize::normalize;
+use crate::ltl::{Ap, Arena, Class, Formula, Node};
+
+/// Limits of a translation.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Largest number of states of any automaton built along the way.
+    pub max_states: usize,
+}
+
+pub const DEFAULT_MAX_STATES: usize = 20_000;
+
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            max_states: DEFAULT_MAX_STATES,
+        }
+    }
+}
+
+/// Which construction produced the DBA (or the refusal).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Route {
+    /// Minimal weak DBA of an obligation.
+    Wdba,
+    /// Degeneralization of a deterministic TGBA.
+    DeterministicTgba,
+    /// Determinization to parity, then Büchi-typeness.
+    Parity,
+    /// `G F ψ` with ψ a guarantee: the terminal WDBA of `F ψ`, restarted after
+    /// each success (Esparza, Křetínský & Sickert, LICS 2018).
+    GfGuarantee,
+    /// Products of the DBAs of the operands of a top-level `&`, `|` or `X`.
+    Composition,
+}
+
+impl Route {
+    pub fn name(self) -> &'static str {
+        match self {
+            Route::Wdba => "minimal weak DBA",
+            Route::DeterministicTgba => "deterministic TGBA, degeneralized",
+            Route::Parity => "parity determinization, Büchi-type",
+            Route::GfGuarantee => "G F guarantee, restarted terminal WDBA",
+            Route::Composition => "product of the operands' DBAs",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Translation {
+    /// The semantic class (Spot's `%h` letter rule).
+    pub semantic_class: Class,
+    pub route: Route,
+    /// The DBA, or why none exists.
+    pub result: Result<Dba, Witness>,
+    /// Sizes of the intermediate automata.
+    pub tgba_states: usize,
+    pub dpa_states: Option<usize>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Error {
+    TooManyAps {
+        count: usize,
+    },
+    TooLarge {
+        stage: &'static str,
+        states: usize,
+        limit: usize,
+    },
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::TooManyAps { count } => write!(
+                f,
+                "the formula has {count} atomic propositions; at most {MAX_APS} are supported"
+            ),
+            Error::TooLarge {
+                stage,
+                states,
+                limit,
+            } => write!(
+                f,
+                "the {stage} would have more than {limit} states (reached {states}); raise --max-states or simplify the spec"
+            ),
+        }
+    }
+}
+
+/// Translates `f` over the atomic propositions `aps` (letter bit i = `aps[i]`).
+pub fn translate(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    opts: Options,
+) -> Result<Translation, Error> {
+    if aps.len() > MAX_APS {
+        return Err(Error::TooManyAps { count: aps.len() });
+    }
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    let limit = opts.max_states;
+    let too_large = |stage: &'static str| {
+        move |states: usize| Error::TooLarge {
+            stage,
+            states,
+            limit,
+        }
+    };
+    let flags = arena.flags(f);
+    let g = normalize(arena, f);
+    let mut tgba =
+        couvreur::translate(arena, g, aps, limit).map_err(|e| too_large("TGBA")(e.states))?;
+    tgba.reduce();
+    tgba.simulation_reduce();
+    let tgba_states = tgba.num_states();
+
+    // Obligations: the minimal weak DBA.
+    if let Ok(w) = minimal_wdba(&tgba, names.clone(), limit) {
+        let sound = flags.obligation || {
+            let nf = arena.not(f);
+            let ng = normalize(arena, nf);
+            let mut neg = couvreur::translate(arena, ng, aps, limit)
+                .map_err(|e| too_large("TGBA")(e.states))?;
+            neg.reduce();
+            intersection_is_empty(&w, &neg)
+        };
+        if sound {
+            let class = if flags.safety && flags.guarantee {
+                Class::Bottom
+            } else {
+                weak_class(&w)
+            };
+            return Ok(Translation {
+                semantic_class: class,
+                route: Route::Wdba,
+                result: Ok(w),
+                tgba_states,
+                dpa_states: None,
+            });
+        }
+    }
+
+    // Recurrence candidates that need no determinization; the smallest wins.
+    let mut best: Option<(Dba, Route)> = None;
+    let offer = |d: Dba, r: Route, best: &mut Option<(Dba, Route)>| {
+        if best
+            .as_ref()
+            .is_none_or(|(b, _)| d.num_states() < b.num_states())
+        {
+            *best = Some((d, r));
+        }
+    };
+    if tgba.is_deterministic() {
+        let dtba = deterministic_tgba_to_dtba(&tgba);
+        offer(
+            minimize(&dtba.to_state_based(names.clone())),
+            Route::DeterministicTgba,
+            &mut best,
+        );
+        offer(
+            minimize(&tgba.degeneralize_to_dba(names.clone())),
+            Route::DeterministicTgba,
+            &mut best,
+        );
+    }
+    if let Some(d) = gf_guarantee(arena, g, aps, opts)? {
+        offer(d, Route::GfGuarantee, &mut best);
+    }
+    if let Some(d) = compose(arena, g, aps, opts)? {
+        offer(d, Route::Composition, &mut best);
+    }
+    if let Some((dba, route)) = best {
+        let dba = super::dba::merge::reduce(&dba);
+        check_size(&dba, limit)?;
+        return Ok(Translation {
+            semantic_class: Class::Recurrence,
+            route,
+            result: Ok(dba),
+            tgba_states,
+            dpa_states: None,
+        });
+    }
+
+    let mut tba = tgba.degeneralize();
+    tba.reduce();
+    tba.simulation_reduce();
+    let dpa = determinize(&tba, limit)
+        .map_err(|e| too_large("parity automaton")(e.states))?
+        .reduce();
+    let dpa_states = Some(dpa.num_states());
+    match buchi_type::to_dtba(&dpa) {
+        Ok(dtba) => {
+            let dba = super::dba::merge::reduce(&dtba.to_state_based(names));
+            check_size(&dba, limit)?;
+            Ok(Translation {
+                semantic_class: Class::Recurrence,
+                route: Route::Parity,
+                result: Ok(dba),
+                tgba_states,
+                dpa_states,
+            })
+        }
+        Err(witness) => {
+            let class = if buchi_type::to_dtba(&dpa.complement()).is_ok() {
+                Class::Persistence
+            } else {
+                Class::Reactivity
+            };
+            Ok(Translation {
+                semantic_class: class,
+                route: Route::Parity,
+                result: Err(witness),
+                tgba_states,
+                dpa_states,
+            })
+        }
+    }
+}
+
+/// `G F ψ` with ψ a syntactic guarantee: take the minimal WDBA of `F ψ`, whose
+/// accepting states form one sink (it is terminal); redirect every edge into
+/// the sink to the initial state and make it accepting. After each success the
+/// automaton starts a fresh attempt, so it accepts iff ψ holds infinitely often.
+fn gf_guarantee(
+    arena: &mut Arena,
+    g: Formula,
+    aps: &[Ap],
+    opts: Options,
+) -> Result<Option<Dba>, Error> {
+    let psi = match arena.node(g) {
+        Node::Globally(x) => match arena.node(*x) {
+            Node::Finally(y) => *y,
+            _ => return Ok(None),
+        },
+        _ => return Ok(None),
+    };
+    if !arena.flags(psi).guarantee {
+        return Ok(None);
+    }
+    let fpsi = arena.finally(psi);
+    let t = translate(arena, fpsi, aps, opts)?;
+    let Ok(w) = t.result else { return Ok(None) };
+    let l = w.num_letters();
+    // Terminal: every successor of an accepting state is accepting.
+    if !(0..w.num_states())
+        .all(|q| !w.accepting[q] || (0..l).all(|i| w.accepting[w.next[q * l + i] as usize]))
+    {
+        return Ok(None);
+    }
+    let names = w.aps.clone();
+    if w.accepting[w.init as usize] {
+        // F ψ is valid, so G F ψ is too.
+        return Ok(Some(Dba {
+            aps: names,
+            letters: w.letters.clone(),
+            init: 0,
+            next: vec![0; l],
+            accepting: vec![true],
+        }));
+    }
+    let mut next = w.next.clone();
+    let mut acc = vec![false; next.len()];
+    for q in 0..w.num_states() {
+        for i in 0..l {
+            if w.accepting[w.next[q * l + i] as usize] {
+                next[q * l + i] = w.init;
+                acc[q * l + i] = true;
+            }
+        }
+    }
+    let dtba = super::dba::Dtba {
+        letters: w.letters.clone(),
+        init: w.init,
+        next,
+        acc,
+    };
+    Ok(Some(minimize(&dtba.to_state_based(names))))
+}
+
+/// The DBA of a top-level `&`, `|` or `X` (and of `G(a & b)` as `G a & G b`)
+/// from its operands' DBAs, when every operand has one.
+fn compose(arena: &mut Arena, g: Formula, aps: &[Ap], opts: Options) -> Result<Option<Dba>, Error> {
+    let (parts, is_and): (Vec<Formula>, bool) = match arena.node(g).clone() {
+        Node::And(ch) => (ch.to_vec(), true),
+        Node::Or(ch) => (ch.to_vec(), false),
+        Node::Next(x) => {
+            let t = translate(arena, x, aps, opts)?;
+            return Ok(t.result.ok().map(|d| minimize(&product::next(&d))));
+        }
+        Node::Globally(x) => match arena.node(x).clone() {
+            Node::And(ch) => (ch.iter().map(|&c| arena.globally(c)).collect(), true),
+            _ => return Ok(None),
+        },
+        _ => return Ok(None),
+    };
+    let mut acc: Option<Dba> = None;
+    for p in parts {
+        let t = translate(arena, p, aps, opts)?;
+        let Ok(d) = t.result else { return Ok(None) };
+        let too_large = |e: TooLarge| Error::TooLarge {
+            stage: "DBA product",
+            states: e.states,
+            limit: opts.max_states,
+        };
+        acc = Some(match acc {
+            None => d,
+            Some(x) if is_and => {
+                let p = product::intersection(&x, &d, opts.max_states).map_err(too_large)?;
+                // State-based: at most twice the product's states.
+                let sb = p.to_state_based(x.aps.clone());
+                if sb.num_states() > opts.max_states {
+                    return Err(too_large(TooLarge {
+                        states: sb.num_states(),
+                    }));
+                }
+                minimize(&sb)
+            }
+            Some(x) => minimize(&product::union(&x, &d, opts.max_states).map_err(too_large)?),
+        });
+    }
+    Ok(acc)
+}
+
+fn check_size(dba: &Dba, limit: usize) -> Result<(), Error> {
+    if dba.num_states() > limit {
+        return Err(Error::TooLarge {
+            stage: "DBA",
+            states: dba.num_states(),
+            limit,
+        });
+    }
+    Ok(())
+}
+
+/// Is L(w) ∩ L(tgba) empty? `w` is a weak DBA (its SCCs are all accepting or
+/// all rejecting), so a product cycle is accepting iff it visits an accepting
+/// state of `w` and covers every acceptance set of `tgba`.
+fn intersection_is_empty(w: &Dba, tgba: &Tgba) -> bool {
+    use std::collections::HashMap;
+    let l = w.num_letters();
+    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    let mut adj: Vec<Vec<(u32, u64)>> = Vec::new();
+    let mut queue: Vec<u32> = Vec::new();
+    for &t in &tgba.init {
+        let id = pairs.len() as u32;
+        if index.insert((w.init, t), id).is_none() {
+            pairs.push((w.init, t));
+            adj.push(Vec::new());
+            queue.push(id);
+        }
+    }
+    while let Some(p) = queue.pop() {
+        let (q, t) = pairs[p as usize];
+        for e in &tgba.edges[t as usize] {
+            for a in e.letters.iter() {
+                let Some(i) = w.letter_index(a) else { continue };
+                let key = (w.next[q as usize * l + i], e.dst);
+                let id = match index.get(&key) {
+                    Some(&id) => id,
+                    None => {
+                        let id = pairs.len() as u32;
+                        index.insert(key, id);
+                        pairs.push(key);
+                        adj.push(Vec::new());
+                        queue.push(id);
+                        id
+                    }
+                };
+                adj[p as usize].push((id, e.marks));
+            }
+        }
+    }
+    let (comp, comps) = sccs(pairs.len(), |p| {
+        adj[p as usize].iter().map(|x| x.0).collect::<Vec<_>>()
+    });
+    let all = tgba.all_marks();
+    let mut marks = vec![0u64; comps.len()];
+    let mut internal = vec![false; comps.len()];
+    for (p, es) in adj.iter().enumerate() {
+        for &(d, m) in es {
+            if comp[p] == comp[d as usize] {
+                internal[comp[p] as usize] = true;
+                marks[comp[p] as usize] |= m;
+            }
+        }
+    }
+    !comps.iter().enumerate().any(|(c, states)| {
+        internal[c]
+            && marks[c] & all == all
+            && states
+                .iter()
+                .any(|&p| w.accepting[pairs[p as usize].0 as usize])
+    })
+}
+
+/// The class of an obligation from its minimal weak DBA: S if every cycle
+/// through live states is accepting; G if the automaton is terminal (no path
+/// leads from an accepting cycle to a non-accepting one: every state reachable
+/// from an accepting nontrivial SCC is accepting); B if both, else O. Trivial
+/// SCCs (no cycle) do not count: their acceptance never matters.
+pub fn weak_class(w: &Dba) -> Class {
+    let l = w.num_letters();
+    let n = w.num_states();
+    let live = w.live();
+    let (comp, comps) = sccs(n, |q| {
+        (0..l)
+            .map(move |i| w.next[q as usize * l + i])
+            .collect::<Vec<_>>()
+    });
+    let nontrivial: Vec<bool> = comps
+        .iter()
+        .map(|states| {
+            states.len() > 1 || (0..l).any(|i| w.next[states[0] as usize * l + i] == states[0])
+        })
+        .collect();
+    let cycle_acc = |q: usize| nontrivial[comp[q] as usize] && w.accepting[q];
+    let safety = (0..n).all(|q| !nontrivial[comp[q] as usize] || !live[q] || w.accepting[q]);
+    // States reachable from an accepting cycle must all be accepting cycles.
+    let from_acc =
+        super::graph::reachable(n, (0..n as u32).filter(|&q| cycle_acc(q as usize)), |q| {
+            (0..l)
+                .map(move |i| w.next[q as usize * l + i])
+                .collect::<Vec<_>>()
+        });
+    let guarantee = (0..n).all(|q| !from_acc[q] || cycle_acc(q));
+    match (safety, guarantee) {
+        (true, true) => Class::Bottom,
+        (true, false) => Class::Safety,
+        (false, true) => Class::Guarantee,
+        (false, false) => Class::Obligation,
+    }
+}
+
+/// Text dumps of the intermediate automata of the general route, for
+/// debugging (`hint2c inspect --dump`): the normalized formula, the reduced
+/// TGBA, the degeneralized TBA, the parity automaton (when at most
+/// `max_states`), and the final DBA in HOA.
+pub fn trace(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    opts: Options,
+) -> Vec<(&'static str, String)> {
+    let mut out: Vec<(&'static str, String)> = Vec::new();
+    if aps.len() > MAX_APS {
+        return out;
+    }
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    let g = normalize(arena, f);
+    out.push(("normalized", crate::ltl::print::readable(arena, g)));
+    let Ok(mut tgba) = couvreur::translate(arena, g, aps, opts.max_states) else {
+        return out;
+    };
+    out.push(("tableau", tgba.dump(&names)));
+    tgba.reduce();
+    tgba.simulation_reduce();
+    out.push(("tgba", tgba.dump(&names)));
+    let mut tba = tgba.degeneralize();
+    tba.reduce();
+    tba.simulation_reduce();
+    out.push(("tba", tba.dump(&names)));
+    if let Ok(dpa) = determinize(&tba, opts.max_states) {
+        out.push(("dpa", dpa.reduce().dump(&names)));
+    }
+    if let Ok(t) = translate(arena, f, aps, opts) {
+        match t.result {
+            Ok(d) => out.push(("dba", super::hoa::write(&d, None))),
+            Err(w) => out.push(("refusal", format!("{w:?}"))),
+        }
+    }
+    out
+}

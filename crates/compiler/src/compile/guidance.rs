@@ -1,0 +1,688 @@
+//! From the DBA to the guidance artifact: Σ_M restriction, the env-relative and
+//! classic stutter checks, potentials, the safety/liveness split, the
+//! low-level constraints A(q, σ_hi), the high-level automaton δ_hi
+//! (`docs/artifact.md`, "Fields"; Definition 1 and Proposition 1 of the
+//! paper).
+//!
+//! Letters of the restricted automaton are numbered `h · 2^m + lo`: h indexes
+//! Σ_M (feasible label sets over all env labels) and lo is the valuation of the
+//! m low-level atoms. The restricted DBA is minimized again (Moore, then
+//! verified merges) over that alphabet, so it is the automaton of the formula
+//! over Σ_M × 2^AP_lo.
+
+use hint2_contract::fsutil::sha256_hex;
+
+use crate::automata::dba::Dba;
+use crate::automata::letters::LetterSet;
+use crate::automata::translate::Translation;
+use crate::automata::{dba, labels, stutter};
+use crate::diagnostic::{Diagnostic, Label};
+use crate::env::Env;
+use crate::ltl::{Class, Node};
+use crate::resolve::{AtomKind, Resolved};
+use hint2_contract::artifact::{
+    self, Analysis, Artifact, Automaton, LowAtom, LowLevel, Source, Stutter, StutterCounterexample,
+};
+use hint2_contract::stl::program::Program;
+
+/// Options of `hint2c compile`.
+#[derive(Clone, Copy, Debug)]
+pub struct GuidanceOptions {
+    /// Discount of the potentials, in (0, 1].
+    pub gamma: f64,
+    /// Refuse a spec that is not stutter-invariant relative to the env.
+    pub strict: bool,
+}
+
+/// The potentials' default discount.
+pub const DEFAULT_GAMMA: f64 = 0.9;
+
+impl Default for GuidanceOptions {
+    fn default() -> Self {
+        GuidanceOptions {
+            gamma: DEFAULT_GAMMA,
+            strict: false,
+        }
+    }
+}
+
+/// Most label sets Σ_M may have.
+pub const MAX_SIGMA: usize = 4096;
+
+/// What [`build`] produces: the artifact, the restricted automaton (for
+/// `inspect`), and warnings.
+pub struct Built {
+    pub artifact: Artifact,
+    pub restricted: Dba,
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// Builds the artifact of a resolved spec whose translation produced `dba`.
+#[allow(clippy::too_many_arguments)]
+pub fn build(
+    r: &mut Resolved,
+    t: &Translation,
+    dba: &Dba,
+    env: Option<&Env>,
+    env_text: Option<&str>,
+    source: &str,
+    opts: GuidanceOptions,
+) -> Result<Built, Box<Diagnostic>> {
+    let fail = |msg: String, hint: &str| {
+        Box::new(
+            Diagnostic::error(msg)
+                .with_code("E0301")
+                .with_primary(Label::new(r.formula_span, "in this spec"))
+                .with_hint(hint.to_string()),
+        )
+    };
+    // AP_hi: every env label (model order), or the formula's labels.
+    let labels: Vec<String> = match env {
+        Some(e) => e.labels.clone(),
+        None => r.labels().map(|a| a.name.clone()).collect(),
+    };
+    let sigma: Vec<u64> = match env {
+        Some(e) => e.feasible_sets(MAX_SIGMA).ok_or_else(|| {
+            fail(
+                format!("the env's Σ_M has more than {MAX_SIGMA} label sets"),
+                "constrain the labels with exclusion groups or list the feasible sets",
+            )
+        })?,
+        None => {
+            if labels.len() > 12 {
+                return Err(fail(
+                    format!(
+                        "{} labels without an env give 2^{} label sets",
+                        labels.len(),
+                        labels.len()
+                    ),
+                    "pass --env with the feasible label sets",
+                ));
+            }
+            (0..1u64 << labels.len()).collect()
+        }
+    };
+    let atoms: Vec<(String, String, Program, bool)> = r
+        .atoms
+        .iter()
+        .filter_map(|a| match &a.kind {
+            AtomKind::Predicate { predicate, text } => Some((
+                a.name.clone(),
+                text.clone(),
+                Program::margin(predicate),
+                matches!(
+                    predicate.cmp,
+                    hint2_contract::stl::Cmp::Lt | hint2_contract::stl::Cmp::Gt
+                ),
+            )),
+            AtomKind::Label { .. } => None,
+        })
+        .collect();
+    let m = atoms.len();
+    if m > artifact::MAX_ATOMS {
+        return Err(fail(
+            format!("{m} low-level atoms; at most {}", artifact::MAX_ATOMS),
+            "combine predicates, e.g. with min/max, into fewer atoms",
+        ));
+    }
+    let lo_count = 1usize << m;
+    let hi_count = sigma.len();
+    let letters = hi_count * lo_count;
+    // The DBA's letter for full letter (h, lo): its propositions are r.atoms.
+    let proj = |h: usize, lo: usize| -> u64 {
+        let mut mask = 0u64;
+        let mut pred = 0;
+        for (bit, a) in r.atoms.iter().enumerate() {
+            match a.kind {
+                AtomKind::Label { .. } => {
+                    let li = labels
+                        .iter()
+                        .position(|l| *l == a.name)
+                        .unwrap_or(usize::MAX);
+                    if li < 64 && sigma[h] >> li & 1 == 1 {
+                        mask |= 1 << bit;
+                    }
+                }
+                AtomKind::Predicate { .. } => {
+                    if lo >> pred & 1 == 1 {
+                        mask |= 1 << bit;
+                    }
+                    pred += 1;
+                }
+            }
+        }
+        mask
+    };
+    let letter_map: Vec<u64> = (0..letters)
+        .map(|x| proj(x / lo_count, x % lo_count))
+        .collect();
+    let mut next = Vec::with_capacity(dba.num_states() * letters);
+    for q in 0..dba.num_states() as u32 {
+        for &lm in &letter_map {
+            next.push(dba.step(q, lm).unwrap_or(q));
+        }
+    }
+    let names: Vec<String> = labels
+        .iter()
+        .cloned()
+        .chain(atoms.iter().map(|a| a.0.clone()))
+        .collect();
+    let raw = Dba {
+        aps: names,
+        letters: (0..letters as u64).collect(),
+        init: dba.init,
+        next,
+        accepting: dba.accepting.clone(),
+    };
+    let restricted = dba::merge::reduce(&raw);
+    let n = restricted.num_states();
+    let live = restricted.live();
+    let succ = |q: usize, h: usize, lo: usize| restricted.next[q * letters + h * lo_count + lo];
+
+    // A(q, σ_h): the valuations keeping the run live, as cubes over the atoms.
+    let mut constraints: Vec<Vec<[u64; 2]>> = Vec::new();
+    let mut allowed: Vec<Vec<u32>> = vec![vec![0; hi_count]; n];
+    let mut allowed_sets: Vec<Vec<LetterSet>> = vec![Vec::with_capacity(hi_count); n];
+    for q in 0..n {
+        for h in 0..hi_count {
+            let set = LetterSet::from_fn(lo_count, |lo| live[succ(q, h, lo as usize) as usize]);
+            let cubes: Vec<[u64; 2]> = labels::cover(&set, m)
+                .into_iter()
+                .map(|c| [c.care, c.value])
+                .collect();
+            let k = match constraints.iter().position(|c| *c == cubes) {
+                Some(k) => k,
+                None => {
+                    constraints.push(cubes);
+                    constraints.len() - 1
+                }
+            };
+            allowed[q][h] = k as u32;
+            allowed_sets[q].push(set);
+        }
+    }
+    // Distances to accepting states over live-preserving edges, then δ_hi by the
+    // best allowed successor.
+    let accepting: Vec<u32> = (0..n as u32)
+        .filter(|&q| restricted.accepting[q as usize])
+        .collect();
+    let mut allowed_edges: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for q in 0..n {
+        for h in 0..hi_count {
+            for lo in allowed_sets[q][h].iter() {
+                allowed_edges[q].push(succ(q, h, lo as usize));
+            }
+        }
+    }
+    let v_allowed = artifact::potentials(&allowed_edges, &accepting, n, opts.gamma);
+    let mut delta_hi: Vec<Vec<u32>> = vec![vec![0; hi_count]; n];
+    let mut liveness_atoms: Vec<String> = Vec::new();
+    for q in 0..n {
+        for h in 0..hi_count {
+            let set = &allowed_sets[q][h];
+            let candidates: Vec<usize> = if set.is_empty() {
+                (0..lo_count).collect()
+            } else {
+                set.iter().map(|x| x as usize).collect()
+            };
+            let best = candidates
+                .iter()
+                .copied()
+                .max_by(|&a, &b| {
+                    v_allowed[succ(q, h, a) as usize]
+                        .total_cmp(&v_allowed[succ(q, h, b) as usize])
+                        .then(b.cmp(&a))
+                })
+                .unwrap_or(0);
+            delta_hi[q][h] = succ(q, h, best);
+            // Does an atom change progress among allowed valuations?
+            if !set.is_empty() {
+                for j in 0..m {
+                    let changes = set.iter().any(|lo| {
+                        let other = lo ^ (1 << j);
+                        set.contains(other)
+                            && v_allowed[succ(q, h, lo as usize) as usize]
+                                != v_allowed[succ(q, h, other as usize) as usize]
+                    });
+                    if changes && !liveness_atoms.contains(&atoms[j].0) {
+                        liveness_atoms.push(atoms[j].0.clone());
+                    }
+                }
+            }
+        }
+    }
+    let potentials = artifact::potentials(&delta_hi, &accepting, n, opts.gamma);
+
+    // Stutter invariance.
+    let classic = stutter::classic(dba).is_ok();
+    let env_check = stutter::env_relative(&restricted);
+    let reach = restricted.reachable();
+    let hi_ok = (0..n).all(|q| {
+        !reach[q] || (0..hi_count).all(|h| delta_hi[delta_hi[q][h] as usize][h] == delta_hi[q][h])
+    });
+    let set_names = |h: usize| -> Vec<String> {
+        (0..labels.len())
+            .filter(|&i| sigma[h] >> i & 1 == 1)
+            .map(|i| labels[i].clone())
+            .collect()
+    };
+    let mut warnings = Vec::new();
+    let counterexample = match env_check {
+        Ok(()) => None,
+        Err(v) => {
+            let (h, lo) = (v.letter / lo_count, v.letter % lo_count);
+            let describe = |x: usize| -> String {
+                let (h, lo) = (x / lo_count, x % lo_count);
+                let mut parts = set_names(h);
+                parts.extend(
+                    (0..m)
+                        .filter(|&j| lo >> j & 1 == 1)
+                        .map(|j| atoms[j].0.clone()),
+                );
+                format!("{{{}}}", parts.join(", "))
+            };
+            let residual = residual_of(r, &restricted, v.state, &letter_map, &describe);
+            let known = t.semantic_class == Class::Recurrence
+                && restricted.accepting[v.once as usize]
+                && v.twice != v.once;
+            let explanation = if known {
+                format!(
+                    "state {} is entered on this label set and is accepting; holding the label set must leave it \
+                     (to state {}), or a stuttering tail would be accepted. With state-based acceptance a recurring \
+                     cycle cannot satisfy Definition 1 at its accepting state, so Proposition 1 is approximate there",
+                    v.once, v.twice
+                )
+            } else {
+                format!(
+                    "from state {}, this label set read once leads to state {} but read twice to state {}: how long \
+                     it is held matters, so Proposition 1's distribution of automaton states is approximate from \
+                     this state",
+                    v.state, v.once, v.twice
+                )
+            };
+            Some(StutterCounterexample {
+                state: v.state,
+                labels: set_names(h),
+                atoms: (0..m)
+                    .filter(|&j| lo >> j & 1 == 1)
+                    .map(|j| atoms[j].0.clone())
+                    .collect(),
+                once: v.once,
+                twice: v.twice,
+                residual,
+                explanation,
+            })
+        }
+    };
+    if let Some(c) = &counterexample {
+        let d = Diagnostic::warning(
+            "the spec is not stutter-invariant relative to the env (Definition 1)",
+        )
+        .with_code("W0301")
+        .with_primary(Label::new(r.formula_span, "this formula"))
+        .with_hint(format!(
+            "state {} ({}) with label set {{{}}}{}: {}",
+            c.state,
+            c.residual,
+            c.labels.join(", "),
+            if c.atoms.is_empty() {
+                String::new()
+            } else {
+                format!(" and atoms {{{}}}", c.atoms.join(", "))
+            },
+            c.explanation
+        ));
+        if opts.strict {
+            return Err(Box::new(Diagnostic {
+                severity: crate::diagnostic::Severity::Error,
+                ..d
+            }));
+        }
+        warnings.push(d);
+    }
+    if !liveness_atoms.is_empty() {
+        warnings.push(
+            Diagnostic::warning(format!(
+                "low-level atoms carry liveness: {} (the high-level guidance does not steer them)",
+                liveness_atoms.join(", ")
+            ))
+            .with_code("W0302")
+            .with_primary(Label::new(r.formula_span, "this formula"))
+            .with_hint(
+                "only safety constraints should be low-level; make progress depend on labels",
+            ),
+        );
+    }
+
+    let (safety, liveness) = split(r);
+    let analysis = Analysis {
+        formula: crate::ltl::print::readable(&r.arena, r.formula),
+        syntactic_class: r.arena.class(r.formula).letter().to_string(),
+        semantic_class: t.semantic_class.letter().to_string(),
+        safety,
+        liveness,
+        warnings: warnings.iter().map(|d| d.message.clone()).collect(),
+    };
+    let artifact = Artifact {
+        format: artifact::FORMAT.to_string(),
+        version: artifact::VERSION,
+        source: Source {
+            spec: source.to_string(),
+            spec_sha256: sha256_hex(source.as_bytes()),
+            env_sha256: env_text.map(|t| sha256_hex(t.as_bytes())),
+            env_id: env.and_then(|e| e.id.clone()),
+            state_dim: env.and_then(|e| e.state_dim.map(|d| d as u32)),
+            compiler: format!("hint2c {}", env!("CARGO_PKG_VERSION")),
+        },
+        labels: labels.clone(),
+        atoms: atoms
+            .into_iter()
+            .map(|(name, text, margin, strict)| LowAtom {
+                name,
+                text,
+                margin,
+                strict,
+            })
+            .collect(),
+        sigma_m: sigma
+            .iter()
+            .map(|&s| {
+                (0..labels.len() as u32)
+                    .filter(|&i| s >> i & 1 == 1)
+                    .collect()
+            })
+            .collect(),
+        automaton: Automaton {
+            states: n as u32,
+            initial: restricted.init,
+            accepting,
+            delta: (0..n)
+                .map(|q| restricted.next[q * letters..(q + 1) * letters].to_vec())
+                .collect(),
+            delta_hi,
+            live,
+        },
+        gamma: opts.gamma,
+        potentials,
+        low_level: LowLevel {
+            constraints,
+            allowed,
+            liveness_atoms,
+        },
+        stutter: Stutter {
+            invariant_env: counterexample.is_none(),
+            invariant_hi: hi_ok,
+            invariant_classic: classic,
+            counterexample,
+        },
+        analysis,
+        stl: r.stl.clone(),
+    };
+    Ok(Built {
+        artifact,
+        restricted,
+        warnings,
+    })
+}
+
+/// What state `q` means: a shortest word reaching it, and what remains to be
+/// done there (the spec progressed along that word).
+fn residual_of(
+    r: &mut Resolved,
+    d: &Dba,
+    q: u32,
+    letter_map: &[u64],
+    names: &dyn Fn(usize) -> String,
+) -> String {
+    let l = d.num_letters();
+    let word = crate::automata::graph::shortest_path(d.num_states(), d.init, q, |p, out| {
+        out.extend((0..l).map(|i| (d.next[p as usize * l + i], i)))
+    })
+    .unwrap_or_default();
+    // Letters over the arena's propositions: r.atoms[k] is the DBA's bit k.
+    let aps: Vec<crate::ltl::Ap> = crate::compile::automaton_aps(r);
+    let arena_word: Vec<u64> = word
+        .iter()
+        .map(|&i| {
+            let dm = letter_map[i];
+            aps.iter()
+                .enumerate()
+                .filter(|(k, _)| dm >> k & 1 == 1)
+                .fold(0, |acc, (_, a)| acc | 1 << a.0)
+        })
+        .collect();
+    let nnf = crate::ltl::normalize::nnf(&mut r.arena, r.formula);
+    let rest = crate::ltl::progress::progress_word(&mut r.arena, nnf, &arena_word);
+    let history = if word.is_empty() {
+        "the initial state".to_string()
+    } else {
+        format!(
+            "reached by {}",
+            word.iter().map(|&i| names(i)).collect::<Vec<_>>().join(" ")
+        )
+    };
+    format!(
+        "{history}; still to do: {}",
+        crate::ltl::print::readable(&r.arena, rest)
+    )
+}
+
+/// φ_s and φ_l as formulas when the formula splits syntactically: the
+/// conjuncts that are syntactic safety formulas, and the others.
+fn split(r: &Resolved) -> (Option<String>, Option<String>) {
+    let a = &r.arena;
+    let f = r.formula;
+    if a.flags(f).safety {
+        return (Some(crate::ltl::print::readable(a, f)), Some("1".into()));
+    }
+    let Node::And(ch) = a.node(f) else {
+        return (None, None);
+    };
+    let (s, l): (Vec<_>, Vec<_>) = ch.iter().partition(|&&c| a.flags(c).safety);
+    if s.is_empty() {
+        return (None, None);
+    }
+    let text = |xs: &[crate::ltl::Formula]| {
+        xs.iter()
+            .map(|&x| {
+                let t = crate::ltl::print::readable(a, x);
+                if xs.len() > 1 && matches!(a.node(x), Node::Or(_) | Node::And(_)) {
+                    format!("({t})")
+                } else {
+                    t
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(" & ")
+    };
+    (Some(text(&s)), Some(text(&l)))
+}
+
+/// The automaton of an artifact as a [`Dba`] over its full letters (letter i
+/// = h · 2^m + lo), with propositions labels ++ atoms.
+pub fn artifact_dba(a: &Artifact) -> Dba {
+    let n = a.num_states();
+    Dba {
+        aps: a
+            .labels
+            .iter()
+            .cloned()
+            .chain(a.atoms.iter().map(|x| x.name.clone()))
+            .collect(),
+        letters: (0..a.num_letters() as u64).collect(),
+        init: a.automaton.initial,
+        next: a.automaton.delta.iter().flatten().copied().collect(),
+        accepting: (0..n as u32).map(|q| a.is_accepting(q)).collect(),
+    }
+}
+
+/// The safety part φ_s as an automaton: the live states, all accepting; every
+/// other state becomes one rejecting sink.
+pub fn safety_automaton(d: &Dba) -> Dba {
+    part_automaton(d, false)
+}
+
+/// The liveness part φ_l as an automaton: the same, with the non-live states
+/// merged into an accepting sink (once safety is violated, anything goes).
+pub fn liveness_automaton(d: &Dba) -> Dba {
+    part_automaton(d, true)
+}
+
+fn part_automaton(d: &Dba, liveness: bool) -> Dba {
+    let live = d.live();
+    let n = d.num_states();
+    let l = d.num_letters();
+    let sink = n as u32;
+    let mut next = Vec::with_capacity((n + 1) * l);
+    for q in 0..n {
+        for i in 0..l {
+            let s = d.next[q * l + i];
+            next.push(if live[q] && live[s as usize] { s } else { sink });
+        }
+    }
+    next.extend(std::iter::repeat_n(sink, l));
+    let mut accepting: Vec<bool> = (0..n)
+        .map(|q| if liveness { d.accepting[q] } else { live[q] })
+        .collect();
+    accepting.push(liveness);
+    let init = if live[d.init as usize] { d.init } else { sink };
+    crate::automata::dba::minimize::minimize(&Dba {
+        aps: d.aps.clone(),
+        letters: d.letters.clone(),
+        init,
+        next,
+        accepting,
+    })
+}
+
+/// A label for a group of full letters (`h · 2^m + lo`) of an artifact's
+/// alphabet. `exact`: an HOA expression over AP indices (labels, then atoms)
+/// that holds exactly on those letters among all valuations; otherwise a short
+/// readable form over names, exact only among the feasible letters.
+pub fn sigma_label(
+    labels: &[String],
+    sigma: &[Vec<u32>],
+    atoms: &[String],
+    letters: &[usize],
+    exact: bool,
+) -> String {
+    let m = atoms.len();
+    let lo_count = 1usize << m;
+    let ln = labels.len();
+    // Group the label sets by the atom valuations they come with.
+    let mut by_h: Vec<(usize, Vec<usize>)> = Vec::new();
+    for &x in letters {
+        let (h, lo) = (x / lo_count, x % lo_count);
+        match by_h.iter_mut().find(|(g, _)| *g == h) {
+            Some((_, v)) => v.push(lo),
+            None => by_h.push((h, vec![lo])),
+        }
+    }
+    let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+    for (h, los) in by_h {
+        match groups.iter_mut().find(|(l, _)| *l == los) {
+            Some((_, hs)) => hs.push(h),
+            None => groups.push((los, vec![h])),
+        }
+    }
+    let atom_part = |los: &[usize]| -> String {
+        if los.len() == lo_count {
+            return String::new();
+        }
+        let ls = LetterSet::from_fn(lo_count, |x| los.contains(&(x as usize)));
+        if !exact {
+            return labels::letters_to_formula(&ls, atoms);
+        }
+        labels::cover(&ls, m)
+            .iter()
+            .map(|c| {
+                let lits: Vec<String> = (0..m)
+                    .filter(|&j| c.care >> j & 1 == 1)
+                    .map(|j| {
+                        if c.value >> j & 1 == 1 {
+                            (ln + j).to_string()
+                        } else {
+                            format!("!{}", ln + j)
+                        }
+                    })
+                    .collect();
+                format!("({})", lits.join("&"))
+            })
+            .collect::<Vec<_>>()
+            .join(" | ")
+    };
+    let set_exact = |h: usize| -> String {
+        (0..ln as u32)
+            .map(|i| {
+                if sigma[h].contains(&i) {
+                    i.to_string()
+                } else {
+                    format!("!{i}")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("&")
+    };
+    let set_readable = |h: usize| -> String {
+        if sigma[h].is_empty() {
+            "{}".into()
+        } else {
+            sigma[h]
+                .iter()
+                .map(|&i| crate::ltl::print::atom_name(&labels[i as usize]))
+                .collect::<Vec<_>>()
+                .join(" & ")
+        }
+    };
+    let paren = |xs: Vec<String>, sep: &str| -> String {
+        if xs.len() == 1 {
+            xs[0].clone()
+        } else {
+            xs.iter()
+                .map(|x| format!("({x})"))
+                .collect::<Vec<_>>()
+                .join(sep)
+        }
+    };
+    let terms: Vec<String> = groups
+        .iter()
+        .map(|(los, hs)| {
+            let label_part = if exact {
+                if ln == 0 {
+                    String::new()
+                } else {
+                    paren(hs.iter().map(|&h| set_exact(h)).collect(), " | ")
+                }
+            } else if hs.len() == sigma.len() {
+                String::new()
+            } else {
+                let rest: Vec<usize> = (0..sigma.len()).filter(|h| !hs.contains(h)).collect();
+                if rest.len() < hs.len() {
+                    let r = paren(rest.iter().map(|&h| set_readable(h)).collect(), " | ");
+                    if rest.len() == 1 && !r.contains(' ') {
+                        format!("!{r}")
+                    } else {
+                        format!("!({r})")
+                    }
+                } else {
+                    paren(hs.iter().map(|&h| set_readable(h)).collect(), " | ")
+                }
+            };
+            let ap = atom_part(los);
+            let and = if exact { "&" } else { " & " };
+            match (label_part.is_empty(), ap.is_empty()) {
+                (true, true) => {
+                    if exact {
+                        "t".into()
+                    } else {
+                        "true".into()
+                    }
+                }
+                (false, true) => label_part,
+                (true, false) => ap,
+                (false, false) => format!("({label_part}){and}({ap})"),
+            }
+        })
+        .collect();
+    paren(terms, " | ")
+}

@@ -1,0 +1,166 @@
+//! The compiler pipeline as one call per stage: the facade the CLI and tests use.
+//!
+//! [`guidance`] builds the artifact from the DBA.
+//!
+//! [`front`]: spec text (+ env) → [`Resolved`] (parse, then resolve).
+//! [`automaton`]: the resolved formula → its DBA, or a refusal explained as a
+//! [`Diagnostic`] (the semantic class and a witness word).
+//! [`compile`]: all of it, spec text (+ env) → artifact; what `hint2c compile`
+//! and `hint2 eval` call.
+
+pub mod guidance;
+
+use crate::automata::dpa::buchi_type::Witness;
+use crate::automata::translate::{self, Options, Translation};
+use crate::diagnostic::{Diagnostic, Label};
+use crate::env::Env;
+use crate::ltl::{Ap, Class};
+use crate::resolve::{self, Resolved};
+use crate::syntax;
+
+/// Parses and resolves a spec; on failure, every diagnostic found.
+pub fn front(source: &str, env: Option<&Env>) -> Result<Resolved, Vec<Diagnostic>> {
+    let spec = syntax::parse_spec(source).map_err(|e| vec![e.to_diagnostic()])?;
+    resolve::resolve(&spec, env, source)
+}
+
+/// The automaton's propositions, in the order of `r.atoms` (labels in env
+/// order, then low-level atoms): letter bit i is `aps[i]`.
+pub fn automaton_aps(r: &mut Resolved) -> Vec<Ap> {
+    let names: Vec<String> = r.atoms.iter().map(|a| a.name.clone()).collect();
+    names.iter().map(|n| r.arena.ap_id(n)).collect()
+}
+
+/// Translates the resolved formula. `Ok` holds the translation, whose result
+/// may be a refusal (see [`refusal`]); `Err` is a limit exceeded.
+pub fn automaton(r: &mut Resolved, opts: Options) -> Result<Translation, Box<Diagnostic>> {
+    let aps = automaton_aps(r);
+    translate::translate(&mut r.arena, r.formula, &aps, opts).map_err(|e| {
+        let hint = match e {
+            translate::Error::TooManyAps { .. } => {
+                "split the spec, or group propositions into fewer labels"
+            }
+            translate::Error::TooLarge { .. } => {
+                "raise --max-states, or use fewer nested temporal operators"
+            }
+        };
+        Box::new(
+            Diagnostic::error(e.to_string())
+                .with_code("E0202")
+                .with_primary(Label::new(r.formula_span, "while translating this formula"))
+                .with_hint(hint),
+        )
+    })
+}
+
+/// Everything `hint2c compile` decides: the state limit of the translation and
+/// the guidance options. The defaults are the CLI's.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CompileOptions {
+    pub translate: Options,
+    pub guidance: guidance::GuidanceOptions,
+}
+
+/// A compiled spec: its artifact and the warnings on the way.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    pub artifact: hint2_contract::artifact::Artifact,
+    pub warnings: Vec<Diagnostic>,
+}
+
+/// The whole pipeline in-process: spec text (and the env with the text it was
+/// read from, whose hash the artifact records) to a guidance artifact, or every
+/// diagnostic that refuses it (warnings found before the refusal first).
+///
+/// ```
+/// use hint2_compiler::compile::{CompileOptions, compile};
+/// let out = compile("F (a & X F b)", None, CompileOptions::default()).unwrap();
+/// assert_eq!(out.artifact.labels, ["a", "b"]);
+/// // A persistence formula has no deterministic Büchi automaton: refused, with why.
+/// let refused = compile("F G a", None, CompileOptions::default()).unwrap_err();
+/// assert!(refused.iter().any(|d| d.is_error()));
+/// ```
+pub fn compile(
+    source: &str,
+    env: Option<(&Env, &str)>,
+    opts: CompileOptions,
+) -> Result<Compiled, Vec<Diagnostic>> {
+    let mut resolved = front(source, env.map(|e| e.0))?;
+    let mut warnings = std::mem::take(&mut resolved.warnings);
+    let fail = |mut w: Vec<Diagnostic>, d: Diagnostic| {
+        w.push(d);
+        w
+    };
+    let t = automaton(&mut resolved, opts.translate).map_err(|d| fail(warnings.clone(), *d))?;
+    let dba = match &t.result {
+        Ok(d) => d.clone(),
+        Err(w) => {
+            let d = refusal(&resolved, t.semantic_class, w);
+            return Err(fail(warnings, d));
+        }
+    };
+    let built = guidance::build(
+        &mut resolved,
+        &t,
+        &dba,
+        env.map(|e| e.0),
+        env.map(|e| e.1),
+        source,
+        opts.guidance,
+    )
+    .map_err(|d| fail(warnings.clone(), *d))?;
+    warnings.extend(built.warnings);
+    Ok(Compiled {
+        artifact: built.artifact,
+        warnings,
+    })
+}
+
+/// A word written with sets of proposition names: `{a, b} {} {a}`.
+pub fn word_text(letters: &[u64], names: &[String]) -> String {
+    letters
+        .iter()
+        .map(|&l| {
+            let set: Vec<&str> = (0..names.len())
+                .filter(|&i| l >> i & 1 == 1)
+                .map(|i| names[i].as_str())
+                .collect();
+            format!("{{{}}}", set.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The diagnostic for a formula with no DBA.
+pub fn refusal(r: &Resolved, class: Class, w: &Witness) -> Diagnostic {
+    let names: Vec<String> = r.atoms.iter().map(|a| a.name.clone()).collect();
+    let u = if w.prefix.is_empty() {
+        String::new()
+    } else {
+        format!("{} ", word_text(&w.prefix, &names))
+    };
+    let v = word_text(&w.cycle, &names);
+    let s = word_text(&w.spoiler, &names);
+    let hint = match class {
+        Class::Persistence => {
+            "a persistence property (like `F G p`, \"from some point on, always p\") has no DBA; \
+             a bounded version such as `F G[0,50] p` (p for 50 steps) or `G F p` (p infinitely often) has one"
+        }
+        _ => {
+            "a reactivity property (a Boolean combination of recurrence and persistence, like \
+             `G F p -> G F q`) has no DBA; hint2 needs a recurrence formula"
+        }
+    };
+    Diagnostic::error(format!(
+        "this formula has no deterministic Büchi automaton: it is a {} ({}) property, not a recurrence",
+        class.name(),
+        class.letter()
+    ))
+    .with_code("E0201")
+    .with_primary(Label::new(r.formula_span, format!("{} formula", class.name())))
+    .with_hint(format!(
+        "witness: the word {u}({v})^ω satisfies it, but {u}(({v})^k {s})^ω does not, for any k ≥ 1; \
+         no deterministic Büchi automaton tells these apart (Landweber)"
+    ))
+    .with_hint(hint)
+}
