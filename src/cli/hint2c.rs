@@ -36,6 +36,11 @@ enum Command {
     /// Translate every formula of a bench table (results.csv format) and write
     /// per-formula time and states as CSV beside Spot's.
     Bench(BenchArgs),
+    /// Explain a diagnostic code (`hint2c explain E0116`), or list them all.
+    Explain {
+        /// The code shown as `error[CODE]`; none lists every code.
+        code: Option<String>,
+    },
 }
 
 #[derive(Args, Debug)]
@@ -159,8 +164,30 @@ pub fn main() -> i32 {
             Command::Compile(a) => compile_cmd(a),
             Command::Inspect(a) => inspect(a),
             Command::Bench(a) => bench(a),
+            Command::Explain { code } => explain(code.as_deref()),
         })
     })
+}
+
+/// `hint2c explain [CODE]`.
+fn explain(code: Option<&str>) -> Result<(), Failure> {
+    use crate::diagnostic::codes;
+    let Some(code) = code else {
+        for (c, summary, _) in codes::CODES {
+            println!("{c}  {summary}");
+        }
+        return Ok(());
+    };
+    match codes::lookup(code) {
+        Some((c, summary, text)) => {
+            println!("{c}: {summary}\n\n{text}");
+            Ok(())
+        }
+        None => Err(Failure::usage(format!(
+            "no diagnostic code `{}`; `hint2c explain` lists them",
+            code.chars().take(40).collect::<String>()
+        ))),
+    }
 }
 
 /// The env, and its text (the artifact records its hash).

@@ -155,3 +155,51 @@ fn unused_definitions_warn_but_compile() {
     assert_eq!(r.warnings.len(), 1);
     assert!(r.warnings[0].message.contains("`t`"));
 }
+
+/// The code table is complete and current: every code the compiler's source
+/// emits has an entry (and no entry is stale), docs/errors.md is the table,
+/// and `hint2c explain` prints an entry or refuses an unknown code.
+#[test]
+fn every_code_is_explained_and_documented() {
+    use hint2::diagnostic::codes;
+    let mut emitted = std::collections::BTreeSet::new();
+    let mut stack = vec![crate::common::root().join("crates/compiler/src")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") && !p.ends_with("codes.rs") {
+                let text = std::fs::read_to_string(&p).unwrap();
+                for (i, _) in text.match_indices('"') {
+                    let w = &text[i + 1..];
+                    if w.len() > 5
+                        && (w.starts_with('E') || w.starts_with('W'))
+                        && w[1..5].bytes().all(|b| b.is_ascii_digit())
+                        && w.as_bytes()[5] == b'"'
+                    {
+                        emitted.insert(w[..5].to_string());
+                    }
+                }
+            }
+        }
+    }
+    let table: std::collections::BTreeSet<String> =
+        codes::CODES.iter().map(|c| c.0.to_string()).collect();
+    assert_eq!(emitted, table, "codes emitted vs codes explained");
+    let doc = std::fs::read_to_string(crate::common::root().join("docs/errors.md")).unwrap();
+    assert_eq!(
+        doc,
+        codes::markdown(),
+        "docs/errors.md is stale: regenerate it from codes.rs"
+    );
+    let (code, out, _) = crate::common::run("hint2c", &["explain", "e0111"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.starts_with("E0111: definitions nest too deeply"),
+        "{out}"
+    );
+    let (code, _, err) = crate::common::run("hint2c", &["explain", "E9999"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no diagnostic code `E9999`"), "{err}");
+}

@@ -5,6 +5,7 @@
 //! places) and hints. Every stage of the compiler reports through it; only
 //! [`render`] knows how to draw it (with `codespan-reporting`).
 
+pub mod codes;
 pub mod render;
 
 use crate::syntax::span::Span;
