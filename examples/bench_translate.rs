@@ -1,5 +1,5 @@
 //! Scratch: translate every bench formula, printing sizes and times.
-use hint2::automata::translate::{Options, translate};
+use hint2::automata::translate::{TranslateOptions, translate};
 use std::time::Instant;
 
 fn main() {
@@ -21,7 +21,7 @@ fn main() {
                 let t0 = Instant::now();
                 let mut r = hint2::compile::front(line, None).unwrap();
                 let aps = r.arena.aps_of(r.formula);
-                let t = translate(&mut r.arena, r.formula, &aps, Options::default());
+                let t = translate(&mut r.arena, r.formula, &aps, TranslateOptions::default());
                 let ms = t0.elapsed().as_secs_f64() * 1e3;
                 match t {
                     Ok(t) => eprintln!(

@@ -1,5 +1,5 @@
 //! Scratch: translate many random formulas; report slow ones and limits hit.
-use hint2::automata::translate::{Options, translate};
+use hint2::automata::translate::{TranslateOptions, translate};
 use hint2::ltl::{Arena, Formula};
 use std::time::Instant;
 
@@ -69,7 +69,7 @@ fn main() {
         let f = random(&mut a, &mut r, &aps, 5);
         let ids = a.aps_of(f);
         let t0 = Instant::now();
-        let res = translate(&mut a, f, &ids, Options { max_states: 20000 });
+        let res = translate(&mut a, f, &ids, TranslateOptions { max_states: 20000 });
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         if res.is_err() {
             errs += 1;

@@ -49,7 +49,7 @@ pub fn roundtrip(data: &[u8]) {
 /// never panics, and a DBA it returns agrees with the evaluator on lasso words
 /// drawn from the input bytes.
 pub fn translate(data: &[u8]) {
-    use crate::automata::translate::Options;
+    use crate::automata::translate::TranslateOptions;
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
@@ -59,7 +59,7 @@ pub fn translate(data: &[u8]) {
     if r.atoms.len() > 4 {
         return;
     }
-    let Ok(t) = crate::compile::automaton(&mut r, Options { max_states: 500 }) else {
+    let Ok(t) = crate::compile::automaton(&mut r, TranslateOptions { max_states: 500 }) else {
         return;
     };
     let k = r.atoms.len();

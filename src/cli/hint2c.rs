@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 
 use super::{Failure, finish, read_file, run_with_big_stack};
-use crate::automata::translate::{self, Options, Translation};
+use crate::automata::translate::{self, TranslateOptions, Translation};
 use crate::automata::{dot, hoa};
 use crate::compile;
 use crate::diagnostic::render;
@@ -221,7 +221,7 @@ fn front_and_translate(
     name: &str,
     source: &str,
     env: Option<&crate::env::Env>,
-    opts: Options,
+    opts: TranslateOptions,
 ) -> Result<(Resolved, Translation), Failure> {
     let mut resolved = match compile::front(source, env) {
         Ok(r) => r,
@@ -250,7 +250,7 @@ fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
     let env = load_env_text(a.env.as_deref())?;
     let (name, source) = spec_source(&a.spec, &a.formula)?;
     let opts = compile::CompileOptions {
-        translate: Options {
+        translate: TranslateOptions {
             max_states: a.max_states,
         },
         guidance: compile::guidance::GuidanceOptions {
@@ -282,7 +282,7 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     if a.spec.is_some() && looks_like_artifact(&source) {
         return inspect_artifact(&a, &name, &source);
     }
-    let opts = Options {
+    let opts = TranslateOptions {
         max_states: a.max_states,
     };
     if a.dump {
@@ -666,7 +666,7 @@ fn bench(a: BenchArgs) -> Result<(), Failure> {
         col("time_ms")?,
         col("wall_ms")?,
     );
-    let opts = Options {
+    let opts = TranslateOptions {
         max_states: a.max_states,
     };
     let mut out = String::from(

@@ -15,7 +15,7 @@ use crate::engine::Forward;
 use crate::engine::{Provider, SessionOptions};
 use crate::rng::Rng;
 use crate::runtime::episode::{self, Episode, Outcome};
-use crate::runtime::{Controller, Guide, Mode, Options, Timings};
+use crate::runtime::{ControlOptions, Controller, Guide, Mode, Timings};
 use crate::sim::{World, toy};
 use crate::train;
 
@@ -243,7 +243,7 @@ pub(crate) fn run_episodes(
     world: &World,
     artifact: &Artifact,
     bundle: &Bundle,
-    opts: &Options,
+    opts: &ControlOptions,
     batch: Batch,
     label: &str,
     quiet: bool,
@@ -362,8 +362,8 @@ pub(crate) fn summarize(
     }
 }
 
-pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<Options, Failure> {
-    let mut opts = Options::new(a.guide, bundle);
+pub(crate) fn options(a: &RunArgs, bundle: &Bundle) -> Result<ControlOptions, Failure> {
+    let mut opts = ControlOptions::new(a.guide, bundle);
     opts.mode = a.mode;
     if a.candidates == 0 || a.candidates > 4096 {
         return Err(Failure::usage(format!(
@@ -759,7 +759,7 @@ pub(crate) fn bench_guide(
     }
     b.check_artifact(&art)
         .map_err(|e| Failure::usage(e.to_string()))?;
-    let opts = Options::new(Guide::Hint2, &b);
+    let opts = ControlOptions::new(Guide::Hint2, &b);
     Controller::check_engines(&b, &art, &opts).map_err(Failure::usage)?;
     let world = World::new(&b.manifest.env_id)
         .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", bundle.display())))?;

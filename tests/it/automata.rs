@@ -4,7 +4,7 @@
 
 use hint2::automata::equiv;
 use hint2::automata::hoa;
-use hint2::automata::translate::{Options, translate};
+use hint2::automata::translate::{TranslateOptions, translate};
 use hint2::compile;
 use hint2::ltl::Class;
 
@@ -24,7 +24,7 @@ fn bench_formulas_match_spot() {
     for row in &rows {
         let mut r = compile::front(&row.formula, None).expect("parses");
         let aps = r.arena.aps_of(r.formula);
-        let t = match translate(&mut r.arena, r.formula, &aps, Options::default()) {
+        let t = match translate(&mut r.arena, r.formula, &aps, TranslateOptions::default()) {
             Ok(t) => t,
             Err(e) => {
                 failures.push(format!("{} {}: {e}", row.index, row.formula));
@@ -99,7 +99,7 @@ fn classic_stutter_invariance_matches_spot() {
     let mut checked = 0;
     for row in bench_rows().iter().filter(|r| r.ref_deterministic) {
         let mut r = compile::front(&row.formula, None).unwrap();
-        let t = compile::automaton(&mut r, Options::default()).unwrap();
+        let t = compile::automaton(&mut r, TranslateOptions::default()).unwrap();
         let dba = t.result.unwrap();
         let ours = stutter::classic(&dba);
         checked += 1;

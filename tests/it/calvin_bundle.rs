@@ -174,7 +174,7 @@ mod rollouts {
     use super::*;
     use hint2::rng::Rng;
     use hint2::runtime::episode::{self, Outcome};
-    use hint2::runtime::{Controller, Guide, Options};
+    use hint2::runtime::{ControlOptions, Controller, Guide};
     use hint2::sim::World;
     use hint2::sim::calvin::labels::label_sequence;
 
@@ -197,7 +197,7 @@ mod rollouts {
             .map(|s| {
                 let base = Rng::new(s);
                 let mut env = world.reset_feasible(&mut base.fork(1), &feasible).unwrap();
-                let mut c = Controller::new(&b, art, Options::new(guide, &b), None);
+                let mut c = Controller::new(&b, art, ControlOptions::new(guide, &b), None);
                 episode::run(&mut c, env.as_mut(), max, &mut base.fork(2)).unwrap()
             })
             .collect()

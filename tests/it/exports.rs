@@ -571,7 +571,7 @@ fn bundle_new_refuses_bad_arguments() {
 /// by coincidence (Toy Squares' sizes are 2 and 4; the dry run uses batch 3).
 #[test]
 fn an_output_that_follows_the_batch_is_refused() {
-    use hint2::nn::onnx::{Dim, Graph as G, Model, Node, ValueInfo};
+    use hint2::nn::onnx::{Dim, GraphProto as G, Model, Node, ValueInfo};
     let z = zoo();
     let good = new_bundle(
         "batch-follows",

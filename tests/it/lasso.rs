@@ -7,7 +7,7 @@
 //! `HINT2_LASSO_FORMULAS=N` runs N formulas instead of the default.
 
 use hint2::automata::tgba::{couvreur, gastin_oddoux};
-use hint2::automata::translate::{Options, translate};
+use hint2::automata::translate::{TranslateOptions, translate};
 use hint2::ltl::normalize::normalize;
 use hint2::ltl::{Arena, Formula, eval};
 
@@ -89,7 +89,7 @@ fn dba_acceptance_equals_the_semantics_on_random_lassos() {
             couvreur::translate(&mut tgba_arena, g, &ap_ids, 100_000).expect("small formula");
         // Gastin–Oddoux's very weak alternating route, the other tableau.
         let go = gastin_oddoux::translate(&tgba_arena, g, &ap_ids, 100_000).expect("small formula");
-        let t = translate(&mut a, f, &ap_ids, Options::default())
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         for _ in 0..lassos_per_formula {
             let prefix = random_word(&mut rng, k, 4);

@@ -477,7 +477,7 @@ fn model(
         ir_version: 8,
         opsets: vec![(String::new(), opset)],
         producer_name: "hint2-test".into(),
-        graph: onnx::Graph {
+        graph: onnx::GraphProto {
             name: "g".into(),
             nodes,
             initializers: inits,

@@ -12,8 +12,8 @@ use hint2::bundle::Bundle;
 use hint2::engine::Forward;
 use hint2::nn::{Graph, Tensor};
 use hint2::rng::Rng;
-use hint2::runtime::episode::{self, Env, Outcome};
-use hint2::runtime::{Controller, Guide, Options};
+use hint2::runtime::episode::{self, Outcome, Plant};
+use hint2::runtime::{ControlOptions, Controller, Guide};
 use hint2::sim::toy;
 use serde_json::{Value, json};
 
@@ -313,10 +313,10 @@ fn guidance_gradients_equal_finite_differences() {
     let mut rng = Rng::new(8);
     for spec in ["chain-3", "rich"] {
         let art = artifact(spec);
-        let opts = Options::new(Guide::Hint2, &b);
+        let opts = ControlOptions::new(Guide::Hint2, &b);
         let mut c = Controller::new(&b, &art, opts, None);
         let env = toy::ToySquares::at([0.1, 0.3]);
-        c.observe(&env.state(), Env::labels(&env)).unwrap();
+        c.observe(&env.state(), Plant::labels(&env)).unwrap();
         let chunk = Tensor::new(
             vec![1, h, a],
             (0..h * a).map(|_| rng.range(-0.8, 0.8) as f32).collect(),
@@ -389,7 +389,7 @@ fn guidance_gradients_equal_finite_differences() {
                     (rb - r1).abs() < 1e-9,
                     "row {j}: ρ {rb} batched, {r1} alone"
                 );
-                if r1 < Options::new(Guide::Hint2, &b).epsilon {
+                if r1 < ControlOptions::new(Guide::Hint2, &b).epsilon {
                     compared += 1;
                     for (x, y) in gb.iter().zip(&g1) {
                         assert!(
@@ -408,7 +408,7 @@ fn rollouts(
     spec: &str,
     guide: Guide,
     episodes: u64,
-    tweak: impl Fn(&mut Options),
+    tweak: impl Fn(&mut ControlOptions),
 ) -> Vec<episode::Episode> {
     let b = Bundle::load(&committed()).unwrap();
     let art = artifact(spec);
@@ -418,7 +418,7 @@ fn rollouts(
         .map(|i| {
             let base = Rng::new(1000 + i);
             let mut env = toy::ToySquares::reset(&mut base.fork(1));
-            let mut opts = Options::new(guide, &b);
+            let mut opts = ControlOptions::new(guide, &b);
             tweak(&mut opts);
             let mut c = Controller::new(&b, &art, opts, Some(&labeler));
             episode::run(&mut c, &mut env, steps, &mut base.fork(2)).unwrap()

@@ -14,7 +14,7 @@
 //!    DBA-recognizable) or T, with a witness;
 //! 4. make acceptance state-based, minimize (Moore), number states breadth-first.
 //!
-//! Every automaton built is bounded by `Options::max_states`; exceeding it is an
+//! Every automaton built is bounded by `TranslateOptions::max_states`; exceeding it is an
 //! error, never an out-of-memory.
 
 use super::TooLarge;
@@ -32,16 +32,16 @@ use crate::ltl::{Ap, Arena, Class, Formula, Node};
 
 /// Limits of a translation.
 #[derive(Clone, Copy, Debug)]
-pub struct Options {
+pub struct TranslateOptions {
     /// Largest number of states of any automaton built along the way.
     pub max_states: usize,
 }
 
 pub const DEFAULT_MAX_STATES: usize = 20_000;
 
-impl Default for Options {
-    fn default() -> Options {
-        Options {
+impl Default for TranslateOptions {
+    fn default() -> TranslateOptions {
+        TranslateOptions {
             max_states: DEFAULT_MAX_STATES,
         }
     }
@@ -123,7 +123,7 @@ pub fn translate(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
-    opts: Options,
+    opts: TranslateOptions,
 ) -> Result<Translation, Error> {
     if aps.len() > MAX_APS {
         return Err(Error::TooManyAps { count: aps.len() });
@@ -256,7 +256,7 @@ fn gf_guarantee(
     arena: &mut Arena,
     g: Formula,
     aps: &[Ap],
-    opts: Options,
+    opts: TranslateOptions,
 ) -> Result<Option<Dba>, Error> {
     let psi = match arena.node(g) {
         Node::Globally(x) => match arena.node(*x) {
@@ -310,7 +310,12 @@ fn gf_guarantee(
 
 /// The DBA of a top-level `&`, `|` or `X` (and of `G(a & b)` as `G a & G b`)
 /// from its operands' DBAs, when every operand has one.
-fn compose(arena: &mut Arena, g: Formula, aps: &[Ap], opts: Options) -> Result<Option<Dba>, Error> {
+fn compose(
+    arena: &mut Arena,
+    g: Formula,
+    aps: &[Ap],
+    opts: TranslateOptions,
+) -> Result<Option<Dba>, Error> {
     let (parts, is_and): (Vec<Formula>, bool) = match arena.node(g).clone() {
         Node::And(ch) => (ch.to_vec(), true),
         Node::Or(ch) => (ch.to_vec(), false),
@@ -471,7 +476,7 @@ pub fn trace(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
-    opts: Options,
+    opts: TranslateOptions,
 ) -> Vec<(&'static str, String)> {
     let mut out: Vec<(&'static str, String)> = Vec::new();
     if aps.len() > MAX_APS {

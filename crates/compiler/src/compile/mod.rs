@@ -11,7 +11,7 @@
 pub mod guidance;
 
 use crate::automata::dpa::buchi_type::Witness;
-use crate::automata::translate::{self, Options, Translation};
+use crate::automata::translate::{self, TranslateOptions, Translation};
 use crate::diagnostic::{Diagnostic, Label};
 use crate::env::Env;
 use crate::ltl::{Ap, Class};
@@ -33,7 +33,7 @@ pub fn automaton_aps(r: &mut Resolved) -> Vec<Ap> {
 
 /// Translates the resolved formula. `Ok` holds the translation, whose result
 /// may be a refusal (see [`refusal`]); `Err` is a limit exceeded.
-pub fn automaton(r: &mut Resolved, opts: Options) -> Result<Translation, Box<Diagnostic>> {
+pub fn automaton(r: &mut Resolved, opts: TranslateOptions) -> Result<Translation, Box<Diagnostic>> {
     let aps = automaton_aps(r);
     translate::translate(&mut r.arena, r.formula, &aps, opts).map_err(|e| {
         let hint = match e {
@@ -57,7 +57,7 @@ pub fn automaton(r: &mut Resolved, opts: Options) -> Result<Translation, Box<Dia
 /// the guidance options. The defaults are the CLI's.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CompileOptions {
-    pub translate: Options,
+    pub translate: TranslateOptions,
     pub guidance: guidance::GuidanceOptions,
 }
 

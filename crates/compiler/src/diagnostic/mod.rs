@@ -89,22 +89,6 @@ impl Diagnostic {
 /// A list of diagnostics is what a failed stage returns.
 pub type Diagnostics = Vec<Diagnostic>;
 
-/// Levenshtein distance, for "did you mean" suggestions.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.chars().enumerate() {
-        cur[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
 /// The closest candidate to `name`, if it is close enough to be a plausible typo
 /// (distance at most a third of the longer length, and at least one edit kept).
 pub fn did_you_mean<'a>(
@@ -121,7 +105,7 @@ pub fn did_you_mean<'a>(
         if n.abs_diff(m) > limit {
             continue;
         }
-        let d = edit_distance(name, c);
+        let d = strsim::levenshtein(name, c);
         if d <= limit && best.is_none_or(|(bd, bc)| d < bd || (d == bd && c < bc)) {
             best = Some((d, c));
         }
@@ -132,13 +116,6 @@ pub fn did_you_mean<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn edit_distance_basics() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("abc", "abc"), 0);
-    }
 
     #[test]
     fn suggestions_pick_the_closest_plausible_name() {

@@ -619,7 +619,7 @@ impl Graph {
             producer_name: "hint2".into(),
             producer_version: env!("CARGO_PKG_VERSION").into(),
             doc_string: doc.into(),
-            graph: onnx::Graph {
+            graph: onnx::GraphProto {
                 name: "hint2".into(),
                 nodes,
                 initializers: inits,

@@ -44,11 +44,11 @@ pub struct Model {
     pub producer_name: String,
     pub producer_version: String,
     pub doc_string: String,
-    pub graph: Graph,
+    pub graph: GraphProto,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Graph {
+pub struct GraphProto {
     pub name: String,
     pub nodes: Vec<Node>,
     pub initializers: Vec<TensorProto>,
@@ -284,7 +284,7 @@ impl Model {
                 6 if w == 2 => m.doc_string = r.string()?,
                 7 => {
                     expect_wire("graph", w, 2)?;
-                    graph = Some(ctx(Graph::decode(r.bytes()?), || "graph".into())?);
+                    graph = Some(ctx(GraphProto::decode(r.bytes()?), || "graph".into())?);
                 }
                 8 => {
                     expect_wire("opset_import", w, 2)?;
@@ -319,10 +319,10 @@ impl Model {
     }
 }
 
-impl Graph {
-    fn decode(buf: &[u8]) -> R<Graph> {
+impl GraphProto {
+    fn decode(buf: &[u8]) -> R<GraphProto> {
         let mut r = Reader::new(buf);
-        let mut g = Graph::default();
+        let mut g = GraphProto::default();
         while !r.done() {
             let (f, w) = r.key()?;
             match (f, w) {
@@ -760,7 +760,7 @@ impl Model {
     }
 }
 
-impl Graph {
+impl GraphProto {
     fn encode(&self) -> Writer {
         let mut w = Writer::default();
         for n in &self.nodes {
@@ -905,7 +905,7 @@ mod tests {
             producer_name: "hint2".into(),
             producer_version: "0.1".into(),
             doc_string: String::new(),
-            graph: Graph {
+            graph: GraphProto {
                 name: "g".into(),
                 nodes: vec![Node {
                     name: "fc".into(),

@@ -21,8 +21,10 @@ pub enum Outcome {
     Undecided,
 }
 
-/// An environment as the runtime sees it.
-pub trait Env {
+/// The plant: an environment as the runtime sees it (a state, the labels that
+/// hold, a control step). Not to be confused with the env *description*
+/// (`hint2-env` JSON), which the compiler reads.
+pub trait Plant {
     fn state(&self) -> Vec<f64>;
     /// The label set (bit i = label i of the artifact).
     fn labels(&self) -> u64;
@@ -30,7 +32,7 @@ pub trait Env {
     fn step(&mut self, action: &[f64]) -> Result<(), String>;
 }
 
-impl Env for crate::sim::toy::ToySquares {
+impl Plant for crate::sim::toy::ToySquares {
     fn state(&self) -> Vec<f64> {
         self.pos.to_vec()
     }
@@ -82,7 +84,7 @@ pub fn required_visits(semantic_class: &str) -> usize {
 /// Runs one episode from the env's current state.
 pub fn run(
     ctrl: &mut Controller<'_>,
-    env: &mut dyn Env,
+    env: &mut dyn Plant,
     max_steps: usize,
     rng: &mut Rng,
 ) -> Result<Episode, String> {
@@ -99,7 +101,7 @@ pub fn run(
     let a = ctrl.artifact;
     // Observe s₀, then act.
     let observe = |ctrl: &mut Controller<'_>,
-                   env: &dyn Env,
+                   env: &dyn Plant,
                    visits: &mut usize,
                    prev: &mut bool|
      -> Result<Option<Outcome>, String> {

@@ -82,7 +82,7 @@ pub enum Mode {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Options {
+pub struct ControlOptions {
     pub guide: Guide,
     pub mode: Mode,
     /// Candidates per decision (K).
@@ -113,9 +113,9 @@ pub const DEFAULT_CANDIDATES: usize = 32;
 /// Post-denoising safety gradient steps unless told otherwise.
 pub const DEFAULT_SAFETY_STEPS: usize = 10;
 
-impl Options {
-    pub fn new(guide: Guide, b: &Bundle) -> Options {
-        Options {
+impl ControlOptions {
+    pub fn new(guide: Guide, b: &Bundle) -> ControlOptions {
+        ControlOptions {
             guide,
             mode: Mode::Select,
             candidates: DEFAULT_CANDIDATES,
@@ -160,7 +160,7 @@ pub type Rollouts = Vec<Vec<Vec<f64>>>;
 pub struct Controller<'a> {
     pub bundle: &'a Bundle,
     pub artifact: &'a Artifact,
-    pub opts: Options,
+    pub opts: ControlOptions,
     pub q: u32,
     /// Normalized recent states (oldest first), `obs_horizon` of them.
     history: Vec<Vec<f32>>,
@@ -175,7 +175,7 @@ impl<'a> Controller<'a> {
     pub fn new(
         bundle: &'a Bundle,
         artifact: &'a Artifact,
-        opts: Options,
+        opts: ControlOptions,
         labeler: Option<Labeler<'a>>,
     ) -> Controller<'a> {
         Controller {
@@ -196,7 +196,7 @@ impl<'a> Controller<'a> {
     pub fn check_engines(
         bundle: &Bundle,
         artifact: &Artifact,
-        opts: &Options,
+        opts: &ControlOptions,
     ) -> Result<(), String> {
         if opts.guide != Guide::Hint2 {
             return Ok(());
@@ -651,7 +651,7 @@ impl<'a> Controller<'a> {
 /// would scale with the units of the state, and the action's effect on ρ
 /// through the dynamics is small: a step moves the agent 0.05). The change of
 /// any action is capped at `max_action_change` per step.
-fn safety_step(rho: f64, g: &[f32], opts: &Options) -> Option<f64> {
+fn safety_step(rho: f64, g: &[f32], opts: &ControlOptions) -> Option<f64> {
     if hinge(rho, opts.epsilon) >= 0.0 || !rho.is_finite() {
         return None;
     }

@@ -5,7 +5,7 @@ pub mod calvin;
 pub mod toy;
 
 use crate::runtime::Labeler;
-use crate::runtime::episode::Env;
+use crate::runtime::episode::Plant;
 use hint2_contract::rng::Rng;
 
 /// What a build without the `render` feature says to `--render`.
@@ -58,23 +58,29 @@ impl World {
     }
 
     /// A fresh episode's plant, reset from `rng` (a function of the seed only).
-    pub fn reset(&self, rng: &mut Rng) -> Result<Box<dyn Env>, String> {
+    pub fn reset(&self, rng: &mut Rng) -> Result<Box<dyn Plant>, String> {
         self.reset_feasible(rng, &[])
     }
 
     /// [`World::reset`] where a behaviour completing each of `labels` can be
     /// done first (calvin-ur5e: redrawn until it can; see
     /// [`World::check_feasible`] for the labels allowed).
-    pub fn reset_feasible(&self, rng: &mut Rng, labels: &[String]) -> Result<Box<dyn Env>, String> {
+    pub fn reset_feasible(
+        &self,
+        rng: &mut Rng,
+        labels: &[String],
+    ) -> Result<Box<dyn Plant>, String> {
         self.check_feasible(labels)?;
         match self {
             World::Toy => Ok(Box::new(toy::ToySquares::reset(rng))),
             #[cfg(feature = "mujoco")]
-            World::Calvin(scene) => {
-                calvin::plant::Plant::reset_feasible(scene, rng, &self.feasible_labels(labels)?)
-                    .map(|p| Box::new(p) as Box<dyn Env>)
-                    .map_err(|e| e.to_string())
-            }
+            World::Calvin(scene) => calvin::plant::CalvinPlant::reset_feasible(
+                scene,
+                rng,
+                &self.feasible_labels(labels)?,
+            )
+            .map(|p| Box::new(p) as Box<dyn Plant>)
+            .map_err(|e| e.to_string()),
         }
     }
 

@@ -1,4 +1,4 @@
-//! calvin-ur5e as the runtime's plant ([`crate::runtime::episode::Env`]):
+//! calvin-ur5e as the runtime's plant ([`crate::runtime::episode::Plant`]):
 //! the simulation, its behaviour-event labeler, and a seeded reset.
 //!
 //! Invariants: the state is the 23-D vector of `specs/calvin/env.json` (the
@@ -12,7 +12,7 @@ use super::labels::{Label, Labeler};
 use super::scene::{Scene, SimError, sim_err};
 use super::tasks::Behaviour;
 
-/// Draws before [`Plant::reset_feasible`] gives up.
+/// Draws before [`CalvinPlant::reset_feasible`] gives up.
 pub const FEASIBLE_TRIES: usize = 1000;
 
 /// Can a behaviour completing `label` be done from `state`? (For
@@ -24,20 +24,20 @@ pub fn label_feasible(label: Label, state: &[f64]) -> bool {
 }
 
 /// One episode's simulation and labels.
-pub struct Plant {
+pub struct CalvinPlant {
     pub env: CalvinEnv,
     labeler: Labeler,
     labels: u64,
 }
 
-impl Plant {
+impl CalvinPlant {
     /// A plant on `scene`, reset from `rng` as play data is (randomized TCP
     /// pose, door, drawer, switch and LED; see docs/calvin.md).
-    pub fn reset(scene: &Scene, rng: &mut Rng) -> Result<Plant, SimError> {
-        Plant::reset_feasible(scene, rng, &[])
+    pub fn reset(scene: &Scene, rng: &mut Rng) -> Result<CalvinPlant, SimError> {
+        CalvinPlant::reset_feasible(scene, rng, &[])
     }
 
-    /// [`Plant::reset`], redrawn from the same stream until a behaviour
+    /// [`CalvinPlant::reset`], redrawn from the same stream until a behaviour
     /// completing each of `labels` is feasible at the reset (CALVIN-style
     /// matching start states: `F drawer_open` from a closed drawer); an
     /// error after [`FEASIBLE_TRIES`] draws.
@@ -45,7 +45,7 @@ impl Plant {
         scene: &Scene,
         rng: &mut Rng,
         labels: &[Label],
-    ) -> Result<Plant, SimError> {
+    ) -> Result<CalvinPlant, SimError> {
         let mut env = CalvinEnv::new(scene)?;
         let mut tries = 0;
         loop {
@@ -67,7 +67,7 @@ impl Plant {
             }
         }
         let labeler = Labeler::new(&env.state());
-        Ok(Plant {
+        Ok(CalvinPlant {
             env,
             labeler,
             labels: 0,
@@ -75,7 +75,7 @@ impl Plant {
     }
 }
 
-impl crate::runtime::episode::Env for Plant {
+impl crate::runtime::episode::Plant for CalvinPlant {
     fn state(&self) -> Vec<f64> {
         self.env.state().to_vec()
     }

@@ -82,7 +82,7 @@ pub fn replay(
     last_state: &[f64],
     every: usize,
 ) -> Result<Vec<(usize, Canvas)>, SimError> {
-    let mut plant = super::plant::Plant::reset_feasible(scene, reset_rng, feasible)?;
+    let mut plant = super::plant::CalvinPlant::reset_feasible(scene, reset_rng, feasible)?;
     let every = every.max(1);
     let mut out = vec![(0, frames.capture(&mut plant.env)?)];
     for (t, a) in actions.iter().enumerate() {
