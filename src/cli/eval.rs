@@ -10,11 +10,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::Failure;
 use super::runtime::{
     Batch, EngineArgs, RunArgs, RunResults, auto_max_steps, automaton_distance, check_output,
     load_bundle, options, outcome_colour, run_episodes, summarize,
 };
+use super::{Failure, out};
 use crate::artifact::Artifact;
 use crate::bundle::Bundle;
 use crate::experiment::Experiment;
@@ -339,7 +339,7 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
     let md = eval_table(&x, &rows);
     super::write_atomic(&x.outputs.table, md.as_bytes())?;
     super::write_atomic(&x.outputs.figure, eval_figure(&x, &rows).as_bytes())?;
-    print!("{md}");
+    out!("{md}");
     eprintln!(
         "wrote {}, {} and {}",
         x.outputs.json.display(),

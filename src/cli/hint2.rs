@@ -191,7 +191,8 @@ pub fn main() -> i32 {
     };
     run_with_big_stack(move || {
         finish(match cli.command {
-            Command::Env { path } => load_env(&path).map(|env| print!("{}", env_summary(&env))),
+            Command::Env { path } => load_env(&path)
+                .and_then(|env| super::write_stdout(format_args!("{}", env_summary(&env)))),
             Command::Collect {
                 env,
                 episodes,

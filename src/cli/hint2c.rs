@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 
-use super::{Failure, finish, read_file, run_with_big_stack};
+use super::{Failure, finish, out, outln, read_file, run_with_big_stack};
 use crate::automata::translate::{self, TranslateOptions, Translation};
 use crate::automata::{dot, hoa};
 use crate::compile;
@@ -174,13 +174,13 @@ fn explain(code: Option<&str>) -> Result<(), Failure> {
     use crate::diagnostic::codes;
     let Some(code) = code else {
         for (c, summary, _) in codes::CODES {
-            println!("{c}  {summary}");
+            outln!("{c}  {summary}");
         }
         return Ok(());
     };
     match codes::lookup(code) {
         Some((c, summary, text)) => {
-            println!("{c}: {summary}\n\n{text}");
+            outln!("{c}: {summary}\n\n{text}");
             Ok(())
         }
         None => Err(Failure::usage(format!(
@@ -271,7 +271,7 @@ fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
     let json = built.artifact.to_json();
     match &a.out {
         Some(p) => super::write_atomic(p, json.as_bytes())?,
-        None => print!("{json}"),
+        None => out!("{json}"),
     }
     Ok(())
 }
@@ -290,7 +290,7 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
             front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
         let aps = compile::automaton_aps(&mut resolved);
         for (stage, text) in translate::trace(&mut resolved.arena, resolved.formula, &aps, opts) {
-            println!("== {stage}\n{}", text.trim_end());
+            outln!("== {stage}\n{}", text.trim_end());
         }
         return Ok(());
     }
@@ -333,15 +333,15 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
             obj.insert("safety".into(), json!(b.artifact.analysis.safety));
             obj.insert("liveness".into(), json!(b.artifact.analysis.liveness));
         }
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else if a.hoa || a.dot {
         let title = ltl_print::readable(&resolved.arena, resolved.formula);
         match (a.part, &t.result, &built) {
             (Part::Formula, Ok(dba), _) => {
                 if a.hoa {
-                    print!("{}", hoa::write(dba, Some(&title)));
+                    out!("{}", hoa::write(dba, Some(&title)));
                 } else {
-                    print!("{}", dot::write(dba, Some(&title), None));
+                    out!("{}", dot::write(dba, Some(&title), None));
                 }
             }
             (part, Ok(_), Some(b)) => {
@@ -350,14 +350,14 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
                     Part::Liveness => compile::guidance::liveness_automaton(&b.restricted),
                     _ => b.restricted.clone(),
                 };
-                print!("{}", sigma_output(&b.artifact, &d, &title, a.hoa));
+                out!("{}", sigma_output(&b.artifact, &d, &title, a.hoa));
             }
             _ => {}
         }
     } else {
-        print!("{}", inspect_text(&resolved, &t));
+        out!("{}", inspect_text(&resolved, &t));
         if let Some(b) = &built {
-            print!("{}", sigma_text(&b.artifact));
+            out!("{}", sigma_text(&b.artifact));
         }
     }
     if let Some(d) = refusal {
@@ -450,7 +450,7 @@ fn inspect_artifact(a: &InspectArgs, name: &str, text: &str) -> Result<(), Failu
             "liveness_atoms": art.low_level.liveness_atoms,
             "warnings": art.analysis.warnings,
         });
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         return Ok(());
     }
     let d = compile::guidance::artifact_dba(&art);
@@ -460,7 +460,7 @@ fn inspect_artifact(a: &InspectArgs, name: &str, text: &str) -> Result<(), Failu
             Part::Liveness => compile::guidance::liveness_automaton(&d),
             _ => d,
         };
-        print!("{}", sigma_output(&art, &d, &art.analysis.formula, a.hoa));
+        out!("{}", sigma_output(&art, &d, &art.analysis.formula, a.hoa));
         return Ok(());
     }
     let mut out = format!(
@@ -492,7 +492,7 @@ fn inspect_artifact(a: &InspectArgs, name: &str, text: &str) -> Result<(), Failu
         art.gamma
     ));
     out.push_str(&sigma_text(&art));
-    print!("{out}");
+    out!("{out}");
     Ok(())
 }
 
@@ -729,7 +729,7 @@ fn bench(a: BenchArgs) -> Result<(), Failure> {
     }
     match &a.out {
         Some(p) => super::write_atomic(p, out.as_bytes())?,
-        None => print!("{out}"),
+        None => out!("{out}"),
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);

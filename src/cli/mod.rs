@@ -23,57 +23,42 @@ pub const EXIT_USAGE: i32 = 2;
 /// Stack size of the thread that runs a command: deep formulas recurse.
 const STACK: usize = 256 << 20;
 
-/// Set when the command stopped because its standard output was closed
-/// (`hint2c … | head`): not a bug, so no message and exit code 0.
-static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Is this panic `println!` failing on a closed pipe?
-fn is_broken_pipe(info: &std::panic::PanicHookInfo<'_>) -> bool {
-    let msg = info
-        .payload()
-        .downcast_ref::<String>()
-        .map(String::as_str)
-        .or_else(|| info.payload().downcast_ref::<&str>().copied())
-        .unwrap_or("");
-    msg.contains("failed printing to stdout") && msg.contains("Broken pipe")
+/// `print!` for the commands: writes to standard output and turns a write
+/// error into a [`Failure`] (`?` it): a closed pipe (`hint2c … | head`) ends
+/// the command quietly with exit 0, any other error (`> /dev/full`) is exit 2
+/// naming it. Nothing panics on a bad standard output.
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($t)*))?
+    };
 }
 
-/// Set (with the error) when printing to standard output failed otherwise
-/// (`> /dev/full`): exit 2 with the error, not an internal error.
-static STDOUT_FAILED: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+/// `println!` for the commands; see [`out!`].
+macro_rules! outln {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))?
+    };
+    ($($t:tt)*) => {{
+        $crate::cli::write_stdout(format_args!($($t)*))?;
+        $crate::cli::write_stdout(format_args!("\n"))?
+    }};
+}
 
-/// The error of `println!` failing on standard output, if that is the panic.
-fn stdout_error(info: &std::panic::PanicHookInfo<'_>) -> Option<String> {
-    let msg = info
-        .payload()
-        .downcast_ref::<String>()
-        .map(String::as_str)
-        .or_else(|| info.payload().downcast_ref::<&str>().copied())?;
-    msg.strip_prefix("failed printing to stdout: ")
-        .map(str::to_string)
+pub(crate) use {out, outln};
+
+/// Writes `args` to standard output; see [`out!`].
+pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<(), Failure> {
+    use std::io::Write;
+    std::io::stdout()
+        .lock()
+        .write_fmt(args)
+        .map_err(Failure::stdout)
 }
 
 /// Runs `f` on a thread with a large stack and returns its exit code.
 pub(crate) fn run_with_big_stack(f: impl FnOnce() -> i32 + Send + 'static) -> i32 {
-    let default_hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        if is_broken_pipe(info) {
-            STDOUT_CLOSED.store(true, std::sync::atomic::Ordering::SeqCst);
-        } else if let Some(e) = stdout_error(info) {
-            let _ = STDOUT_FAILED.set(e);
-        } else {
-            default_hook(info);
-        }
-    }));
     match std::thread::Builder::new().stack_size(STACK).spawn(f) {
         Ok(h) => h.join().unwrap_or_else(|_| {
-            if STDOUT_CLOSED.load(std::sync::atomic::Ordering::SeqCst) {
-                return EXIT_OK;
-            }
-            if let Some(e) = STDOUT_FAILED.get() {
-                eprintln!("error: cannot write to standard output: {e}");
-                return EXIT_USAGE;
-            }
             eprintln!("error: internal error (a bug in hint2); please report it");
             EXIT_USAGE
         }),
@@ -95,6 +80,19 @@ impl Failure {
         Failure {
             code: EXIT_USAGE,
             message: Some(message.into()),
+        }
+    }
+
+    /// Standard output failed: a closed pipe is not an error (exit 0, no
+    /// message), anything else is exit 2 with the error.
+    pub fn stdout(e: std::io::Error) -> Failure {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            Failure {
+                code: EXIT_OK,
+                message: None,
+            }
+        } else {
+            Failure::usage(format!("cannot write to standard output: {e}"))
         }
     }
 

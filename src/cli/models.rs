@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::Failure;
 use super::runtime::{EngineArgs, median_ms, random_feeds};
+use super::{Failure, out, outln};
 use crate::bundle::{self, Bundle, DataFile, Manifest, ModelFile, Normalization, SchedulerSpec};
 use crate::engine::SessionOptions;
 use crate::engine::onnxruntime::{Decl, Dim, OrtModel};
@@ -269,8 +269,8 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
         let _ = std::fs::remove_dir_all(&kept);
         Failure::usage(format!("cannot create `{}`: {e}", a.out.display()))
     })?;
-    println!("wrote the bundle `{}`", a.out.display());
-    print!("{summary}");
+    outln!("wrote the bundle `{}`", a.out.display());
+    out!("{summary}");
     Ok(())
 }
 
@@ -324,8 +324,8 @@ pub fn bundle_summary(b: &Bundle) -> String {
 pub(crate) fn bundle_check(dir: &Path, engine: EngineArgs) -> Result<(), Failure> {
     let b = Bundle::load_with(dir, engine.session())
         .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", dir.display())))?;
-    println!("bundle `{}`: ok", dir.display());
-    print!("{}", bundle_summary(&b));
+    outln!("bundle `{}`: ok", dir.display());
+    out!("{}", bundle_summary(&b));
     Ok(())
 }
 
@@ -433,7 +433,7 @@ pub(crate) fn model_run(a: ModelRunArgs) -> Result<(), Failure> {
     let bytes = crate::npy::write_npz(&outputs).map_err(|e| Failure::usage(e.0))?;
     super::write_atomic(&a.out, &bytes)?;
     for (n, t) in &outputs {
-        println!("{n} {:?}", t.shape);
+        outln!("{n} {:?}", t.shape);
     }
     Ok(())
 }
@@ -504,9 +504,15 @@ pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
         )));
     }
     let mut rows = Vec::new();
-    println!(
+    outln!(
         "{:<40} {:>5} {:>11} {:>11} {:>13} {:>8} {:>8}",
-        "model", "batch", "ORT ms", "hint2 ms", "hint2+VJP ms", "fwd/ORT", "VJP/ORT"
+        "model",
+        "batch",
+        "ORT ms",
+        "hint2 ms",
+        "hint2+VJP ms",
+        "fwd/ORT",
+        "VJP/ORT"
     );
     for file in &a.files {
         let ort = OrtModel::load(file, a.ort.session())
@@ -585,7 +591,7 @@ pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
             let cell = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.4}"));
             let ratio =
                 |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{:.2}x", v / ort_ms));
-            println!(
+            outln!(
                 "{:<40} {batch:>5} {ort_ms:>11.4} {:>11} {:>13} {:>8} {:>8}",
                 file.display().to_string(),
                 cell(fwd),
@@ -594,7 +600,7 @@ pub(crate) fn bench_onnx(a: BenchOnnxArgs) -> Result<(), Failure> {
                 ratio(vjp)
             );
             if !note.is_empty() && batch == a.batch[0] {
-                println!("  (gradient engine: {note})");
+                outln!("  (gradient engine: {note})");
             }
             rows.push(serde_json::json!({
                 "file": file.display().to_string(), "batch": batch, "ort_ms": ort_ms,

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::Failure;
+use super::{Failure, outln};
 use crate::artifact::Artifact;
 use crate::bundle::Bundle;
 use crate::engine::Forward;
@@ -589,9 +589,9 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
                 Outcome::Undecided => "undecided",
             };
             if row.events.is_empty() {
-                println!("episode seed {:>6}  {o:<9}  {} steps", row.seed, row.steps);
+                outln!("episode seed {:>6}  {o:<9}  {} steps", row.seed, row.steps);
             } else {
-                println!(
+                outln!(
                     "episode seed {:>6}  {o:<9}  {} steps  labels: {}",
                     row.seed,
                     row.steps,
@@ -600,9 +600,16 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
             }
         }
     }
-    println!(
+    outln!(
         "{}: {}/{} satisfied, rate {:.3} (95% CI {:.3}–{:.3}); {} violated, {} undecided",
-        r.guide, r.satisfied, r.episodes, r.rate, r.ci95[0], r.ci95[1], r.violated, r.undecided
+        r.guide,
+        r.satisfied,
+        r.episodes,
+        r.rate,
+        r.ci95[0],
+        r.ci95[1],
+        r.violated,
+        r.undecided
     );
     if let Some(path) = &a.out {
         let mut text =
@@ -825,19 +832,19 @@ pub(crate) fn bench_guide(
                   "hi": b.dir.join(&m.models.hi.file).display().to_string(),
                   "lo": b.dir.join(&m.models.lo.file).display().to_string()},
     });
-    println!(
+    outln!(
         "one guided decision (K = {k}, {} {} steps), over {decisions} decisions:",
         opts.method.name(),
         opts.denoise_steps
     );
-    println!("                    median      mean");
-    println!("  policy sampling   {samp:8.3}  {samp_mean:8.3} ms");
-    println!(
+    outln!("                    median      mean");
+    outln!("  policy sampling   {samp:8.3}  {samp_mean:8.3} ms");
+    outln!(
         "  high-level score  {score:8.3}  {score_mean:8.3} ms  ({:.2}% of sampling, median)",
         100.0 * score / samp.max(1e-12)
     );
-    println!("  low-level steps   {low:8.3}  {low_mean:8.3} ms");
-    println!(
+    outln!("  low-level steps   {low:8.3}  {low_mean:8.3} ms");
+    outln!(
         "forward passes (median of 300): policy B={k} {:.3} ms, hi B={k} {:.3} ms, lo B=1 {:.4} ms, lo B={k} {:.4} ms",
         forward["policy_b32_ms"].as_f64().unwrap_or(0.0),
         forward["hi_b32_ms"].as_f64().unwrap_or(0.0),

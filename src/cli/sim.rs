@@ -91,8 +91,8 @@ pub(crate) fn collect(a: CollectArgs) -> Result<(), Failure> {
             }
         })
         .map_err(Failure::usage)?;
-        print!("{}", report.tally.table());
-        println!(
+        super::out!("{}", report.tally.table());
+        super::outln!(
             "wrote {} episodes ({} control steps) to {} in {:.1} s",
             a.episodes,
             report.steps,
@@ -117,7 +117,7 @@ pub(crate) fn bench_env(env: &str, steps: usize, seed: u64) -> Result<(), Failur
     {
         let scene = load_scene()?;
         let r = crate::sim::calvin::dataset::bench(&scene, steps, seed).map_err(Failure::usage)?;
-        println!(
+        super::outln!(
             "env {env}: {} control steps ({} behaviours, expert running) in {:.2} s: {:.0} control steps/s ({:.0} physics steps/s)",
             r.steps,
             r.behaviours,
