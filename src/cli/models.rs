@@ -9,7 +9,9 @@ use serde::Deserialize;
 
 use super::runtime::{EngineArgs, median_ms, random_feeds};
 use super::{Failure, out, outln};
-use crate::bundle::{self, Bundle, DataFile, Manifest, ModelFile, Normalization, SchedulerSpec};
+use crate::bundle::{
+    self, Bundle, DataFile, Manifest, ModelFile, Normalization, Role, SchedulerSpec,
+};
 use crate::engine::SessionOptions;
 use crate::engine::onnxruntime::{Decl, Dim, OrtModel};
 use crate::nn::{Graph, Tensor};
@@ -204,7 +206,12 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::usage(format!("cannot write in `{}`: {e}", tmp.path().display())))
     };
     let mut taken: Vec<String> = Vec::new();
-    for (which, src) in [("policy", &a.policy), ("hi", &a.hi), ("lo", &a.lo)] {
+    for (role, src) in [
+        (Role::Policy, &a.policy),
+        (Role::Hi, &a.hi),
+        (Role::Lo, &a.lo),
+    ] {
+        let which = role.name();
         let file = format!("{which}.onnx");
         let bytes = std::fs::read(src)
             .map_err(|e| Failure::usage(format!("cannot read `{}`: {e}", src.display())))?;
@@ -246,7 +253,7 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             taken.push(r);
         }
         put(&file, &bytes)?;
-        let (ins, outs) = manifest.contract(which);
+        let (ins, outs) = manifest.contract(role);
         let mf = ModelFile {
             file,
             sha256: bundle::sha256_hex(&bytes),
@@ -254,7 +261,7 @@ pub(crate) fn bundle_new(a: NewArgs) -> Result<(), Failure> {
             inputs: bundle::tensor_specs(&ins),
             outputs: bundle::tensor_specs(&outs),
         };
-        manifest.models.set(which, mf);
+        manifest.models.set(role, mf);
     }
     let mut text =
         serde_json::to_string_pretty(&manifest).map_err(|e| Failure::usage(e.to_string()))?;
@@ -293,14 +300,15 @@ pub fn bundle_summary(b: &Bundle) -> String {
         m.scheduler.inference.name(),
         m.scheduler.inference_steps
     );
-    for (which, mf, model) in [
-        ("policy", &m.models.policy, &b.policy),
-        ("hi", &m.models.hi, &b.hi),
-        ("lo", &m.models.lo, &b.lo),
+    for (role, model) in [
+        (Role::Policy, &b.policy),
+        (Role::Hi, &b.hi),
+        (Role::Lo, &b.lo),
     ] {
+        let (which, mf) = (role.name(), m.models.get(role));
         let data: Vec<&str> = mf.data.iter().map(|d| d.file.as_str()).collect();
-        let grad = match (which, &model.grad) {
-            ("policy", _) => "ONNX Runtime (forward only)".to_string(),
+        let grad = match (role, &model.grad) {
+            (Role::Policy, _) => "ONNX Runtime (forward only)".to_string(),
             (_, Ok(_)) => {
                 "ONNX Runtime; gradients: hint2's engine (matches ONNX Runtime)".to_string()
             }

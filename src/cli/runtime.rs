@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Failure, outln};
 use crate::artifact::Artifact;
-use crate::bundle::Bundle;
+use crate::bundle::{Bundle, Role};
 use crate::engine::Forward;
 use crate::engine::{Provider, SessionOptions};
 use crate::rng::Rng;
@@ -731,11 +731,11 @@ pub(crate) fn random_feeds(
 fn time_forward(
     m: &crate::engine::Model,
     man: &crate::bundle::Manifest,
-    which: &str,
+    role: Role,
     batch: usize,
     reps: usize,
 ) -> f64 {
-    let (ins, _) = man.contract(which);
+    let (ins, _) = man.contract(role);
     let decls: Vec<(String, Vec<Option<usize>>)> = ins
         .iter()
         .map(|(n, s)| (n.to_string(), s.clone()))
@@ -812,10 +812,10 @@ pub(crate) fn bench_guide(
     let m = &b.manifest;
     let k = opts.candidates;
     let forward = serde_json::json!({
-        "policy_b32_ms": time_forward(&b.policy, m, "policy", k, 300),
-        "hi_b32_ms": time_forward(&b.hi, m, "hi", k, 300),
-        "lo_b1_ms": time_forward(&b.lo, m, "lo", 1, 300),
-        "lo_b32_ms": time_forward(&b.lo, m, "lo", k, 300),
+        "policy_b32_ms": time_forward(&b.policy, m, Role::Policy, k, 300),
+        "hi_b32_ms": time_forward(&b.hi, m, Role::Hi, k, 300),
+        "lo_b1_ms": time_forward(&b.lo, m, Role::Lo, 1, 300),
+        "lo_b32_ms": time_forward(&b.lo, m, Role::Lo, k, 300),
     });
     let doc = serde_json::json!({
         "artifact": artifact.display().to_string(),

@@ -189,7 +189,17 @@ fn bad_bundles_are_refused_naming_the_problem() {
             )
             .unwrap();
         }
-        let e = Bundle::load(&d).expect_err(what).to_string();
+        let err = Bundle::load(&d).expect_err(what);
+        use hint2::bundle::BundleErrorKind as K;
+        let kind = match what {
+            "missing model file" | "missing manifest" => K::Io,
+            "changed model file" => K::Hash,
+            "not ONNX" => K::Model,
+            "wrong declared shape" | "wrong input name" | "model of another shape" => K::Contract,
+            _ => K::Manifest,
+        };
+        assert_eq!(err.kind, kind, "{what}: {err}");
+        let e = err.to_string();
         assert!(e.contains(expect), "{what}: {e}");
     }
     // Truncated manifest JSON.
@@ -219,7 +229,9 @@ fn bad_bundles_are_refused_naming_the_problem() {
         "{e}"
     );
     calvin.source.env_id = None;
-    let e = b.check_artifact(&calvin).unwrap_err().to_string();
+    let err = b.check_artifact(&calvin).unwrap_err();
+    assert_eq!(err.kind, hint2::bundle::BundleErrorKind::Mismatch);
+    let e = err.to_string();
     assert!(e.contains("labels differ"), "{e}");
     // Through the CLI: exit 2 and the message.
     let art = d.join("calvin.json");

@@ -57,7 +57,82 @@ pub struct Built {
     pub warnings: Vec<Diagnostic>,
 }
 
-/// Builds the artifact of a resolved spec whose translation produced `dba`.
+/// The letters of the restricted automaton: Σ_M × 2^AP_lo, numbered
+/// `h · 2^m + lo`.
+struct Alphabet {
+    /// AP_hi: every env label (model order), or the formula's labels.
+    labels: Vec<String>,
+    /// Σ_M, as label sets over `labels`.
+    sigma: Vec<u64>,
+    /// AP_lo, the formula's low-level atoms with their margin programs.
+    atoms: Vec<LowAtom>,
+}
+
+impl Alphabet {
+    fn m(&self) -> usize {
+        self.atoms.len()
+    }
+    fn lo_count(&self) -> usize {
+        1 << self.m()
+    }
+    fn hi_count(&self) -> usize {
+        self.sigma.len()
+    }
+    fn letters(&self) -> usize {
+        self.hi_count() * self.lo_count()
+    }
+    /// The names of the labels of Σ_M's `h`-th set.
+    fn set_names(&self, h: usize) -> Vec<String> {
+        (0..self.labels.len())
+            .filter(|&i| self.sigma[h] >> i & 1 == 1)
+            .map(|i| self.labels[i].clone())
+            .collect()
+    }
+    /// The names of the atoms true in valuation `lo`.
+    fn atom_names(&self, lo: usize) -> Vec<String> {
+        (0..self.m())
+            .filter(|&j| lo >> j & 1 == 1)
+            .map(|j| self.atoms[j].name.clone())
+            .collect()
+    }
+}
+
+/// The automaton over the alphabet, reduced again, with what it is made from.
+struct Restricted {
+    dba: Dba,
+    /// The original DBA's letter of each restricted letter.
+    letter_map: Vec<u64>,
+    live: Vec<bool>,
+    lo_count: usize,
+}
+
+impl Restricted {
+    fn succ(&self, q: usize, h: usize, lo: usize) -> u32 {
+        let letters = self.dba.num_letters();
+        self.dba.next[q * letters + h * self.lo_count + lo]
+    }
+}
+
+/// A(q, σ_h): the atom valuations that keep the run live, as cubes (shared)
+/// and as letter sets.
+struct Constraints {
+    cubes: Vec<Vec<[u64; 2]>>,
+    allowed: Vec<Vec<u32>>,
+    sets: Vec<Vec<LetterSet>>,
+}
+
+/// The high-level automaton δ_hi, its potentials, and the atoms that change
+/// progress among allowed valuations.
+struct HighLevel {
+    accepting: Vec<u32>,
+    delta_hi: Vec<Vec<u32>>,
+    potentials: Vec<f64>,
+    liveness_atoms: Vec<String>,
+}
+
+/// Builds the artifact of a resolved spec whose translation produced `dba`:
+/// the alphabet, the restriction, A(q, σ_h), δ_hi, the stutter verdicts, the
+/// warnings, then the artifact.
 #[allow(clippy::too_many_arguments)]
 pub fn build(
     r: &mut Resolved,
@@ -68,6 +143,50 @@ pub fn build(
     source: &str,
     opts: GuidanceOptions,
 ) -> Result<Built, Box<Diagnostic>> {
+    let alphabet = alphabet(r, env)?;
+    let restricted = restrict(r, dba, &alphabet);
+    let constraints = constraints(&restricted, &alphabet);
+    let high = high_level(&restricted, &alphabet, &constraints, opts.gamma);
+    let stutter = stutter_verdicts(r, t, dba, &restricted, &alphabet, &high);
+    let warnings = warnings(r, &stutter, &high.liveness_atoms, opts.strict)?;
+    let (safety, liveness) = split(r);
+    let analysis = Analysis {
+        formula: crate::ltl::print::readable(&r.arena, r.formula),
+        syntactic_class: r.arena.class(r.formula).letter().to_string(),
+        semantic_class: t.semantic_class.letter().to_string(),
+        safety,
+        liveness,
+        warnings: warnings.iter().map(|d| d.message.clone()).collect(),
+    };
+    let source = Source {
+        spec: source.to_string(),
+        spec_sha256: sha256_hex(source.as_bytes()),
+        env_sha256: env_text.map(|t| sha256_hex(t.as_bytes())),
+        env_id: env.and_then(|e| e.id.clone()),
+        state_dim: env.and_then(|e| e.state_dim.map(|d| d as u32)),
+        compiler: format!("hint2c {}", env!("CARGO_PKG_VERSION")),
+    };
+    let artifact = assemble(
+        alphabet,
+        &restricted,
+        constraints,
+        high,
+        stutter,
+        source,
+        analysis,
+        r,
+        opts.gamma,
+    );
+    Ok(Built {
+        artifact,
+        restricted: restricted.dba,
+        warnings,
+    })
+}
+
+/// The alphabet: AP_hi and Σ_M (from the env, or every set of the formula's
+/// labels), AP_lo (the formula's predicates); refused when too large.
+fn alphabet(r: &Resolved, env: Option<&Env>) -> Result<Alphabet, Box<Diagnostic>> {
     let fail = |msg: String, hint: &str| {
         Box::new(
             Diagnostic::error(msg)
@@ -76,7 +195,6 @@ pub fn build(
                 .with_hint(hint.to_string()),
         )
     };
-    // AP_hi: every env label (model order), or the formula's labels.
     let labels: Vec<String> = match env {
         Some(e) => e.labels.clone(),
         None => r.labels().map(|a| a.name.clone()).collect(),
@@ -102,44 +220,56 @@ pub fn build(
             (0..1u64 << labels.len()).collect()
         }
     };
-    let atoms: Vec<(String, String, Program, bool)> = r
+    let atoms: Vec<LowAtom> = r
         .atoms
         .iter()
         .filter_map(|a| match &a.kind {
-            AtomKind::Predicate { predicate, text } => Some((
-                a.name.clone(),
-                text.clone(),
-                Program::margin(predicate),
-                matches!(
+            AtomKind::Predicate { predicate, text } => Some(LowAtom {
+                name: a.name.clone(),
+                text: text.clone(),
+                margin: Program::margin(predicate),
+                strict: matches!(
                     predicate.cmp,
                     hint2_contract::stl::Cmp::Lt | hint2_contract::stl::Cmp::Gt
                 ),
-            )),
+            }),
             AtomKind::Label { .. } => None,
         })
         .collect();
-    let m = atoms.len();
-    if m > artifact::MAX_ATOMS {
+    if atoms.len() > artifact::MAX_ATOMS {
         return Err(fail(
-            format!("{m} low-level atoms; at most {}", artifact::MAX_ATOMS),
+            format!(
+                "{} low-level atoms; at most {}",
+                atoms.len(),
+                artifact::MAX_ATOMS
+            ),
             "combine predicates, e.g. with min/max, into fewer atoms",
         ));
     }
-    let lo_count = 1usize << m;
-    let hi_count = sigma.len();
-    let letters = hi_count * lo_count;
+    Ok(Alphabet {
+        labels,
+        sigma,
+        atoms,
+    })
+}
+
+/// The DBA over the alphabet (each letter read as the DBA letter of its
+/// labels and atoms), reduced again.
+fn restrict(r: &Resolved, dba: &Dba, a: &Alphabet) -> Restricted {
+    let lo_count = a.lo_count();
     // The DBA's letter for full letter (h, lo): its propositions are r.atoms.
     let proj = |h: usize, lo: usize| -> u64 {
         let mut mask = 0u64;
         let mut pred = 0;
-        for (bit, a) in r.atoms.iter().enumerate() {
-            match a.kind {
+        for (bit, atom) in r.atoms.iter().enumerate() {
+            match atom.kind {
                 AtomKind::Label { .. } => {
-                    let li = labels
+                    let li = a
+                        .labels
                         .iter()
-                        .position(|l| *l == a.name)
+                        .position(|l| *l == atom.name)
                         .unwrap_or(usize::MAX);
-                    if li < 64 && sigma[h] >> li & 1 == 1 {
+                    if li < 64 && a.sigma[h] >> li & 1 == 1 {
                         mask |= 1 << bit;
                     }
                 }
@@ -153,168 +283,199 @@ pub fn build(
         }
         mask
     };
-    let letter_map: Vec<u64> = (0..letters)
+    let letter_map: Vec<u64> = (0..a.letters())
         .map(|x| proj(x / lo_count, x % lo_count))
         .collect();
-    let mut next = Vec::with_capacity(dba.num_states() * letters);
+    let mut next = Vec::with_capacity(dba.num_states() * a.letters());
     for q in 0..dba.num_states() as u32 {
         for &lm in &letter_map {
             next.push(dba.step(q, lm).unwrap_or(q));
         }
     }
-    let names: Vec<String> = labels
-        .iter()
-        .cloned()
-        .chain(atoms.iter().map(|a| a.0.clone()))
-        .collect();
     let raw = Dba {
-        aps: names,
-        letters: (0..letters as u64).collect(),
+        aps: a
+            .labels
+            .iter()
+            .cloned()
+            .chain(a.atoms.iter().map(|x| x.name.clone()))
+            .collect(),
+        letters: (0..a.letters() as u64).collect(),
         init: dba.init,
         next,
         accepting: dba.accepting.clone(),
     };
-    let restricted = dba::merge::reduce(&raw);
-    let n = restricted.num_states();
-    let live = restricted.live();
-    let succ = |q: usize, h: usize, lo: usize| restricted.next[q * letters + h * lo_count + lo];
+    let dba = dba::merge::reduce(&raw);
+    let live = dba.live();
+    Restricted {
+        dba,
+        letter_map,
+        live,
+        lo_count,
+    }
+}
 
-    // A(q, σ_h): the valuations keeping the run live, as cubes over the atoms.
-    let mut constraints: Vec<Vec<[u64; 2]>> = Vec::new();
-    let mut allowed: Vec<Vec<u32>> = vec![vec![0; hi_count]; n];
-    let mut allowed_sets: Vec<Vec<LetterSet>> = vec![Vec::with_capacity(hi_count); n];
+/// A(q, σ_h) for every state and label set: the valuations whose successor is
+/// live, covered by cubes over the atoms (equal covers shared).
+fn constraints(rd: &Restricted, a: &Alphabet) -> Constraints {
+    let n = rd.dba.num_states();
+    let mut cubes: Vec<Vec<[u64; 2]>> = Vec::new();
+    let mut allowed: Vec<Vec<u32>> = vec![vec![0; a.hi_count()]; n];
+    let mut sets: Vec<Vec<LetterSet>> = vec![Vec::with_capacity(a.hi_count()); n];
     for q in 0..n {
-        for h in 0..hi_count {
-            let set = LetterSet::from_fn(lo_count, |lo| live[succ(q, h, lo as usize) as usize]);
-            let cubes: Vec<[u64; 2]> = labels::cover(&set, m)
+        for h in 0..a.hi_count() {
+            let set = LetterSet::from_fn(a.lo_count(), |lo| {
+                rd.live[rd.succ(q, h, lo as usize) as usize]
+            });
+            let cover: Vec<[u64; 2]> = labels::cover(&set, a.m())
                 .into_iter()
                 .map(|c| [c.care, c.value])
                 .collect();
-            let k = match constraints.iter().position(|c| *c == cubes) {
+            let k = match cubes.iter().position(|c| *c == cover) {
                 Some(k) => k,
                 None => {
-                    constraints.push(cubes);
-                    constraints.len() - 1
+                    cubes.push(cover);
+                    cubes.len() - 1
                 }
             };
             allowed[q][h] = k as u32;
-            allowed_sets[q].push(set);
+            sets[q].push(set);
         }
     }
-    // Distances to accepting states over live-preserving edges, then δ_hi by the
-    // best allowed successor.
+    Constraints {
+        cubes,
+        allowed,
+        sets,
+    }
+}
+
+/// δ_hi: from each state and label set, the allowed successor nearest to
+/// acceptance (distances over live-preserving edges); its potentials; and
+/// the atoms whose value changes progress among allowed valuations.
+fn high_level(rd: &Restricted, a: &Alphabet, c: &Constraints, gamma: f64) -> HighLevel {
+    let n = rd.dba.num_states();
     let accepting: Vec<u32> = (0..n as u32)
-        .filter(|&q| restricted.accepting[q as usize])
+        .filter(|&q| rd.dba.accepting[q as usize])
         .collect();
     let mut allowed_edges: Vec<Vec<u32>> = vec![Vec::new(); n];
     for q in 0..n {
-        for h in 0..hi_count {
-            for lo in allowed_sets[q][h].iter() {
-                allowed_edges[q].push(succ(q, h, lo as usize));
+        for h in 0..a.hi_count() {
+            for lo in c.sets[q][h].iter() {
+                allowed_edges[q].push(rd.succ(q, h, lo as usize));
             }
         }
     }
-    let v_allowed = artifact::potentials(&allowed_edges, &accepting, n, opts.gamma);
-    let mut delta_hi: Vec<Vec<u32>> = vec![vec![0; hi_count]; n];
+    let v_allowed = artifact::potentials(&allowed_edges, &accepting, n, gamma);
+    let value = |q: usize, h: usize, lo: usize| v_allowed[rd.succ(q, h, lo) as usize];
+    let mut delta_hi: Vec<Vec<u32>> = vec![vec![0; a.hi_count()]; n];
     let mut liveness_atoms: Vec<String> = Vec::new();
     for q in 0..n {
-        for h in 0..hi_count {
-            let set = &allowed_sets[q][h];
+        for h in 0..a.hi_count() {
+            let set = &c.sets[q][h];
             let candidates: Vec<usize> = if set.is_empty() {
-                (0..lo_count).collect()
+                (0..a.lo_count()).collect()
             } else {
                 set.iter().map(|x| x as usize).collect()
             };
             let best = candidates
                 .iter()
                 .copied()
-                .max_by(|&a, &b| {
-                    v_allowed[succ(q, h, a) as usize]
-                        .total_cmp(&v_allowed[succ(q, h, b) as usize])
-                        .then(b.cmp(&a))
-                })
+                .max_by(|&x, &y| value(q, h, x).total_cmp(&value(q, h, y)).then(y.cmp(&x)))
                 .unwrap_or(0);
-            delta_hi[q][h] = succ(q, h, best);
-            // Does an atom change progress among allowed valuations?
-            if !set.is_empty() {
-                for j in 0..m {
-                    let changes = set.iter().any(|lo| {
-                        let other = lo ^ (1 << j);
-                        set.contains(other)
-                            && v_allowed[succ(q, h, lo as usize) as usize]
-                                != v_allowed[succ(q, h, other as usize) as usize]
-                    });
-                    if changes && !liveness_atoms.contains(&atoms[j].0) {
-                        liveness_atoms.push(atoms[j].0.clone());
-                    }
+            delta_hi[q][h] = rd.succ(q, h, best);
+            if set.is_empty() {
+                continue;
+            }
+            for j in 0..a.m() {
+                let changes = set.iter().any(|lo| {
+                    let other = lo ^ (1 << j);
+                    set.contains(other) && value(q, h, lo as usize) != value(q, h, other as usize)
+                });
+                let name = &a.atoms[j].name;
+                if changes && !liveness_atoms.contains(name) {
+                    liveness_atoms.push(name.clone());
                 }
             }
         }
     }
-    let potentials = artifact::potentials(&delta_hi, &accepting, n, opts.gamma);
+    let potentials = artifact::potentials(&delta_hi, &accepting, n, gamma);
+    HighLevel {
+        accepting,
+        delta_hi,
+        potentials,
+        liveness_atoms,
+    }
+}
 
-    // Stutter invariance.
+/// Stutter invariance: classic (of the language), relative to the env
+/// (Definition 1, with a counterexample explained), and of δ_hi.
+fn stutter_verdicts(
+    r: &mut Resolved,
+    t: &Translation,
+    dba: &Dba,
+    rd: &Restricted,
+    a: &Alphabet,
+    high: &HighLevel,
+) -> Stutter {
     let classic = stutter::classic(dba).is_ok();
-    let env_check = stutter::env_relative(&restricted);
-    let reach = restricted.reachable();
-    let hi_ok = (0..n).all(|q| {
-        !reach[q] || (0..hi_count).all(|h| delta_hi[delta_hi[q][h] as usize][h] == delta_hi[q][h])
-    });
-    let set_names = |h: usize| -> Vec<String> {
-        (0..labels.len())
-            .filter(|&i| sigma[h] >> i & 1 == 1)
-            .map(|i| labels[i].clone())
-            .collect()
-    };
-    let mut warnings = Vec::new();
-    let counterexample = match env_check {
-        Ok(()) => None,
-        Err(v) => {
-            let (h, lo) = (v.letter / lo_count, v.letter % lo_count);
-            let describe = |x: usize| -> String {
-                let (h, lo) = (x / lo_count, x % lo_count);
-                let mut parts = set_names(h);
-                parts.extend(
-                    (0..m)
-                        .filter(|&j| lo >> j & 1 == 1)
-                        .map(|j| atoms[j].0.clone()),
-                );
-                format!("{{{}}}", parts.join(", "))
-            };
-            let residual = residual_of(r, &restricted, v.state, &letter_map, &describe);
-            let known = t.semantic_class == Class::Recurrence
-                && restricted.accepting[v.once as usize]
-                && v.twice != v.once;
-            let explanation = if known {
-                format!(
-                    "state {} is entered on this label set and is accepting; holding the label set must leave it \
-                     (to state {}), or a stuttering tail would be accepted. With state-based acceptance a recurring \
-                     cycle cannot satisfy Definition 1 at its accepting state, so Proposition 1 is approximate there",
-                    v.once, v.twice
-                )
-            } else {
-                format!(
-                    "from state {}, this label set read once leads to state {} but read twice to state {}: how long \
-                     it is held matters, so Proposition 1's distribution of automaton states is approximate from \
-                     this state",
-                    v.state, v.once, v.twice
-                )
-            };
-            Some(StutterCounterexample {
-                state: v.state,
-                labels: set_names(h),
-                atoms: (0..m)
-                    .filter(|&j| lo >> j & 1 == 1)
-                    .map(|j| atoms[j].0.clone())
-                    .collect(),
-                once: v.once,
-                twice: v.twice,
-                residual,
-                explanation,
-            })
+    let reach = rd.dba.reachable();
+    let dh = &high.delta_hi;
+    let hi_ok = (0..rd.dba.num_states())
+        .all(|q| !reach[q] || (0..a.hi_count()).all(|h| dh[dh[q][h] as usize][h] == dh[q][h]));
+    let counterexample = stutter::env_relative(&rd.dba).err().map(|v| {
+        let lo_count = a.lo_count();
+        let (h, lo) = (v.letter / lo_count, v.letter % lo_count);
+        let describe = |x: usize| -> String {
+            let mut parts = a.set_names(x / lo_count);
+            parts.extend(a.atom_names(x % lo_count));
+            format!("{{{}}}", parts.join(", "))
+        };
+        let residual = residual_of(r, &rd.dba, v.state, &rd.letter_map, &describe);
+        let known = t.semantic_class == Class::Recurrence
+            && rd.dba.accepting[v.once as usize]
+            && v.twice != v.once;
+        let explanation = if known {
+            format!(
+                "state {} is entered on this label set and is accepting; holding the label set must leave it \
+                 (to state {}), or a stuttering tail would be accepted. With state-based acceptance a recurring \
+                 cycle cannot satisfy Definition 1 at its accepting state, so Proposition 1 is approximate there",
+                v.once, v.twice
+            )
+        } else {
+            format!(
+                "from state {}, this label set read once leads to state {} but read twice to state {}: how long \
+                 it is held matters, so Proposition 1's distribution of automaton states is approximate from \
+                 this state",
+                v.state, v.once, v.twice
+            )
+        };
+        StutterCounterexample {
+            state: v.state,
+            labels: a.set_names(h),
+            atoms: a.atom_names(lo),
+            once: v.once,
+            twice: v.twice,
+            residual,
+            explanation,
         }
-    };
-    if let Some(c) = &counterexample {
+    });
+    Stutter {
+        invariant_env: counterexample.is_none(),
+        invariant_hi: hi_ok,
+        invariant_classic: classic,
+        counterexample,
+    }
+}
+
+/// The warnings: not stutter-invariant relative to the env (an error with
+/// `strict`), and liveness carried by low-level atoms.
+fn warnings(
+    r: &Resolved,
+    stutter: &Stutter,
+    liveness_atoms: &[String],
+    strict: bool,
+) -> Result<Vec<Diagnostic>, Box<Diagnostic>> {
+    let mut warnings = Vec::new();
+    if let Some(c) = &stutter.counterexample {
         let d = Diagnostic::warning(
             "the spec is not stutter-invariant relative to the env (Definition 1)",
         )
@@ -332,7 +493,7 @@ pub fn build(
             },
             c.explanation
         ));
-        if opts.strict {
+        if strict {
             return Err(Box::new(Diagnostic {
                 severity: crate::diagnostic::Severity::Error,
                 ..d
@@ -353,76 +514,61 @@ pub fn build(
             ),
         );
     }
+    Ok(warnings)
+}
 
-    let (safety, liveness) = split(r);
-    let analysis = Analysis {
-        formula: crate::ltl::print::readable(&r.arena, r.formula),
-        syntactic_class: r.arena.class(r.formula).letter().to_string(),
-        semantic_class: t.semantic_class.letter().to_string(),
-        safety,
-        liveness,
-        warnings: warnings.iter().map(|d| d.message.clone()).collect(),
-    };
-    let artifact = Artifact {
+/// The artifact from the stages' results.
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    a: Alphabet,
+    rd: &Restricted,
+    c: Constraints,
+    high: HighLevel,
+    stutter: Stutter,
+    source: Source,
+    analysis: Analysis,
+    r: &Resolved,
+    gamma: f64,
+) -> Artifact {
+    let n = rd.dba.num_states();
+    let letters = a.letters();
+    let sigma_m = a
+        .sigma
+        .iter()
+        .map(|&s| {
+            (0..a.labels.len() as u32)
+                .filter(|&i| s >> i & 1 == 1)
+                .collect()
+        })
+        .collect();
+    Artifact {
         format: artifact::FORMAT.to_string(),
         version: artifact::VERSION,
-        source: Source {
-            spec: source.to_string(),
-            spec_sha256: sha256_hex(source.as_bytes()),
-            env_sha256: env_text.map(|t| sha256_hex(t.as_bytes())),
-            env_id: env.and_then(|e| e.id.clone()),
-            state_dim: env.and_then(|e| e.state_dim.map(|d| d as u32)),
-            compiler: format!("hint2c {}", env!("CARGO_PKG_VERSION")),
-        },
-        labels: labels.clone(),
-        atoms: atoms
-            .into_iter()
-            .map(|(name, text, margin, strict)| LowAtom {
-                name,
-                text,
-                margin,
-                strict,
-            })
-            .collect(),
-        sigma_m: sigma
-            .iter()
-            .map(|&s| {
-                (0..labels.len() as u32)
-                    .filter(|&i| s >> i & 1 == 1)
-                    .collect()
-            })
-            .collect(),
+        source,
+        labels: a.labels,
+        atoms: a.atoms,
+        sigma_m,
         automaton: Automaton {
             states: n as u32,
-            initial: restricted.init,
-            accepting,
+            initial: rd.dba.init,
+            accepting: high.accepting,
             delta: (0..n)
-                .map(|q| restricted.next[q * letters..(q + 1) * letters].to_vec())
+                .map(|q| rd.dba.next[q * letters..(q + 1) * letters].to_vec())
                 .collect(),
-            delta_hi,
-            live,
+            delta_hi: high.delta_hi,
+            live: rd.live.clone(),
         },
-        gamma: opts.gamma,
-        potentials,
+        gamma,
+        potentials: high.potentials,
         low_level: LowLevel {
-            constraints,
-            allowed,
-            liveness_atoms,
+            constraints: c.cubes,
+            allowed: c.allowed,
+            liveness_atoms: high.liveness_atoms,
         },
-        stutter: Stutter {
-            invariant_env: counterexample.is_none(),
-            invariant_hi: hi_ok,
-            invariant_classic: classic,
-            counterexample,
-        },
+        stutter,
         analysis,
         stl: r.stl.clone(),
-    };
-    Ok(Built {
-        artifact,
-        restricted,
-        warnings,
-    })
+    }
 }
 
 /// What state `q` means: a shortest word reaching it, and what remains to be

@@ -110,13 +110,57 @@ pub struct ModelFile {
     pub outputs: Vec<TensorSpec>,
 }
 
+/// The three models of a bundle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// The unconditioned diffusion policy (ε-prediction).
+    Policy,
+    /// f_hi, the high-level label world model.
+    Hi,
+    /// f_lo, the low-level dynamics world model.
+    Lo,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Policy, Role::Hi, Role::Lo];
+
+    /// Its name in the manifest (`models.NAME`) and its file (`NAME.onnx`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Policy => "policy",
+            Role::Hi => "hi",
+            Role::Lo => "lo",
+        }
+    }
+
+    /// Does guidance take gradients through it (the world models)?
+    pub fn needs_gradients(self) -> bool {
+        !matches!(self, Role::Policy)
+    }
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl Models {
-    /// The entry of one role (`policy`, `hi`, anything else: `lo`).
-    pub fn set(&mut self, which: &str, mf: ModelFile) {
-        match which {
-            "policy" => self.policy = mf,
-            "hi" => self.hi = mf,
-            _ => self.lo = mf,
+    /// The entry of one role.
+    pub fn get(&self, role: Role) -> &ModelFile {
+        match role {
+            Role::Policy => &self.policy,
+            Role::Hi => &self.hi,
+            Role::Lo => &self.lo,
+        }
+    }
+
+    /// Sets the entry of one role.
+    pub fn set(&mut self, role: Role, mf: ModelFile) {
+        match role {
+            Role::Policy => self.policy = mf,
+            Role::Hi => self.hi = mf,
+            Role::Lo => self.lo = mf,
         }
     }
 }
@@ -165,26 +209,49 @@ pub struct Bundle {
     pub schedule: Schedule,
 }
 
-/// A problem with a bundle: where (file and field) and what.
-#[derive(Clone, Debug, PartialEq)]
+/// What kind of problem a bundle has (what a caller, or a test, can match).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BundleErrorKind {
+    /// A file cannot be read.
+    Io,
+    /// The manifest is not JSON, has another format or version, or a field
+    /// is missing or out of range.
+    Manifest,
+    /// A file's SHA-256 is not the manifest's.
+    Hash,
+    /// A model file is not a valid ONNX model, refers to bad external data,
+    /// does not load on ONNX Runtime, or fails its dry run.
+    Model,
+    /// A model's inputs or outputs (declared or actual) are not the contract's.
+    Contract,
+    /// The bundle and an artifact disagree (env, labels, Σ_M, state size).
+    Mismatch,
+}
+
+/// A problem with a bundle: its kind, where (file and field) and what.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{at}: {message}")]
 pub struct BundleError {
+    pub kind: BundleErrorKind,
     pub at: String,
     pub message: String,
 }
 
-impl std::fmt::Display for BundleError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.at, self.message)
-    }
-}
-
-impl std::error::Error for BundleError {}
-
-fn bad<T>(at: impl Into<String>, message: impl Into<String>) -> Result<T, BundleError> {
+fn fail<T>(
+    kind: BundleErrorKind,
+    at: impl Into<String>,
+    message: impl Into<String>,
+) -> Result<T, BundleError> {
     Err(BundleError {
+        kind,
         at: at.into(),
         message: message.into(),
     })
+}
+
+/// A manifest problem.
+fn bad<T>(at: impl Into<String>, message: impl Into<String>) -> Result<T, BundleError> {
+    fail(BundleErrorKind::Manifest, at, message)
 }
 
 pub use hint2_contract::fsutil::sha256_hex;
@@ -194,10 +261,10 @@ pub type Signature = Vec<(&'static str, Vec<Option<usize>>)>;
 
 impl Manifest {
     /// The contract's inputs and outputs of each model: (name, shape with None = batch).
-    pub fn contract(&self, which: &str) -> (Signature, Signature) {
+    pub fn contract(&self, role: Role) -> (Signature, Signature) {
         let (s, a, l) = (self.state_dim, self.action_dim, self.labels.len());
-        match which {
-            "policy" => (
+        match role {
+            Role::Policy => (
                 vec![
                     ("obs", vec![None, Some(self.obs_horizon), Some(s)]),
                     ("sample", vec![None, Some(self.pred_horizon), Some(a)]),
@@ -205,7 +272,7 @@ impl Manifest {
                 ],
                 vec![("noise", vec![None, Some(self.pred_horizon), Some(a)])],
             ),
-            "hi" => (
+            Role::Hi => (
                 vec![
                     ("state", vec![None, Some(s)]),
                     ("label", vec![None, Some(l)]),
@@ -213,7 +280,7 @@ impl Manifest {
                 ],
                 vec![("logits", vec![None, Some(self.hi_segments), Some(l)])],
             ),
-            _ => (
+            Role::Lo => (
                 vec![
                     ("state", vec![None, Some(s)]),
                     ("action", vec![None, Some(a)]),
@@ -434,8 +501,13 @@ impl Bundle {
     /// Loads and checks a bundle folder; `opts` for the ONNX Runtime sessions.
     pub fn load_with(dir: &Path, opts: SessionOptions) -> Result<Bundle, BundleError> {
         let mpath = dir.join("manifest.json");
-        let text = std::fs::read_to_string(&mpath)
-            .or_else(|e| bad(mpath.display().to_string(), format!("cannot read: {e}")))?;
+        let text = std::fs::read_to_string(&mpath).or_else(|e| {
+            fail(
+                BundleErrorKind::Io,
+                mpath.display().to_string(),
+                format!("cannot read: {e}"),
+            )
+        })?;
         let value: serde_json::Value = serde_json::from_str(&text).or_else(|e| {
             bad(
                 "manifest.json",
@@ -452,12 +524,10 @@ impl Bundle {
         let manifest: Manifest =
             serde_json::from_value(value).or_else(|e| bad("manifest.json", e.to_string()))?;
         manifest.validate()?;
-        let load = |which: &str, mf: &ModelFile, gradients: bool| {
-            load_model(dir, &manifest, which, mf, gradients, opts)
-        };
-        let policy = load("policy", &manifest.models.policy, false)?;
-        let hi = load("hi", &manifest.models.hi, true)?;
-        let lo = load("lo", &manifest.models.lo, true)?;
+        let load = |role: Role| load_model(dir, &manifest, role, opts);
+        let policy = load(Role::Policy)?;
+        let hi = load(Role::Hi)?;
+        let lo = load(Role::Lo)?;
         let schedule = Schedule::squaredcos_cap_v2(manifest.scheduler.train_steps);
         Ok(Bundle {
             dir: dir.to_path_buf(),
@@ -485,7 +555,8 @@ impl Bundle {
         let m = &self.manifest;
         if let Some(id) = &a.source.env_id {
             if *id != m.env_id {
-                return bad(
+                return fail(
+                    BundleErrorKind::Mismatch,
                     "artifact and bundle",
                     format!(
                         "the artifact is for env `{id}`, the bundle for `{}`",
@@ -495,7 +566,8 @@ impl Bundle {
             }
         }
         if a.labels != m.labels {
-            return bad(
+            return fail(
+                BundleErrorKind::Mismatch,
                 "artifact and bundle",
                 format!(
                     "labels differ: the artifact has [{}], the bundle [{}] (compile the spec against the bundle's env)",
@@ -509,14 +581,16 @@ impl Bundle {
         sa.sort();
         sb.sort();
         if sa != sb {
-            return bad(
+            return fail(
+                BundleErrorKind::Mismatch,
                 "artifact and bundle",
                 "Σ_M differs (the feasible label sets of the env)".to_string(),
             );
         }
         if let Some(d) = a.source.state_dim {
             if d as usize != m.state_dim {
-                return bad(
+                return fail(
+                    BundleErrorKind::Mismatch,
                     "artifact and bundle",
                     format!(
                         "the artifact's atoms read a state of {d} components, the bundle's is {}",
@@ -533,16 +607,17 @@ impl Bundle {
     pub fn write(
         dir: &Path,
         mut manifest: Manifest,
-        graphs: [(&str, &Graph); 3],
+        graphs: [(Role, &Graph); 3],
     ) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        for (which, g) in graphs {
+        for (role, g) in graphs {
+            let which = role.name();
             let bytes = g
                 .to_onnx(&format!("hint2 {which} model for {}", manifest.env_id))
                 .encode();
             let file = format!("{which}.onnx");
             write_atomic(&dir.join(&file), &bytes)?;
-            let (ins, outs) = manifest.contract(which);
+            let (ins, outs) = manifest.contract(role);
             let mf = ModelFile {
                 file,
                 sha256: sha256_hex(&bytes),
@@ -550,7 +625,7 @@ impl Bundle {
                 inputs: tensor_specs(&ins),
                 outputs: tensor_specs(&outs),
             };
-            manifest.models.set(which, mf);
+            manifest.models.set(role, mf);
         }
         let mut text = serde_json::to_string_pretty(&manifest).map_err(std::io::Error::other)?;
         text.push('\n');
@@ -630,8 +705,8 @@ pub fn seeded_inputs(named: &[(&str, Vec<usize>)], steps: usize, seed: u64) -> V
 }
 
 /// [`seeded_inputs`] of the contract's shapes at [`probe_batch`].
-pub fn probe_inputs(m: &Manifest, which: &str) -> Vec<Tensor> {
-    let (ins, _) = m.contract(which);
+pub fn probe_inputs(m: &Manifest, role: Role) -> Vec<Tensor> {
+    let (ins, _) = m.contract(role);
     let batch = probe_batch(m);
     let named: Vec<(&str, Vec<usize>)> = ins
         .iter()
@@ -643,16 +718,16 @@ pub fn probe_inputs(m: &Manifest, which: &str) -> Vec<Tensor> {
 /// Loads one model of a bundle: the file's hash (and its external data's),
 /// ONNX Runtime's session with the declared inputs and outputs checked against
 /// the contract (any symbolic dim accepted where the contract has a size), the
-/// gradient engine where `gradients`, and the dry run whose actual shapes
+/// gradient engine for the world models, and the dry run whose actual shapes
 /// must be the contract's.
 fn load_model(
     dir: &Path,
     manifest: &Manifest,
-    which: &str,
-    mf: &ModelFile,
-    gradients: bool,
+    role: Role,
     opts: SessionOptions,
 ) -> Result<Model, BundleError> {
+    let (which, mf) = (role.name(), manifest.models.get(role));
+    let gradients = role.needs_gradients();
     let at = format!("manifest.json: field `models.{which}`");
     if !plain_name(&mf.file) {
         return bad(
@@ -664,17 +739,29 @@ fn load_model(
         );
     }
     let path = dir.join(&mf.file);
-    let bytes = std::fs::read(&path)
-        .or_else(|e| bad(path.display().to_string(), format!("cannot read: {e}")))?;
+    let bytes = std::fs::read(&path).or_else(|e| {
+        fail(
+            BundleErrorKind::Io,
+            path.display().to_string(),
+            format!("cannot read: {e}"),
+        )
+    })?;
     check_hash(&mf.file, &bytes, &mf.sha256)?;
-    let model = crate::nn::onnx::Model::decode(&bytes)
-        .or_else(|e| bad(mf.file.clone(), format!("not a valid ONNX model: {}", e.0)))?;
+    let model = crate::nn::onnx::Model::decode(&bytes).or_else(|e| {
+        fail(
+            BundleErrorKind::Model,
+            mf.file.clone(),
+            format!("not a valid ONNX model: {}", e.0),
+        )
+    })?;
     // External data: every file the model refers to must be listed, in the
     // folder, and hashed, before ONNX Runtime opens any of it.
-    let refs = external_files(&model, dir).or_else(|e| bad(mf.file.clone(), e.0))?;
+    let refs = external_files(&model, dir)
+        .or_else(|e| fail(BundleErrorKind::Model, mf.file.clone(), e.0))?;
     for f in &refs {
         if !plain_name(f) {
-            return bad(
+            return fail(
+                BundleErrorKind::Model,
                 mf.file.clone(),
                 format!(
                     "its external data file `{f}` must be a plain file name in the bundle folder"
@@ -690,8 +777,8 @@ fn load_model(
                 ),
             );
         };
-        let data =
-            std::fs::read(dir.join(f)).or_else(|e| bad(f.clone(), format!("cannot read: {e}")))?;
+        let data = std::fs::read(dir.join(f))
+            .or_else(|e| fail(BundleErrorKind::Io, f.clone(), format!("cannot read: {e}")))?;
         check_hash(f, &data, &mf.data[k].sha256)?;
     }
     for (k, d) in mf.data.iter().enumerate() {
@@ -708,10 +795,11 @@ fn load_model(
             );
         }
     }
-    let (ins, outs) = manifest.contract(which);
+    let (ins, outs) = manifest.contract(role);
     check_declared(&at, "inputs", &mf.inputs, &ins)?;
     check_declared(&at, "outputs", &mf.outputs, &outs)?;
-    let mut m = Model::load(&path, opts, &ins, &outs).or_else(|e| bad(mf.file.clone(), e.0))?;
+    let mut m = Model::load(&path, opts, &ins, &outs)
+        .or_else(|e| fail(BundleErrorKind::Model, mf.file.clone(), e.0))?;
     check_session(&mf.file, &m, &ins, &outs)?;
     if gradients {
         // Same names as ONNX Runtime read (checked above), so the reorder holds.
@@ -731,13 +819,18 @@ fn load_model(
                 }
             });
     }
-    let probe = probe_inputs(manifest, which);
-    let out = m
-        .check_engines(&probe)
-        .or_else(|e| bad(mf.file.clone(), format!("a test run failed: {e}")))?;
+    let probe = probe_inputs(manifest, role);
+    let out = m.check_engines(&probe).or_else(|e| {
+        fail(
+            BundleErrorKind::Model,
+            mf.file.clone(),
+            format!("a test run failed: {e}"),
+        )
+    })?;
     for (name, t) in outs.iter().map(|(n, _)| n).zip(&out) {
         if t.data.iter().any(|x| !x.is_finite()) {
-            return bad(
+            return fail(
+                BundleErrorKind::Model,
                 mf.file.clone(),
                 format!("output `{name}` is not finite on the test batch"),
             );
@@ -749,7 +842,8 @@ fn load_model(
 fn check_hash(file: &str, bytes: &[u8], want: &str) -> Result<(), BundleError> {
     let digest = sha256_hex(bytes);
     if digest != want.to_ascii_lowercase() {
-        return bad(
+        return fail(
+            BundleErrorKind::Hash,
             file.to_string(),
             format!(
                 "SHA-256 {digest} does not match the manifest's {want} (the file changed, or the manifest is stale)"
@@ -767,7 +861,8 @@ fn check_declared(
     want: &[(&str, Vec<Option<usize>>)],
 ) -> Result<(), BundleError> {
     if declared.len() != want.len() {
-        return bad(
+        return fail(
+            BundleErrorKind::Contract,
             format!("{at}.{kind}"),
             format!(
                 "{} {kind} declared, the contract has {}",
@@ -779,7 +874,8 @@ fn check_declared(
     for (k, ((name, shape), d)) in want.iter().zip(declared).enumerate() {
         let ds = parse_shape(&d.shape);
         if d.name != *name || ds.as_deref() != Some(shape.as_slice()) {
-            return bad(
+            return fail(
+                BundleErrorKind::Contract,
                 format!("{at}.{kind}[{k}]"),
                 format!(
                     "declared `{}` {:?}; the contract needs `{name}` {}",
@@ -811,7 +907,8 @@ fn check_session(
         for (name, shape) in want {
             let Some(d) = have.iter().find(|d| d.name == *name) else {
                 let names: Vec<&str> = have.iter().map(|d| d.name.as_str()).collect();
-                return bad(
+                return fail(
+                    BundleErrorKind::Contract,
                     file.to_string(),
                     format!(
                         "the model has no {kind} `{name}` (its {kind}s: {})",
@@ -820,7 +917,8 @@ fn check_session(
                 );
             };
             if !d.float32 {
-                return bad(
+                return fail(
+                    BundleErrorKind::Contract,
                     file.to_string(),
                     format!(
                         "{kind} `{name}` is {}; the contract needs float32",
@@ -838,7 +936,8 @@ fn check_session(
                         (Dim::Symbolic(_), _) => true,
                     });
             if !fits {
-                return bad(
+                return fail(
+                    BundleErrorKind::Contract,
                     file.to_string(),
                     format!(
                         "{kind} `{name}` is declared {}; the contract needs {} (\"batch\": any symbolic dim)",
@@ -856,7 +955,8 @@ fn check_session(
                 .filter(|d| !want.iter().any(|(n, _)| *n == d.name))
                 .map(|d| d.name.as_str())
                 .collect();
-            return bad(
+            return fail(
+                BundleErrorKind::Contract,
                 file.to_string(),
                 format!(
                     "{kind}s the contract does not have: {} (the contract has {})",

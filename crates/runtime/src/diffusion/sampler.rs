@@ -11,8 +11,9 @@ use crate::nn::{NnError, Tensor};
 use hint2_contract::rng::Rng;
 
 /// A guidance hook: given the step index and x̂₀ [B, H, A], returns the
-/// change to apply to x̂₀ (same shape), or None.
-pub type Guide<'g> = dyn FnMut(usize, &Tensor) -> Option<Tensor> + 'g;
+/// change to apply to x̂₀ (same shape), or None; an error (a world model's
+/// forward pass failing) ends the sampling with that error.
+pub type Hook<'g> = dyn FnMut(usize, &Tensor) -> Result<Option<Tensor>, NnError> + 'g;
 
 pub struct Sampler<'a> {
     /// The policy: ONNX Runtime in the runtime, the training graph in tests.
@@ -32,7 +33,7 @@ impl Sampler<'_> {
         horizon: usize,
         act_dim: usize,
         rng: &mut Rng,
-        mut guide: Option<&mut Guide<'_>>,
+        mut hook: Option<&mut Hook<'_>>,
     ) -> Result<Tensor, NnError> {
         let b = obs.shape[0];
         let shape = vec![b, horizon, act_dim];
@@ -55,8 +56,8 @@ impl Sampler<'_> {
                     .map(|k| self.schedule.predict_x0(x.data[k], eps.data[k], t))
                     .collect(),
             );
-            if let Some(g) = guide.as_mut() {
-                if let Some(d) = g(i, &x0) {
+            if let Some(g) = hook.as_mut() {
+                if let Some(d) = g(i, &x0)? {
                     for (a, b) in x0.data.iter_mut().zip(&d.data) {
                         *a = (*a + b).clamp(-1.0, 1.0);
                     }

@@ -547,93 +547,15 @@ impl<'a> Controller<'a> {
     pub fn decide(&mut self, rng: &mut Rng) -> Result<Vec<Vec<f64>>, NnError> {
         // The manifest lives in the bundle (borrowed for 'a), not in `self`.
         let bundle: &'a Bundle = self.bundle;
-        let (m, opts) = (&bundle.manifest, self.opts.clone());
+        let m = &bundle.manifest;
         let (h, a) = (m.pred_horizon, m.action_dim);
-        let k = if opts.guide == Guide::None {
-            1
-        } else {
-            opts.candidates.max(1)
-        };
-        let sampler = Sampler {
-            policy: &bundle.policy,
-            schedule: &self.bundle.schedule,
-            method: opts.method,
-            steps: opts.denoise_steps,
-        };
-        let obs = self.obs_batch(k);
         let t0 = Instant::now();
-        let gradient = opts.guide == Guide::Hint2 && opts.mode == Mode::Gradient;
-        let safety = opts.guide == Guide::Hint2 && opts.denoise_safety && self.has_safety();
-        // Time inside the hook: high-level (∇ log J) and low-level (safety).
-        let (mut hook_hi, mut hook_lo) = (0.0f64, 0.0f64);
-        let chunks = if gradient || safety {
-            let mut err = None;
-            let mut hook = |_: usize, x0: &Tensor| -> Option<Tensor> {
-                let mut step = || -> Result<Tensor, NnError> {
-                    let t = Instant::now();
-                    let mut g = if gradient {
-                        let mut g = self.log_j_grad(x0)?;
-                        for v in &mut g.data {
-                            *v *= opts.guidance_scale as f32;
-                        }
-                        g
-                    } else {
-                        Tensor::zeros(&x0.shape)
-                    };
-                    let t_hi = Instant::now();
-                    hook_hi += (t_hi - t).as_secs_f64();
-                    if safety {
-                        let d = self.denoise_safety_step(x0)?;
-                        for (x, y) in g.data.iter_mut().zip(&d.data) {
-                            *x += y;
-                        }
-                    }
-                    hook_lo += t_hi.elapsed().as_secs_f64();
-                    Ok(g)
-                };
-                match step() {
-                    Ok(g) => Some(g),
-                    Err(e) => {
-                        err = Some(e);
-                        None
-                    }
-                }
-            };
-            let c = sampler.sample(&obs, h, a, rng, Some(&mut hook))?;
-            if let Some(e) = err {
-                return Err(e);
-            }
-            c
-        } else {
-            sampler.sample(&obs, h, a, rng, None)?
-        };
+        let (chunks, hook_hi, hook_lo) = self.sample_candidates(rng)?;
         let t1 = Instant::now();
-        let best = match opts.guide {
-            Guide::None => 0,
-            Guide::Hint2 => {
-                let probs = self.hi_probs(&chunks)?;
-                let scores: Vec<f64> = probs
-                    .iter()
-                    .map(|p| self.artifact.score(self.q, p))
-                    .collect();
-                argmax(&scores)
-            }
-            Guide::StlGpc => argmax(&self.stl_scores(&chunks)?),
-        };
+        let best = self.select(&chunks)?;
         let t2 = Instant::now();
-        let mut acts: Vec<f32> =
-            chunks.data[best * h * a..(best * h + m.exec_horizon) * a].to_vec();
-        if opts.guide == Guide::Hint2 && self.has_safety() {
-            for _ in 0..opts.safety_steps {
-                let (rho, g) = self.safety_grad(&acts)?;
-                let Some(step) = safety_step(rho, &g, &opts) else {
-                    break;
-                };
-                for (x, d) in acts.iter_mut().zip(&g) {
-                    *x = (f64::from(*x) + step * f64::from(*d)).clamp(-1.0, 1.0) as f32;
-                }
-            }
-        }
+        let acts = self
+            .refine_safety(chunks.data[best * h * a..(best * h + m.exec_horizon) * a].to_vec())?;
         let t3 = Instant::now();
         self.timings.decisions += 1;
         self.timings.sampling += ((t1 - t0).as_secs_f64() - hook_hi - hook_lo).max(0.0);
@@ -642,6 +564,93 @@ impl<'a> Controller<'a> {
         Ok((0..m.exec_horizon)
             .map(|j| Manifest::denormalize(&m.normalization.action, &acts[j * a..(j + 1) * a]))
             .collect())
+    }
+
+    /// The K candidate chunks (one without guidance), denoised with hint2's
+    /// hook on x̂₀ where it acts (∇ log J in gradient mode, the safety step
+    /// inside denoising); with the seconds spent in the hook's high- and
+    /// low-level parts.
+    fn sample_candidates(&self, rng: &mut Rng) -> Result<(Tensor, f64, f64), NnError> {
+        let bundle: &'a Bundle = self.bundle;
+        let (m, opts) = (&bundle.manifest, &self.opts);
+        let (h, a) = (m.pred_horizon, m.action_dim);
+        let k = if opts.guide == Guide::None {
+            1
+        } else {
+            opts.candidates.max(1)
+        };
+        let sampler = Sampler {
+            policy: &bundle.policy,
+            schedule: &bundle.schedule,
+            method: opts.method,
+            steps: opts.denoise_steps,
+        };
+        let obs = self.obs_batch(k);
+        let gradient = opts.guide == Guide::Hint2 && opts.mode == Mode::Gradient;
+        let safety = opts.guide == Guide::Hint2 && opts.denoise_safety && self.has_safety();
+        if !gradient && !safety {
+            return Ok((sampler.sample(&obs, h, a, rng, None)?, 0.0, 0.0));
+        }
+        let (mut hook_hi, mut hook_lo) = (0.0f64, 0.0f64);
+        let mut hook = |_: usize, x0: &Tensor| -> Result<Option<Tensor>, NnError> {
+            let t = Instant::now();
+            let mut g = if gradient {
+                let mut g = self.log_j_grad(x0)?;
+                for v in &mut g.data {
+                    *v *= opts.guidance_scale as f32;
+                }
+                g
+            } else {
+                Tensor::zeros(&x0.shape)
+            };
+            let t_hi = Instant::now();
+            hook_hi += (t_hi - t).as_secs_f64();
+            if safety {
+                let d = self.denoise_safety_step(x0)?;
+                for (x, y) in g.data.iter_mut().zip(&d.data) {
+                    *x += y;
+                }
+            }
+            hook_lo += t_hi.elapsed().as_secs_f64();
+            Ok(Some(g))
+        };
+        let chunks = sampler.sample(&obs, h, a, rng, Some(&mut hook))?;
+        Ok((chunks, hook_hi, hook_lo))
+    }
+
+    /// The candidate to execute: the best by J (hint2), by STL robustness
+    /// (stl-gpc), or the only one (none).
+    fn select(&self, chunks: &Tensor) -> Result<usize, NnError> {
+        Ok(match self.opts.guide {
+            Guide::None => 0,
+            Guide::Hint2 => {
+                let probs = self.hi_probs(chunks)?;
+                let scores: Vec<f64> = probs
+                    .iter()
+                    .map(|p| self.artifact.score(self.q, p))
+                    .collect();
+                argmax(&scores)
+            }
+            Guide::StlGpc => argmax(&self.stl_scores(chunks)?),
+        })
+    }
+
+    /// hint2's post-denoising safety steps on the executed actions.
+    fn refine_safety(&self, mut acts: Vec<f32>) -> Result<Vec<f32>, NnError> {
+        let opts = &self.opts;
+        if opts.guide != Guide::Hint2 || !self.has_safety() {
+            return Ok(acts);
+        }
+        for _ in 0..opts.safety_steps {
+            let (rho, g) = self.safety_grad(&acts)?;
+            let Some(step) = safety_step(rho, &g, opts) else {
+                break;
+            };
+            for (x, d) in acts.iter_mut().zip(&g) {
+                *x = (f64::from(*x) + step * f64::from(*d)).clamp(-1.0, 1.0) as f32;
+            }
+        }
+        Ok(acts)
     }
 }
 

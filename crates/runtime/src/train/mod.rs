@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::bundle::{Bundle, Manifest, Models, Normalization, Range, SchedulerSpec};
+use crate::bundle::{Bundle, Manifest, Models, Normalization, Range, Role, SchedulerSpec};
 use crate::diffusion::Schedule;
 use crate::nn::adam::AdamW;
 use crate::nn::{Graph, Tensor};
@@ -514,7 +514,11 @@ pub fn toy_squares(cfg: &Config, out: &Path, log: &mut dyn FnMut(&str)) -> Resul
     Bundle::write(
         out,
         manifest,
-        [("policy", &policy_ema), ("hi", &hi_ema), ("lo", &lo_ema)],
+        [
+            (Role::Policy, &policy_ema),
+            (Role::Hi, &hi_ema),
+            (Role::Lo, &lo_ema),
+        ],
     )
     .map_err(|e| format!("cannot write the bundle to `{}`: {e}", out.display()))?;
     Ok(summary)
