@@ -105,6 +105,13 @@ impl Failure {
     }
 }
 
+/// A runtime error ends a command with exit 2 and its message.
+impl From<crate::runtime::ControlError> for Failure {
+    fn from(e: crate::runtime::ControlError) -> Failure {
+        Failure::usage(e.to_string())
+    }
+}
+
 pub(crate) fn finish(r: Result<(), Failure>) -> i32 {
     use std::io::Write;
     match r {

@@ -256,7 +256,7 @@ pub(crate) fn run_episodes(
             world.id()
         )));
     }
-    Controller::check_engines(bundle, artifact, opts).map_err(Failure::usage)?;
+    Controller::check_engines(bundle, artifact, opts)?;
     let Batch {
         episodes,
         seed,
@@ -767,7 +767,7 @@ pub(crate) fn bench_guide(
     b.check_artifact(&art)
         .map_err(|e| Failure::usage(e.to_string()))?;
     let opts = ControlOptions::new(Guide::Hint2, &b);
-    Controller::check_engines(&b, &art, &opts).map_err(Failure::usage)?;
+    Controller::check_engines(&b, &art, &opts)?;
     let world = World::new(&b.manifest.env_id)
         .map_err(|e| Failure::usage(format!("bundle `{}`: {e}", bundle.display())))?;
     let labeler = world.state_labeler();
@@ -775,17 +775,15 @@ pub(crate) fn bench_guide(
     let mut per: Vec<[f64; 3]> = Vec::with_capacity(decisions);
     let mut env = world.reset(&mut rng).map_err(Failure::usage)?;
     let mut ctrl = Controller::new(&b, &art, opts.clone(), labeler);
-    ctrl.observe(&env.state(), env.labels())
-        .map_err(Failure::usage)?;
+    ctrl.observe(&env.state(), env.labels())?;
     for i in 0..decisions {
         if i % 20 == 0 {
             env = world.reset(&mut rng).map_err(Failure::usage)?;
             ctrl = Controller::new(&b, &art, opts.clone(), labeler);
-            ctrl.observe(&env.state(), env.labels())
-                .map_err(Failure::usage)?;
+            ctrl.observe(&env.state(), env.labels())?;
         }
         let before = ctrl.timings;
-        let plan = ctrl.decide(&mut rng).map_err(|e| Failure::usage(e.0))?;
+        let plan = ctrl.decide(&mut rng)?;
         let t = ctrl.timings;
         per.push([
             t.sampling - before.sampling,
@@ -794,8 +792,7 @@ pub(crate) fn bench_guide(
         ]);
         for act in &plan {
             env.step(act).map_err(Failure::usage)?;
-            ctrl.observe(&env.state(), env.labels())
-                .map_err(Failure::usage)?;
+            ctrl.observe(&env.state(), env.labels())?;
         }
     }
     let median_of = |k: usize| -> f64 { median(per.iter().map(|x| x[k]).collect()) * 1000.0 };

@@ -768,3 +768,22 @@ fn eval_runs_an_experiment_file_and_finds_named_ones() {
         "{err}"
     );
 }
+
+/// The runtime's errors are typed: a plant that produces a label set outside
+/// the artifact's Σ_M (two Toy Squares at once) is `OutsideSigma`, naming it,
+/// and the automaton state is left as it was.
+#[test]
+fn control_errors_have_kinds() {
+    let b = Bundle::load(&committed()).unwrap();
+    let art = artifact("chain-2");
+    let mut c = Controller::new(&b, &art, ControlOptions::new(Guide::Hint2, &b), None);
+    let q0 = c.q;
+    let both = (1 << art.labels.len()) - 1;
+    match c.observe(&[0.0, 0.0], both) {
+        Err(hint2::runtime::ControlError::OutsideSigma { labels }) => {
+            assert_eq!(labels, art.labels, "every label named");
+        }
+        other => panic!("expected OutsideSigma, got {other:?}"),
+    }
+    assert_eq!(c.q, q0);
+}

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Controller;
+use super::{ControlError, Controller};
 use hint2_contract::rng::Rng;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -87,7 +87,7 @@ pub fn run(
     env: &mut dyn Plant,
     max_steps: usize,
     rng: &mut Rng,
-) -> Result<Episode, String> {
+) -> Result<Episode, ControlError> {
     let required = required_visits(&ctrl.artifact.analysis.semantic_class);
     let mut states = vec![env.state()];
     let mut labels = vec![env.labels()];
@@ -104,7 +104,7 @@ pub fn run(
                    env: &dyn Plant,
                    visits: &mut usize,
                    prev: &mut bool|
-     -> Result<Option<Outcome>, String> {
+     -> Result<Option<Outcome>, ControlError> {
         ctrl.observe(&env.state(), env.labels())?;
         let q = ctrl.q;
         let acc = a.is_accepting(q);
@@ -125,12 +125,12 @@ pub fn run(
     } else {
         while steps < max_steps {
             if plan.is_empty() {
-                plan = ctrl.decide(rng).map_err(|e| e.0)?;
+                plan = ctrl.decide(rng)?;
                 plan.reverse();
                 decisions += 1;
             }
             let act = plan.pop().expect("a plan");
-            env.step(&act)?;
+            env.step(&act).map_err(ControlError::Plant)?;
             actions.push(act);
             steps += 1;
             states.push(env.state());

@@ -107,6 +107,23 @@ pub struct ControlOptions {
     pub guidance_scale: f64,
 }
 
+/// Why guided control stopped (what a caller, or a test, can match).
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// The guidance asked for needs a gradient the bundle's engine cannot give.
+    #[error("{needs}: {why}")]
+    NoGradients { needs: &'static str, why: String },
+    /// The plant produced a label set outside the artifact's Σ_M.
+    #[error("the env produced the label set {labels:?}, which is not in the artifact's Σ_M")]
+    OutsideSigma { labels: Vec<String> },
+    /// A model's forward pass or gradient failed.
+    #[error(transparent)]
+    Model(#[from] NnError),
+    /// A control step of the plant failed (e.g. an unstable simulation).
+    #[error("{0}")]
+    Plant(String),
+}
+
 /// Candidate chunks per decision (K) unless told otherwise: the paper's 32.
 pub const DEFAULT_CANDIDATES: usize = 32;
 
@@ -197,19 +214,20 @@ impl<'a> Controller<'a> {
         bundle: &Bundle,
         artifact: &Artifact,
         opts: &ControlOptions,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControlError> {
         if opts.guide != Guide::Hint2 {
             return Ok(());
         }
         if opts.mode == Mode::Gradient {
-            bundle
-                .hi
-                .graph()
-                .map_err(|e| format!("--mode gradient needs ∇ log J through hi.onnx: {e}"))?;
+            bundle.hi.graph().map_err(|e| ControlError::NoGradients {
+                needs: "--mode gradient needs ∇ log J through hi.onnx",
+                why: e.to_string(),
+            })?;
         }
         if !artifact.atoms.is_empty() && (opts.denoise_safety || opts.safety_steps > 0) {
-            bundle.lo.graph().map_err(|e| {
-                format!("the spec's low-level atoms need safety gradients through lo.onnx: {e}")
+            bundle.lo.graph().map_err(|e| ControlError::NoGradients {
+                needs: "the spec's low-level atoms need safety gradients through lo.onnx",
+                why: e.to_string(),
             })?;
         }
         Ok(())
@@ -221,13 +239,18 @@ impl<'a> Controller<'a> {
 
     /// Reads the real state and labels: advances the automaton and the
     /// observation history. Errors on a label set outside Σ_M.
-    pub fn observe(&mut self, state: &[f64], labels: u64) -> Result<(), String> {
-        let h = self.artifact.sigma_index(labels).ok_or_else(|| {
-            format!(
-                "the env produced the label set {:?}, which is not in the artifact's Σ_M",
-                self.artifact.label_names(labels)
-            )
-        })?;
+    pub fn observe(&mut self, state: &[f64], labels: u64) -> Result<(), ControlError> {
+        let h = self
+            .artifact
+            .sigma_index(labels)
+            .ok_or_else(|| ControlError::OutsideSigma {
+                labels: self
+                    .artifact
+                    .label_names(labels)
+                    .into_iter()
+                    .map(String::from)
+                    .collect(),
+            })?;
         self.q = self.artifact.step(self.q, h, self.artifact.low_bits(state));
         let s = Manifest::normalize(&self.m().normalization.state, state);
         if self.history.is_empty() {
@@ -544,7 +567,7 @@ impl<'a> Controller<'a> {
     }
 
     /// One decision: the next `exec_horizon` raw actions.
-    pub fn decide(&mut self, rng: &mut Rng) -> Result<Vec<Vec<f64>>, NnError> {
+    pub fn decide(&mut self, rng: &mut Rng) -> Result<Vec<Vec<f64>>, ControlError> {
         // The manifest lives in the bundle (borrowed for 'a), not in `self`.
         let bundle: &'a Bundle = self.bundle;
         let m = &bundle.manifest;
