@@ -617,73 +617,44 @@ pub fn inspect_text(r: &Resolved, t: &Translation) -> String {
     out
 }
 
-/// Splits one CSV line, honouring double quotes (`""` inside quotes is a quote).
-pub fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            c => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
+/// The columns `hint2c bench` reads from a bench table (results.csv; the
+/// others are ignored).
+#[derive(serde::Deserialize)]
+struct BenchIn {
+    index: String,
+    formula: String,
+    sem_class: String,
+    ref_states: String,
+    time_ms: String,
+    wall_ms: String,
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+/// One line of `hint2c bench`'s output.
+#[derive(serde::Serialize)]
+struct BenchOut<'a> {
+    index: &'a str,
+    formula: &'a str,
+    sem_class: &'a str,
+    our_class: String,
+    states: Option<usize>,
+    ref_states: usize,
+    time_ms: String,
+    spot_time_ms: &'a str,
+    spot_wall_ms: &'a str,
 }
 
 fn bench(a: BenchArgs) -> Result<(), Failure> {
     let text = read_file(&a.table, "bench table")?;
-    let mut lines = text.lines();
-    let header = split_csv(lines.next().unwrap_or(""));
-    let col = |name: &str| -> Result<usize, Failure> {
-        header.iter().position(|h| h == name).ok_or_else(|| {
-            Failure::usage(format!(
-                "bench table `{}` has no column `{name}`",
-                a.table.display()
-            ))
-        })
-    };
-    let (ci, cf, cs, cr, ct, cw) = (
-        col("index")?,
-        col("formula")?,
-        col("sem_class")?,
-        col("ref_states")?,
-        col("time_ms")?,
-        col("wall_ms")?,
-    );
+    let table = a.table.display().to_string();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
     let opts = TranslateOptions {
         max_states: a.max_states,
     };
-    let mut out = String::from(
-        "index,formula,sem_class,our_class,states,ref_states,time_ms,spot_time_ms,spot_wall_ms\n",
-    );
+    let mut writer = csv::Writer::from_writer(Vec::new());
     let (mut ours, mut spot, mut le, mut compared) = (Vec::new(), Vec::new(), 0usize, 0usize);
-    for (k, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let f = split_csv(line);
-        let get = |c: usize| -> Result<&str, Failure> {
-            f.get(c).map(String::as_str).ok_or_else(|| {
-                Failure::usage(format!("bench table line {}: too few columns", k + 2))
-            })
-        };
-        let formula = get(cf)?;
+    for (k, row) in reader.deserialize::<BenchIn>().enumerate() {
+        let row = row.map_err(|e| Failure::usage(format!("bench table `{table}`: {e}")))?;
+        let formula = row.formula.as_str();
         let mut times = Vec::new();
         let mut last: Option<(String, Option<usize>)> = None;
         for _ in 0..a.reps {
@@ -707,26 +678,33 @@ fn bench(a: BenchArgs) -> Result<(), Failure> {
         times.sort_by(f64::total_cmp);
         let med = times[times.len() / 2];
         let (class, states) = last.unwrap_or_default();
-        let ref_states: usize = get(cr)?.parse().unwrap_or(0);
+        let ref_states: usize = row.ref_states.parse().unwrap_or(0);
         if let Some(s) = states {
             compared += 1;
             le += usize::from(s <= ref_states + 1);
         }
         ours.push(med);
-        spot.push(get(ct)?.parse::<f64>().unwrap_or(f64::NAN));
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{:.4},{},{}\n",
-            get(ci)?,
-            csv_field(formula),
-            get(cs)?,
-            class,
-            states.map_or(String::new(), |s| s.to_string()),
-            ref_states,
-            med,
-            get(ct)?,
-            get(cw)?
-        ));
+        spot.push(row.time_ms.parse::<f64>().unwrap_or(f64::NAN));
+        writer
+            .serialize(BenchOut {
+                index: &row.index,
+                formula,
+                sem_class: &row.sem_class,
+                our_class: class,
+                states,
+                ref_states,
+                time_ms: format!("{med:.4}"),
+                spot_time_ms: &row.time_ms,
+                spot_wall_ms: &row.wall_ms,
+            })
+            .map_err(|e| Failure::usage(e.to_string()))?;
     }
+    let out = String::from_utf8(
+        writer
+            .into_inner()
+            .map_err(|e| Failure::usage(e.to_string()))?,
+    )
+    .map_err(|e| Failure::usage(e.to_string()))?;
     match &a.out {
         Some(p) => super::write_atomic(p, out.as_bytes())?,
         None => out!("{out}"),

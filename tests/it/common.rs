@@ -11,7 +11,7 @@ pub fn data(rel: &str) -> PathBuf {
 }
 
 /// One row of `tests/data/bench/results.csv` (the columns the tests use).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Deserialize)]
 pub struct BenchRow {
     pub index: usize,
     pub origin: String,
@@ -20,45 +20,25 @@ pub struct BenchRow {
     pub synt_class: String,
     pub synt_flags: String,
     pub sem_class: String,
+    #[serde(deserialize_with = "zero_one")]
     pub ref_deterministic: bool,
     pub ref_states: usize,
+    #[serde(deserialize_with = "zero_one")]
     pub stutter_invariant: bool,
 }
 
+/// A `0`/`1` column as a bool.
+fn zero_one<'de, D: serde::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+    let s: String = serde::Deserialize::deserialize(d)?;
+    Ok(s == "1")
+}
+
+/// The shared bench table (Spot's reference data), through the `csv` crate.
 pub fn bench_rows() -> Vec<BenchRow> {
-    let text = std::fs::read_to_string(data("bench/results.csv")).expect("bench table");
-    let mut lines = text.lines();
-    let header = hint2::cli::hint2c::split_csv(lines.next().expect("header"));
-    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    let (ci, co, cf, cp, cs, cfl, cse, crd, crs, cst) = (
-        col("index"),
-        col("origin"),
-        col("formula"),
-        col("formula_paren"),
-        col("synt_class"),
-        col("synt_flags"),
-        col("sem_class"),
-        col("ref_deterministic"),
-        col("ref_states"),
-        col("stutter_invariant"),
-    );
-    lines
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let f = hint2::cli::hint2c::split_csv(l);
-            BenchRow {
-                index: f[ci].parse().expect("index"),
-                origin: f[co].clone(),
-                formula: f[cf].clone(),
-                formula_paren: f[cp].clone(),
-                synt_class: f[cs].clone(),
-                synt_flags: f[cfl].clone(),
-                sem_class: f[cse].clone(),
-                ref_deterministic: f[crd] == "1",
-                ref_states: f[crs].parse().expect("ref_states"),
-                stutter_invariant: f[cst] == "1",
-            }
-        })
+    csv::Reader::from_path(data("bench/results.csv"))
+        .expect("bench table")
+        .deserialize()
+        .map(|r| r.expect("a bench row"))
         .collect()
 }
 
