@@ -171,3 +171,21 @@ fn max_states_names_the_stage_that_reached_it() {
     assert_eq!(code, 1);
     assert!(err.contains("more than 4 states (reached 5)"), "{err}");
 }
+
+#[test]
+fn a_flood_of_diagnostics_is_counted_not_drawn() {
+    // 200 unused definitions: 200 warnings, 50 drawn.
+    let dir = tempdir("limits-flood");
+    let mut spec = String::new();
+    for i in 0..200 {
+        spec += &format!("let d{i} = p;\n");
+    }
+    spec += "F p\n";
+    let (code, err) = compile(&dir, &spec, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.matches("warning[W0101]").count(), 50, "{err}");
+    assert!(
+        err.contains("… and 150 more (0 errors, 150 warnings) not shown"),
+        "{err}"
+    );
+}

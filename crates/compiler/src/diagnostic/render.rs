@@ -5,8 +5,9 @@
 //!
 //! A diagnostic never echoes megabytes: source lines longer than [`MAX_LINE`]
 //! bytes are shown as windows around the labels' ends (`…` marks what is cut),
-//! and messages, labels and hints are cut at [`MAX_TEXT`] bytes. Both cost time
-//! linear in the source.
+//! and messages, labels and hints are cut at [`MAX_TEXT`] bytes; past
+//! [`MAX_SHOWN`] diagnostics the rest are counted, not drawn. All of it costs
+//! time linear in the source.
 
 use super::{Diagnostic, Severity};
 use codespan_reporting::diagnostic as cs;
@@ -19,6 +20,23 @@ pub const MAX_LINE: usize = 240;
 const CONTEXT: usize = 60;
 /// Longest message, label or hint shown whole.
 pub const MAX_TEXT: usize = 400;
+/// Most diagnostics drawn; the rest are counted in one line.
+pub const MAX_SHOWN: usize = 50;
+
+/// The diagnostics drawn, and the line that counts the others (if any).
+fn shown(diagnostics: &[Diagnostic]) -> (&[Diagnostic], Option<String>) {
+    if diagnostics.len() <= MAX_SHOWN {
+        return (diagnostics, None);
+    }
+    let rest = &diagnostics[MAX_SHOWN..];
+    let errors = rest.iter().filter(|d| d.is_error()).count();
+    let warnings = rest.len() - errors;
+    let line = format!(
+        "… and {} more ({errors} errors, {warnings} warnings) not shown\n",
+        rest.len()
+    );
+    (&diagnostics[..MAX_SHOWN], Some(line))
+}
 
 /// `s` cut at [`MAX_TEXT`] bytes (on a character boundary), with `…` and the
 /// number of bytes left out.
@@ -165,6 +183,7 @@ fn convert(d: &Diagnostic, shown: &Shown) -> cs::Diagnostic<()> {
 
 /// Renders `diagnostics` about `source` (shown as `name`) as plain text.
 pub fn to_string(name: &str, source: &str, diagnostics: &[Diagnostic]) -> String {
+    let (diagnostics, more) = shown(diagnostics);
     let shown = Shown::new(source, &points(diagnostics));
     let file = SimpleFile::new(name, shown.text.as_ref());
     let config = Config::default();
@@ -174,6 +193,9 @@ pub fn to_string(name: &str, source: &str, diagnostics: &[Diagnostic]) -> String
         if term::emit_to_string(&mut out, &config, &file, &convert(d, &shown)).is_err() {
             out.push_str(&format!("error: {}\n", clip_text(&d.message)));
         }
+    }
+    if let Some(m) = more {
+        out.push_str(&m);
     }
     out
 }
@@ -188,6 +210,7 @@ pub fn to_stderr(name: &str, source: &str, diagnostics: &[Diagnostic]) {
         ColorChoice::Never
     };
     let mut stream = StandardStream::stderr(choice);
+    let (diagnostics, more) = shown(diagnostics);
     let shown = Shown::new(source, &points(diagnostics));
     let file = SimpleFile::new(name, shown.text.as_ref());
     let config = Config::default();
@@ -197,5 +220,8 @@ pub fn to_stderr(name: &str, source: &str, diagnostics: &[Diagnostic]) {
         if term::emit_to_write_style(&mut writer, &config, &file, &convert(d, &shown)).is_err() {
             eprintln!("error: {}", clip_text(&d.message));
         }
+    }
+    if let Some(m) = more {
+        eprint!("{m}");
     }
 }
