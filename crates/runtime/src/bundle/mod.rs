@@ -493,7 +493,19 @@ fn parse_shape(v: &[serde_json::Value]) -> Option<Vec<Option<usize>>> {
 }
 
 impl Bundle {
-    /// Loads and checks a bundle folder, with ONNX Runtime's default options.
+    /// Loads and checks a bundle folder, with ONNX Runtime's default options:
+    /// the manifest, each model's hash, its inputs and outputs against the
+    /// contract, and one dry run.
+    ///
+    /// ```
+    /// use hint2_runtime::bundle::{Bundle, BundleErrorKind};
+    /// use std::path::Path;
+    /// let b = Bundle::load(Path::new("../../models/toy-squares")).unwrap();
+    /// assert_eq!(b.manifest.env_id, "toy-squares");
+    /// assert_eq!(b.manifest.labels.len(), 4);
+    /// let e = Bundle::load(Path::new("../../models/no-such-bundle")).unwrap_err();
+    /// assert_eq!(e.kind, BundleErrorKind::Io);
+    /// ```
     pub fn load(dir: &Path) -> Result<Bundle, BundleError> {
         Bundle::load_with(dir, SessionOptions::default())
     }
