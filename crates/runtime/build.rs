@@ -1,13 +1,8 @@
 //! Build script of hint2-runtime: sets `cfg(hint2_avx512)` when the compiler
 //! has stable AVX-512 intrinsics (rustc 1.89 or newer; the crate's MSRV is
 //! older, and without the cfg `nn`'s matrix products use `matrixmultiply`
-//! only). With the `mujoco` feature, adds an rpath to the MuJoCo library
-//! fetched by `scripts/setup-mujoco.sh` (in the workspace root's
-//! `third_party/`), so that this crate's tests run without LD_LIBRARY_PATH. It never fails: a missing library gives a
-//! `cargo:warning` (mujoco-rs's own build script then reports the link
-//! problem).
-
-use std::path::PathBuf;
+//! only). With the `mujoco` feature, this crate's tests get the rpath to the
+//! MuJoCo library (`hint2_build::mujoco_rpath`).
 
 /// The minor version of `$RUSTC` (1.x), if it can be read.
 fn rustc_minor() -> Option<u32> {
@@ -25,30 +20,9 @@ fn rustc_minor() -> Option<u32> {
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
     println!("cargo::rustc-check-cfg=cfg(hint2_avx512)");
     if rustc_minor().is_some_and(|m| m >= 89) {
         println!("cargo:rustc-cfg=hint2_avx512");
     }
-    if std::env::var_os("CARGO_FEATURE_MUJOCO").is_none() {
-        return;
-    }
-    let dir = match std::env::var_os("MUJOCO_DYNAMIC_LINK_DIR") {
-        Some(d) => PathBuf::from(d),
-        None => match std::env::var_os("CARGO_MANIFEST_DIR") {
-            Some(m) => PathBuf::from(m).join("../../third_party/mujoco/lib"),
-            None => return,
-        },
-    };
-    if !dir.join("libmujoco.so").exists() {
-        println!(
-            "cargo:warning=libmujoco.so not found in {}; run `bash scripts/setup-mujoco.sh` first",
-            dir.display()
-        );
-    }
-    println!(
-        "cargo:rerun-if-changed={}",
-        dir.join("libmujoco.so").display()
-    );
-    println!("cargo:rustc-link-arg=-Wl,-rpath,{}", dir.display());
+    hint2_build::mujoco_rpath("../..");
 }

@@ -292,16 +292,14 @@ impl<'a> Resolver<'a> {
 
     fn budget_ok(&mut self, span: Span) -> bool {
         if self.arena.len() > MAX_NODES {
-            if !self.limits.iter().any(|e| e.code == Some("E0110")) {
-                self.limits.push(
-                    Diagnostic::error("the formula is too large after expanding bounded operators")
-                        .with_code("E0110")
-                        .with_primary(Label::new(span, "while expanding this"))
-                        .with_hint(format!(
-                            "the limit is {MAX_NODES} distinct subformulas; use smaller bounds"
-                        )),
-                );
-            }
+            self.limit(
+                Diagnostic::error("the formula is too large after expanding bounded operators")
+                    .with_code("E0110")
+                    .with_primary(Label::new(span, "while expanding this"))
+                    .with_hint(format!(
+                        "the limit is {MAX_NODES} distinct subformulas; use smaller bounds"
+                    )),
+            );
             return false;
         }
         true

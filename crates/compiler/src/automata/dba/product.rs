@@ -12,6 +12,28 @@ use std::collections::HashMap;
 use super::{Dba, Dtba};
 use crate::automata::TooLarge;
 
+/// The id of product state `key`, numbered in order of discovery; a new
+/// state past `max_states` is [`TooLarge`].
+fn intern<K: Copy + Eq + std::hash::Hash>(
+    index: &mut HashMap<K, u32>,
+    states: &mut Vec<K>,
+    key: K,
+    max_states: usize,
+) -> Result<u32, TooLarge> {
+    if let Some(&id) = index.get(&key) {
+        return Ok(id);
+    }
+    if states.len() >= max_states {
+        return Err(TooLarge {
+            states: states.len() + 1,
+        });
+    }
+    let id = states.len() as u32;
+    states.push(key);
+    index.insert(key, id);
+    Ok(id)
+}
+
 /// L(a) ∩ L(b), as a transition-based DBA: states (p, q, phase); phase 0 waits
 /// for an accepting state of a, phase 1 for one of b; the edge that completes
 /// phase 1 is accepting.
@@ -36,21 +58,7 @@ pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarg
                 (0, false, _) => (0, false),
                 _ => (1, false),
             };
-            let key = (p2, q2, ph2);
-            let id = match index.get(&key) {
-                Some(&id) => id,
-                None => {
-                    if states.len() >= max_states {
-                        return Err(TooLarge {
-                            states: states.len() + 1,
-                        });
-                    }
-                    states.push(key);
-                    index.insert(key, (states.len() - 1) as u32);
-                    (states.len() - 1) as u32
-                }
-            };
-            next.push(id);
+            next.push(intern(&mut index, &mut states, (p2, q2, ph2), max_states)?);
             acc.push(done);
         }
     }
@@ -76,20 +84,7 @@ pub fn union(a: &Dba, b: &Dba, max_states: usize) -> Result<Dba, TooLarge> {
         head += 1;
         for i in 0..l {
             let key = (a.succ(p, i), b.succ(q, i));
-            let id = match index.get(&key) {
-                Some(&id) => id,
-                None => {
-                    if states.len() >= max_states {
-                        return Err(TooLarge {
-                            states: states.len() + 1,
-                        });
-                    }
-                    states.push(key);
-                    index.insert(key, (states.len() - 1) as u32);
-                    (states.len() - 1) as u32
-                }
-            };
-            next.push(id);
+            next.push(intern(&mut index, &mut states, key, max_states)?);
         }
     }
     Ok(Dba {
