@@ -478,7 +478,7 @@ fn bad_artifacts_are_refused_naming_the_field() {
             "missing",
         ),
         (
-            "labels",
+            "labels[1]",
             |v| v["labels"] = serde_json::json!(["a", 3]),
             "invalid type",
         ),
@@ -597,11 +597,11 @@ fn bad_artifacts_are_refused_naming_the_field() {
             "atom 7 does not exist",
         ),
         (
-            "source",
+            "source.spec",
             |v| {
                 v["source"].as_object_mut().unwrap().remove("spec");
             },
-            "missing field",
+            "missing",
         ),
         ("extra", |v| v["extra"] = 1.into(), "unknown field"),
         (

@@ -206,7 +206,7 @@ impl Artifact {
         if let Err(h) = crate::header::check(&v, FORMAT, VERSION) {
             return err(h.field, h.message);
         }
-        let a: Artifact = serde_path_to_error(v)?;
+        let a: Artifact = deserialize(v)?;
         a.validate()?;
         Ok(a)
     }
@@ -535,57 +535,34 @@ pub fn potentials(delta_hi: &[Vec<u32>], accepting: &[u32], n: usize, gamma: f64
         .collect()
 }
 
-/// Deserializes with the path of the first failing field in the error.
-fn serde_path_to_error(v: serde_json::Value) -> Result<Artifact, ArtifactError> {
-    // Walk the known top-level fields first, so a wrong type names its field.
-    match serde_json::from_value::<Artifact>(v.clone()) {
-        Ok(a) => Ok(a),
-        Err(e) => {
-            let top = [
-                "source",
-                "labels",
-                "atoms",
-                "sigma_m",
-                "automaton",
-                "gamma",
-                "potentials",
-                "low_level",
-                "stutter",
-                "analysis",
-                "stl",
-            ];
-            let obj = v.as_object();
-            if let Some(obj) = obj {
-                if let Some(k) = obj
-                    .keys()
-                    .find(|k| !top.contains(&k.as_str()) && *k != "format" && *k != "version")
-                {
-                    return err(k.clone(), "unknown field");
-                }
-                if let Some(k) = top.iter().find(|k| !obj.contains_key(**k)) {
-                    return err(*k, "missing");
-                }
-                for k in top {
-                    let field = &obj[k];
-                    let bad = match k {
-                        "source" => serde_json::from_value::<Source>(field.clone()).err(),
-                        "labels" => serde_json::from_value::<Vec<String>>(field.clone()).err(),
-                        "atoms" => serde_json::from_value::<Vec<LowAtom>>(field.clone()).err(),
-                        "sigma_m" => serde_json::from_value::<Vec<Vec<u32>>>(field.clone()).err(),
-                        "automaton" => serde_json::from_value::<Automaton>(field.clone()).err(),
-                        "gamma" => serde_json::from_value::<f64>(field.clone()).err(),
-                        "potentials" => serde_json::from_value::<Vec<f64>>(field.clone()).err(),
-                        "low_level" => serde_json::from_value::<LowLevel>(field.clone()).err(),
-                        "stutter" => serde_json::from_value::<Stutter>(field.clone()).err(),
-                        "analysis" => serde_json::from_value::<Analysis>(field.clone()).err(),
-                        _ => serde_json::from_value::<Stl>(field.clone()).err(),
-                    };
-                    if let Some(e) = bad {
-                        return err(k, e.to_string());
-                    }
-                }
+/// Deserializes with the full path of the first failing field in the error
+/// (`automaton.delta[3][1]`; serde_path_to_error), a missing field named in
+/// the path too.
+fn deserialize(v: serde_json::Value) -> Result<Artifact, ArtifactError> {
+    serde_path_to_error::deserialize::<_, Artifact>(v).map_err(|e| {
+        let at = e.path().to_string();
+        let at = if at == "." { String::new() } else { at };
+        let inner = e.inner().to_string();
+        let named = |prefix: &str| {
+            let rest = inner.strip_prefix(prefix)?;
+            let name = &rest[..rest.find('`')?];
+            Some(if at.is_empty() {
+                name.to_string()
+            } else {
+                format!("{at}.{name}")
+            })
+        };
+        if let Some(path) = named("missing field `") {
+            ArtifactError {
+                path,
+                message: "missing".into(),
             }
-            err("", e.to_string())
+        } else {
+            // An unknown field is already the last element of the path.
+            ArtifactError {
+                path: at,
+                message: inner,
+            }
         }
-    }
+    })
 }
