@@ -28,45 +28,6 @@ use super::onnx::{self, AttrValue, Dim};
 use super::shape::{self, IntNode, IntOp, IntTensor, ShapeProgram, ShapedStep, Src};
 use super::tensor::Tensor;
 
-/// The ONNX operators supported on float values (listed in `docs/bundle.md`);
-/// [`SHAPE_ONLY`] lists those supported on integer (shape) values only.
-pub const SUPPORTED: &[&str] = &[
-    "Gemm",
-    "MatMul",
-    "Add",
-    "Sub",
-    "Mul",
-    "Div",
-    "Neg",
-    "Relu",
-    "LeakyRelu",
-    "Tanh",
-    "Sigmoid",
-    "Softplus",
-    "Mish",
-    "Exp",
-    "Log",
-    "Abs",
-    "Sin",
-    "Cos",
-    "Sqrt",
-    "Erf",
-    "Identity",
-    "Dropout",
-    "Cast",
-    "Concat",
-    "Reshape",
-    "Unsqueeze",
-    "Squeeze",
-    "Flatten",
-    "Transpose",
-    "Expand",
-    "Slice",
-    "Gather",
-    "ConstantOfShape",
-    "Constant",
-];
-
 /// Operators hint2 evaluates on integer (shape) values only.
 pub const SHAPE_ONLY: &[&str] = &[
     "Shape",
@@ -182,31 +143,20 @@ impl Op {
         }
     }
 
+    /// Its ONNX operator name (the op-register tables' for element-wise and
+    /// binary operators).
     pub fn op_type(&self) -> &'static str {
+        use std::mem::discriminant;
         match self {
             Op::Gemm { .. } => "Gemm",
-            Op::MatMul => "MatMul",
-            Op::Add => "Add",
-            Op::Sub => "Sub",
-            Op::Mul => "Mul",
-            Op::Div => "Div",
-            Op::Unary(u) => match u {
-                Unary::Neg => "Neg",
-                Unary::Relu => "Relu",
-                Unary::LeakyRelu(_) => "LeakyRelu",
-                Unary::Tanh => "Tanh",
-                Unary::Sigmoid => "Sigmoid",
-                Unary::Softplus => "Softplus",
-                Unary::Mish => "Mish",
-                Unary::Exp => "Exp",
-                Unary::Log => "Log",
-                Unary::Abs => "Abs",
-                Unary::Sin => "Sin",
-                Unary::Cos => "Cos",
-                Unary::Sqrt => "Sqrt",
-                Unary::Erf => "Erf",
-                Unary::Identity => "Identity",
-            },
+            Op::Unary(u) => UNARY_OPS
+                .iter()
+                .find(|e| discriminant(&e.1) == discriminant(u))
+                .map_or("?", |e| e.0),
+            Op::MatMul | Op::Add | Op::Sub | Op::Mul | Op::Div => BINARY_OPS
+                .iter()
+                .find(|e| discriminant(&e.1) == discriminant(self))
+                .map_or("?", |e| e.0),
             Op::Concat { .. } => "Concat",
             Op::Reshape { .. } => "Reshape",
             Op::Unsqueeze { .. } => "Unsqueeze",
@@ -1102,35 +1052,59 @@ impl ShapedStep {
     }
 }
 
-/// Resolves one node: its op and the names of its data inputs.
-fn resolve<'n>(
+/// Reads one float node of the op-register tables: the op and the names of
+/// its data inputs, or why not.
+type Read<'n> = Result<(Op, Vec<&'n str>), Refusal>;
+
+/// A node being read, with what its readers ask of it (attributes, arity,
+/// integer inputs computed from constants and shapes).
+struct Reader<'n, 'a> {
     n: &'n onnx::Node,
     opset: i64,
-    ints: &dyn Fn(&str) -> Option<IntTensor>,
-) -> Result<(Op, Vec<&'n str>), Refusal> {
-    let attr = |name: &str| {
-        n.attributes
+    ints: &'a dyn Fn(&str) -> Option<IntTensor>,
+    ins: Vec<&'n str>,
+}
+
+impl<'n> Reader<'n, '_> {
+    fn attr(&self, name: &str) -> Option<&'n AttrValue> {
+        self.n
+            .attributes
             .iter()
             .find(|a| a.name == name)
             .map(|a| &a.value)
-    };
-    let f_attr = |name: &str, default: f32| -> Result<f32, String> {
-        match attr(name) {
+    }
+
+    fn f_attr(&self, name: &str, default: f32) -> Result<f32, String> {
+        match self.attr(name) {
             None => Ok(default),
             Some(AttrValue::Float(f)) => Ok(*f),
             Some(_) => Err(format!("attribute `{name}` must be a float")),
         }
-    };
-    let i_attr = |name: &str, default: i64| -> Result<i64, String> {
-        match attr(name) {
+    }
+
+    fn i_attr(&self, name: &str, default: i64) -> Result<i64, String> {
+        match self.attr(name) {
             None => Ok(default),
             Some(AttrValue::Int(i)) => Ok(*i),
             Some(_) => Err(format!("attribute `{name}` must be an integer")),
         }
-    };
-    let ins: Vec<&str> = n.inputs.iter().map(String::as_str).collect();
-    let arity = |lo: usize, hi: usize| -> Result<(), Refusal> {
-        let k = ins.iter().rposition(|s| !s.is_empty()).map_or(0, |p| p + 1);
+    }
+
+    fn ints_attr(&self, name: &str) -> Result<Option<Vec<i64>>, String> {
+        match self.attr(name) {
+            None => Ok(None),
+            Some(AttrValue::Ints(v)) => Ok(Some(v.clone())),
+            Some(_) => Err(format!("attribute `{name}` must be integers")),
+        }
+    }
+
+    /// The node has between `lo` and `hi` inputs (trailing empty ones unset).
+    fn arity(&self, lo: usize, hi: usize) -> Result<(), Refusal> {
+        let k = self
+            .ins
+            .iter()
+            .rposition(|s| !s.is_empty())
+            .map_or(0, |p| p + 1);
         if k < lo || k > hi {
             Err(Refusal::Invalid(format!(
                 "{k} inputs, expected {lo}{}",
@@ -1143,257 +1117,372 @@ fn resolve<'n>(
         } else {
             Ok(())
         }
-    };
-    let int_tensor = |name: &str| -> Result<IntTensor, String> {
-        ints(name).ok_or_else(|| {
+    }
+
+    fn int_tensor(&self, name: &str) -> Result<IntTensor, String> {
+        (self.ints)(name).ok_or_else(|| {
             format!("`{name}` must be an integer tensor computed from constants and input shapes")
         })
-    };
-    let const_ints = |name: &str| -> Result<Vec<i64>, String> { Ok(int_tensor(name)?.data) };
-    let opt_ints = |k: usize| -> Result<Option<Vec<i64>>, String> {
-        match ins.get(k).filter(|s| !s.is_empty()) {
-            Some(a) => const_ints(a).map(Some),
+    }
+
+    fn const_ints(&self, name: &str) -> Result<Vec<i64>, String> {
+        Ok(self.int_tensor(name)?.data)
+    }
+
+    /// Input `k` as constant integers, if it is set.
+    fn opt_ints(&self, k: usize) -> Result<Option<Vec<i64>>, String> {
+        match self.ins.get(k).filter(|s| !s.is_empty()) {
+            Some(a) => self.const_ints(a).map(Some),
             None => Ok(None),
         }
+    }
+}
+
+/// The op-register tables: every float operator the gradient engine runs,
+/// by its ONNX name. Reading a node ([`resolve`]), writing one back
+/// ([`Op::op_type`]), the supported list ([`supported_ops`]) and the
+/// documentation check all read these; [`SHAPE_ONLY`] lists the operators
+/// evaluated on integer (shape) values only (`shape.rs`).
+///
+/// Element-wise operators of one input.
+const UNARY_OPS: &[(&str, Unary)] = &[
+    ("Neg", Unary::Neg),
+    ("Relu", Unary::Relu),
+    ("Tanh", Unary::Tanh),
+    ("Sigmoid", Unary::Sigmoid),
+    ("Softplus", Unary::Softplus),
+    ("Mish", Unary::Mish),
+    ("Exp", Unary::Exp),
+    ("Log", Unary::Log),
+    ("Abs", Unary::Abs),
+    ("Sin", Unary::Sin),
+    ("Cos", Unary::Cos),
+    ("Sqrt", Unary::Sqrt),
+    ("Erf", Unary::Erf),
+    ("Identity", Unary::Identity),
+    ("LeakyRelu", Unary::LeakyRelu(0.01)),
+];
+
+/// Operators of two inputs (numpy broadcasting), without attributes.
+const BINARY_OPS: &[(&str, Op)] = &[
+    ("MatMul", Op::MatMul),
+    ("Add", Op::Add),
+    ("Sub", Op::Sub),
+    ("Mul", Op::Mul),
+    ("Div", Op::Div),
+];
+
+/// Operators with attributes or constant inputs, each with its reader.
+#[allow(clippy::type_complexity)]
+const READ_OPS: &[(&str, for<'n> fn(&Reader<'n, '_>) -> Read<'n>)] = &[
+    ("Gemm", read_gemm),
+    ("Dropout", read_dropout),
+    ("Cast", read_cast),
+    ("ConstantOfShape", read_constant_of_shape),
+    ("Expand", read_expand),
+    ("Slice", read_slice),
+    ("Gather", read_gather),
+    ("Concat", read_concat),
+    ("Reshape", read_reshape),
+    ("Unsqueeze", read_unsqueeze),
+    ("Squeeze", read_squeeze),
+    ("Flatten", read_flatten),
+    ("Transpose", read_transpose),
+];
+
+fn read_gemm<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(2, 3)?;
+    let op = Op::Gemm {
+        alpha: r.f_attr("alpha", 1.0)?,
+        beta: r.f_attr("beta", 1.0)?,
+        trans_a: r.i_attr("transA", 0)? != 0,
+        trans_b: r.i_attr("transB", 0)? != 0,
     };
-    let ints_attr = |name: &str| -> Result<Option<Vec<i64>>, String> {
-        match attr(name) {
-            None => Ok(None),
-            Some(AttrValue::Ints(v)) => Ok(Some(v.clone())),
-            Some(_) => Err(format!("attribute `{name}` must be integers")),
+    let mut v = vec![r.ins[0], r.ins[1]];
+    if r.ins.len() > 2 && !r.ins[2].is_empty() {
+        v.push(r.ins[2]);
+    }
+    Ok((op, v))
+}
+
+fn read_dropout<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(1, 3)?;
+    if let Some(t) = r.ins.get(2).filter(|s| !s.is_empty()) {
+        if r.const_ints(t).ok().is_some_and(|v| v.first() == Some(&1)) {
+            return Err(Refusal::Unsupported(
+                "training_mode is true; export the model in eval mode".into(),
+            ));
+        }
+    }
+    Ok((Op::Unary(Unary::Identity), vec![r.ins[0]]))
+}
+
+fn read_cast<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(1, 1)?;
+    let to = r.i_attr("to", 0)?;
+    if !shape::is_float_type(to as i32) {
+        return Err(format!("cast of a float tensor to element type {to}").into());
+    }
+    match (r.ints)(r.ins[0]) {
+        // Integers (shapes) to float: a value computed before the graph runs.
+        Some(t) => Ok((
+            Op::Constant {
+                value: Tensor::new(t.shape, t.data.iter().map(|&v| v as f32).collect()),
+            },
+            vec![],
+        )),
+        None => Ok((Op::Unary(Unary::Identity), vec![r.ins[0]])),
+    }
+}
+
+fn read_constant_of_shape<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(1, 1)?;
+    let shape = r.const_ints(r.ins[0])?;
+    let dims: Vec<usize> = shape
+        .iter()
+        .map(|&d| usize::try_from(d))
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("negative dimension in {shape:?}"))?;
+    let count = dims
+        .iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .filter(|&c| c <= MAX_CONST_ELEMS)
+        .ok_or_else(|| format!("shape {shape:?} is too large"))?;
+    let v = match r.attr("value") {
+        None => 0.0,
+        Some(AttrValue::Tensor(t)) => {
+            let v = t.to_f32().map_err(|e| e.0)?;
+            *v.first().ok_or("`value` is empty")?
+        }
+        Some(_) => return Err("attribute `value` must be a tensor".into()),
+    };
+    Ok((
+        Op::Constant {
+            value: Tensor::new(dims, vec![v; count]),
+        },
+        vec![],
+    ))
+}
+
+fn read_expand<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(2, 2)?;
+    Ok((
+        Op::Expand {
+            shape: r.const_ints(r.ins[1])?,
+        },
+        vec![r.ins[0]],
+    ))
+}
+
+fn read_slice<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    let op = if r.opset >= 10 {
+        r.arity(3, 5)?;
+        Op::Slice {
+            starts: r.const_ints(r.ins[1])?,
+            ends: r.const_ints(r.ins[2])?,
+            axes: r.opt_ints(3)?,
+            steps: r.opt_ints(4)?,
+        }
+    } else {
+        r.arity(1, 1)?;
+        Op::Slice {
+            starts: r
+                .ints_attr("starts")?
+                .ok_or("attribute `starts` is required")?,
+            ends: r.ints_attr("ends")?.ok_or("attribute `ends` is required")?,
+            axes: r.ints_attr("axes")?,
+            steps: None,
         }
     };
-    let unary = |u: Unary| -> Result<(Op, Vec<&str>), Refusal> {
-        arity(1, 1)?;
-        Ok((Op::Unary(u), vec![ins[0]]))
+    if let Op::Slice { starts, ends, .. } = &op {
+        if starts.len() != ends.len() {
+            return Err(format!("{} starts but {} ends", starts.len(), ends.len()).into());
+        }
+    }
+    Ok((op, vec![r.ins[0]]))
+}
+
+fn read_gather<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(2, 2)?;
+    let t = r.int_tensor(r.ins[1])?;
+    Ok((
+        Op::Gather {
+            axis: r.i_attr("axis", 0)?,
+            indices: t.data,
+            shape: t.shape,
+        },
+        vec![r.ins[0]],
+    ))
+}
+
+fn read_concat<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    if r.ins.is_empty() {
+        return Err(Refusal::Invalid("no inputs".into()));
+    }
+    let axis = match r.attr("axis") {
+        Some(AttrValue::Int(a)) => *a,
+        _ => return Err("attribute `axis` is required".into()),
     };
-    let binary = |op: Op| -> Result<(Op, Vec<&str>), Refusal> {
-        arity(2, 2)?;
-        Ok((op, vec![ins[0], ins[1]]))
+    Ok((Op::Concat { axis }, r.ins.clone()))
+}
+
+fn read_reshape<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(2, 2)?;
+    let allowzero = r.i_attr("allowzero", 0)? != 0;
+    let shape = r.const_ints(r.ins[1])?;
+    if shape.iter().filter(|&&d| d == -1).count() > 1 || shape.iter().any(|&d| d < -1) {
+        return Err(format!("bad target shape {shape:?}").into());
+    }
+    if allowzero && shape.contains(&0) && shape.contains(&-1) {
+        return Err(format!("target shape {shape:?} has both 0 and −1 with allowzero = 1").into());
+    }
+    // Without a 0 in the shape, allowzero changes nothing.
+    let allowzero = allowzero && shape.contains(&0);
+    Ok((Op::Reshape { shape, allowzero }, vec![r.ins[0]]))
+}
+
+fn read_unsqueeze<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    let axes = if r.opset >= 13 {
+        r.arity(2, 2)?;
+        r.const_ints(r.ins[1])?
+    } else {
+        r.arity(1, 1)?;
+        match r.attr("axes") {
+            Some(AttrValue::Ints(v)) => v.clone(),
+            _ => return Err("attribute `axes` is required".into()),
+        }
     };
-    match n.op_type.as_str() {
-        "Gemm" => {
-            arity(2, 3)?;
-            let op = Op::Gemm {
-                alpha: f_attr("alpha", 1.0)?,
-                beta: f_attr("beta", 1.0)?,
-                trans_a: i_attr("transA", 0)? != 0,
-                trans_b: i_attr("transB", 0)? != 0,
-            };
-            let mut v = vec![ins[0], ins[1]];
-            if ins.len() > 2 && !ins[2].is_empty() {
-                v.push(ins[2]);
+    Ok((Op::Unsqueeze { axes }, vec![r.ins[0]]))
+}
+
+fn read_squeeze<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    let axes = if r.opset >= 13 {
+        r.arity(1, 2)?;
+        match r.ins.get(1).filter(|s| !s.is_empty()) {
+            Some(a) => Some(r.const_ints(a)?),
+            None => None,
+        }
+    } else {
+        r.arity(1, 1)?;
+        match r.attr("axes") {
+            Some(AttrValue::Ints(v)) => Some(v.clone()),
+            _ => None,
+        }
+    };
+    Ok((Op::Squeeze { axes }, vec![r.ins[0]]))
+}
+
+fn read_flatten<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(1, 1)?;
+    Ok((
+        Op::Flatten {
+            axis: r.i_attr("axis", 1)?,
+        },
+        vec![r.ins[0]],
+    ))
+}
+
+fn read_transpose<'n>(r: &Reader<'n, '_>) -> Read<'n> {
+    r.arity(1, 1)?;
+    let perm = match r.attr("perm") {
+        Some(AttrValue::Ints(v)) => {
+            let p: Vec<usize> = v.iter().map(|&x| x as usize).collect();
+            let mut s = p.clone();
+            s.sort_unstable();
+            if s != (0..p.len()).collect::<Vec<_>>() {
+                return Err(format!("`perm` {v:?} is not a permutation").into());
             }
-            Ok((op, v))
+            Some(p)
         }
-        "MatMul" => binary(Op::MatMul),
-        "Add" => binary(Op::Add),
-        "Sub" => binary(Op::Sub),
-        "Mul" => binary(Op::Mul),
-        "Div" => binary(Op::Div),
-        "Neg" => unary(Unary::Neg),
-        "Relu" => unary(Unary::Relu),
-        "LeakyRelu" => unary(Unary::LeakyRelu(f_attr("alpha", 0.01)?)),
-        "Tanh" => unary(Unary::Tanh),
-        "Sigmoid" => unary(Unary::Sigmoid),
-        "Softplus" => unary(Unary::Softplus),
-        "Mish" => unary(Unary::Mish),
-        "Exp" => unary(Unary::Exp),
-        "Log" => unary(Unary::Log),
-        "Abs" => unary(Unary::Abs),
-        "Sin" => unary(Unary::Sin),
-        "Cos" => unary(Unary::Cos),
-        "Sqrt" => unary(Unary::Sqrt),
-        "Erf" => unary(Unary::Erf),
-        "Identity" => unary(Unary::Identity),
-        "Dropout" => {
-            arity(1, 3)?;
-            if let Some(t) = ins.get(2).filter(|s| !s.is_empty()) {
-                if const_ints(t).ok().is_some_and(|v| v.first() == Some(&1)) {
-                    return Err(Refusal::Unsupported(
-                        "training_mode is true; export the model in eval mode".into(),
-                    ));
-                }
-            }
-            Ok((Op::Unary(Unary::Identity), vec![ins[0]]))
+        None => None,
+        Some(_) => return Err("attribute `perm` must be integers".into()),
+    };
+    Ok((Op::Transpose { perm }, vec![r.ins[0]]))
+}
+
+/// Every float operator the gradient engine runs (`docs/bundle.md` lists
+/// them; a test checks), `Constant` included.
+pub fn supported_ops() -> Vec<&'static str> {
+    UNARY_OPS
+        .iter()
+        .map(|e| e.0)
+        .chain(BINARY_OPS.iter().map(|e| e.0))
+        .chain(READ_OPS.iter().map(|e| e.0))
+        .chain(["Constant"])
+        .collect()
+}
+
+/// Resolves one node through the op-register tables: its op and the names
+/// of its data inputs.
+fn resolve<'n>(
+    n: &'n onnx::Node,
+    opset: i64,
+    ints: &dyn Fn(&str) -> Option<IntTensor>,
+) -> Result<(Op, Vec<&'n str>), Refusal> {
+    let r = Reader {
+        n,
+        opset,
+        ints,
+        ins: n.inputs.iter().map(String::as_str).collect(),
+    };
+    let name = n.op_type.as_str();
+    if let Some(&(_, u)) = UNARY_OPS.iter().find(|e| e.0 == name) {
+        r.arity(1, 1)?;
+        let u = match u {
+            Unary::LeakyRelu(a) => Unary::LeakyRelu(r.f_attr("alpha", a)?),
+            u => u,
+        };
+        return Ok((Op::Unary(u), vec![r.ins[0]]));
+    }
+    if let Some((_, op)) = BINARY_OPS.iter().find(|e| e.0 == name) {
+        r.arity(2, 2)?;
+        return Ok((op.clone(), vec![r.ins[0], r.ins[1]]));
+    }
+    if let Some((_, read)) = READ_OPS.iter().find(|e| e.0 == name) {
+        return read(&r);
+    }
+    if SHAPE_ONLY.contains(&name) {
+        return Err(Refusal::Unsupported(format!(
+            "`{name}` on float tensors is not supported (hint2 evaluates it on shapes only)"
+        )));
+    }
+    Err(Refusal::Unsupported(format!(
+        "operator `{name}` is not supported (the operators hint2 runs are listed in docs/bundle.md)"
+    )))
+}
+
+#[cfg(test)]
+mod registry_tests {
+    use super::*;
+
+    #[test]
+    fn the_op_tables_name_each_operator_once_both_ways() {
+        for (name, u) in UNARY_OPS {
+            assert_eq!(Op::Unary(*u).op_type(), *name);
         }
-        "Cast" => {
-            arity(1, 1)?;
-            let to = i_attr("to", 0)?;
-            if !shape::is_float_type(to as i32) {
-                return Err(format!("cast of a float tensor to element type {to}").into());
-            }
-            match ints(ins[0]) {
-                // Integers (shapes) to float: a value computed before the graph runs.
-                Some(t) => Ok((
-                    Op::Constant {
-                        value: Tensor::new(t.shape, t.data.iter().map(|&v| v as f32).collect()),
-                    },
-                    vec![],
-                )),
-                None => Ok((Op::Unary(Unary::Identity), vec![ins[0]])),
-            }
+        for (name, op) in BINARY_OPS {
+            assert_eq!(op.op_type(), *name);
         }
-        "ConstantOfShape" => {
-            arity(1, 1)?;
-            let shape = const_ints(ins[0])?;
-            let dims: Vec<usize> = shape
-                .iter()
-                .map(|&d| usize::try_from(d))
-                .collect::<Result<_, _>>()
-                .map_err(|_| format!("negative dimension in {shape:?}"))?;
-            let count = dims
-                .iter()
-                .try_fold(1usize, |a, &d| a.checked_mul(d))
-                .filter(|&c| c <= MAX_CONST_ELEMS)
-                .ok_or_else(|| format!("shape {shape:?} is too large"))?;
-            let v = match attr("value") {
-                None => 0.0,
-                Some(AttrValue::Tensor(t)) => {
-                    let v = t.to_f32().map_err(|e| e.0)?;
-                    *v.first().ok_or("`value` is empty")?
-                }
-                Some(_) => return Err("attribute `value` must be a tensor".into()),
-            };
-            Ok((
-                Op::Constant {
-                    value: Tensor::new(dims, vec![v; count]),
-                },
-                vec![],
-            ))
+        let all = supported_ops();
+        for (i, n) in all.iter().enumerate() {
+            assert!(!all[..i].contains(n), "{n} listed twice");
+            assert!(!SHAPE_ONLY.contains(n), "{n} is both float and shape-only");
         }
-        "Expand" => {
-            arity(2, 2)?;
-            Ok((
-                Op::Expand {
-                    shape: const_ints(ins[1])?,
-                },
-                vec![ins[0]],
-            ))
+    }
+
+    #[test]
+    fn docs_list_every_operator() {
+        let doc =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/bundle.md"))
+                .unwrap();
+        for n in supported_ops()
+            .into_iter()
+            .chain(SHAPE_ONLY.iter().copied())
+        {
+            assert!(
+                doc.contains(&format!("`{n}`")),
+                "docs/bundle.md does not list `{n}`"
+            );
         }
-        "Slice" => {
-            let op = if opset >= 10 {
-                arity(3, 5)?;
-                Op::Slice {
-                    starts: const_ints(ins[1])?,
-                    ends: const_ints(ins[2])?,
-                    axes: opt_ints(3)?,
-                    steps: opt_ints(4)?,
-                }
-            } else {
-                arity(1, 1)?;
-                Op::Slice {
-                    starts: ints_attr("starts")?.ok_or("attribute `starts` is required")?,
-                    ends: ints_attr("ends")?.ok_or("attribute `ends` is required")?,
-                    axes: ints_attr("axes")?,
-                    steps: None,
-                }
-            };
-            if let Op::Slice { starts, ends, .. } = &op {
-                if starts.len() != ends.len() {
-                    return Err(format!("{} starts but {} ends", starts.len(), ends.len()).into());
-                }
-            }
-            Ok((op, vec![ins[0]]))
-        }
-        "Gather" => {
-            arity(2, 2)?;
-            let t = int_tensor(ins[1])?;
-            Ok((
-                Op::Gather {
-                    axis: i_attr("axis", 0)?,
-                    indices: t.data,
-                    shape: t.shape,
-                },
-                vec![ins[0]],
-            ))
-        }
-        "Concat" => {
-            if ins.is_empty() {
-                return Err(Refusal::Invalid("no inputs".into()));
-            }
-            let axis = match attr("axis") {
-                Some(AttrValue::Int(a)) => *a,
-                _ => return Err("attribute `axis` is required".into()),
-            };
-            Ok((Op::Concat { axis }, ins.clone()))
-        }
-        "Reshape" => {
-            arity(2, 2)?;
-            let allowzero = i_attr("allowzero", 0)? != 0;
-            let shape = const_ints(ins[1])?;
-            if shape.iter().filter(|&&d| d == -1).count() > 1 || shape.iter().any(|&d| d < -1) {
-                return Err(format!("bad target shape {shape:?}").into());
-            }
-            if allowzero && shape.contains(&0) && shape.contains(&-1) {
-                return Err(
-                    format!("target shape {shape:?} has both 0 and −1 with allowzero = 1").into(),
-                );
-            }
-            // Without a 0 in the shape, allowzero changes nothing.
-            let allowzero = allowzero && shape.contains(&0);
-            Ok((Op::Reshape { shape, allowzero }, vec![ins[0]]))
-        }
-        "Unsqueeze" => {
-            let axes = if opset >= 13 {
-                arity(2, 2)?;
-                const_ints(ins[1])?
-            } else {
-                arity(1, 1)?;
-                match attr("axes") {
-                    Some(AttrValue::Ints(v)) => v.clone(),
-                    _ => return Err("attribute `axes` is required".into()),
-                }
-            };
-            Ok((Op::Unsqueeze { axes }, vec![ins[0]]))
-        }
-        "Squeeze" => {
-            let axes = if opset >= 13 {
-                arity(1, 2)?;
-                match ins.get(1).filter(|s| !s.is_empty()) {
-                    Some(a) => Some(const_ints(a)?),
-                    None => None,
-                }
-            } else {
-                arity(1, 1)?;
-                match attr("axes") {
-                    Some(AttrValue::Ints(v)) => Some(v.clone()),
-                    _ => None,
-                }
-            };
-            Ok((Op::Squeeze { axes }, vec![ins[0]]))
-        }
-        "Flatten" => {
-            arity(1, 1)?;
-            Ok((
-                Op::Flatten {
-                    axis: i_attr("axis", 1)?,
-                },
-                vec![ins[0]],
-            ))
-        }
-        "Transpose" => {
-            arity(1, 1)?;
-            let perm = match attr("perm") {
-                Some(AttrValue::Ints(v)) => {
-                    let p: Vec<usize> = v.iter().map(|&x| x as usize).collect();
-                    let mut s = p.clone();
-                    s.sort_unstable();
-                    if s != (0..p.len()).collect::<Vec<_>>() {
-                        return Err(format!("`perm` {v:?} is not a permutation").into());
-                    }
-                    Some(p)
-                }
-                None => None,
-                Some(_) => return Err("attribute `perm` must be integers".into()),
-            };
-            Ok((Op::Transpose { perm }, vec![ins[0]]))
-        }
-        other if SHAPE_ONLY.contains(&other) => Err(Refusal::Unsupported(format!(
-            "`{other}` on float tensors is not supported (hint2 evaluates it on shapes only)"
-        ))),
-        other => Err(Refusal::Unsupported(format!(
-            "operator `{other}` is not supported (the operators hint2 runs are listed in docs/bundle.md)"
-        ))),
     }
 }
