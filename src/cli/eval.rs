@@ -258,69 +258,68 @@ fn compile_experiment(
     Ok(out)
 }
 
-/// `hint2 eval`: every spec of an experiment under every guide on the same
-/// episodes (episode k uses seed + k); the specs are compiled in-process.
-pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
-    let x = eval_plan(&a)?;
-    let bundle = load_bundle(&x.bundle, a.engine)?;
-    check_eval_outputs(&x, &bundle)?;
-    let world = World::new(&bundle.manifest.env_id).map_err(Failure::usage)?;
-    let compiled = compile_experiment(&x, &world, &bundle)?;
-    let mut rows = Vec::new();
-    for (s, artifact) in x.specs.iter().zip(&compiled) {
-        let max_steps = auto_max_steps(artifact, world.steps_per_distance());
-        for g in &x.guides {
-            let run_args = RunArgs {
-                artifact: s.file.clone(),
-                bundle: x.bundle.clone(),
-                episodes: x.episodes,
-                seed: x.seed,
-                guide: Guide::parse(g).expect("checked on load"),
-                mode: Mode::Select,
-                candidates: crate::runtime::DEFAULT_CANDIDATES,
-                sampler: None,
-                denoise_steps: None,
-                safety_steps: crate::runtime::DEFAULT_SAFETY_STEPS,
-                no_denoise_safety: false,
-                max_steps: Some(max_steps),
-                out: None,
-                plot: None,
-                render: None,
-                feasible: s.feasible.clone(),
-                render_every: 8,
-                quiet: false,
-                engine: a.engine,
-            };
-            let opts = options(&run_args, &bundle)?;
-            let label = format!("{:<8} {g:<7}", s.name);
-            let batch = Batch {
-                episodes: x.episodes,
-                seed: x.seed,
-                max_steps,
-                feasible: s.feasible.clone(),
-            };
-            let (eps, timings) =
-                run_episodes(&world, artifact, &bundle, &opts, batch, &label, false)?;
-            let r = summarize(&run_args, artifact, &bundle, &eps, timings);
-            if s.map {
-                let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
-                    .iter()
-                    .take(20)
-                    .map(|(_, e)| (e.states.clone(), outcome_colour(e.outcome)))
-                    .collect();
-                let png = x
-                    .outputs
-                    .figure
-                    .with_file_name(format!("{}-{}-{g}.png", x.name, s.name));
-                crate::plot::toy_squares(&trajs, 400)
-                    .write_png(&png)
-                    .map_err(|e| {
-                        Failure::usage(format!("cannot write `{}`: {e}", png.display()))
-                    })?;
-            }
-            rows.push(eval_row(&s.name, artifact, max_steps, &r, timings));
-        }
+/// One (spec, guide) cell of an experiment: its episodes through the episode
+/// loop of `hint2 run` (the runtime's defaults, the spec's default step
+/// limit), and the map of the first 20 where the spec asks for one.
+fn eval_cell(
+    x: &Experiment,
+    s: &crate::experiment::Spec,
+    guide: &str,
+    artifact: &Artifact,
+    ctx: (&World, &Bundle, EngineArgs),
+) -> Result<EvalRow, Failure> {
+    let (world, bundle, engine) = ctx;
+    let max_steps = auto_max_steps(artifact, world.steps_per_distance());
+    let run_args = RunArgs {
+        artifact: s.file.clone(),
+        bundle: x.bundle.clone(),
+        episodes: x.episodes,
+        seed: x.seed,
+        guide: Guide::parse(guide).expect("checked on load"),
+        mode: Mode::Select,
+        candidates: crate::runtime::DEFAULT_CANDIDATES,
+        sampler: None,
+        denoise_steps: None,
+        safety_steps: crate::runtime::DEFAULT_SAFETY_STEPS,
+        no_denoise_safety: false,
+        max_steps: Some(max_steps),
+        out: None,
+        plot: None,
+        render: None,
+        feasible: s.feasible.clone(),
+        render_every: 8,
+        quiet: false,
+        engine,
+    };
+    let opts = options(&run_args, bundle)?;
+    let label = format!("{:<8} {guide:<7}", s.name);
+    let batch = Batch {
+        episodes: x.episodes,
+        seed: x.seed,
+        max_steps,
+        feasible: s.feasible.clone(),
+    };
+    let (eps, timings) = run_episodes(world, artifact, bundle, &opts, batch, &label, false)?;
+    let r = summarize(&run_args, artifact, bundle, &eps, timings);
+    if s.map {
+        let trajs: Vec<(Vec<Vec<f64>>, [u8; 3])> = eps
+            .iter()
+            .take(20)
+            .map(|(_, e)| (e.states.clone(), outcome_colour(e.outcome)))
+            .collect();
+        let png = x
+            .outputs
+            .figure
+            .with_file_name(format!("{}-{}-{guide}.png", x.name, s.name));
+        crate::plot::toy_squares(&trajs, 400)
+            .write_png(&png)
+            .map_err(|e| Failure::usage(format!("cannot write `{}`: {e}", png.display())))?;
     }
+    Ok(eval_row(&s.name, artifact, max_steps, &r, timings))
+}
+
+/// The JSON rows, the Markdown table (also printed) and the figure.
+fn write_eval_outputs(x: &Experiment, rows: &[EvalRow]) -> Result<(), Failure> {
     let doc = serde_json::json!({
         "experiment": x.name,
         "command": format!(
@@ -336,9 +335,9 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
     let mut text = serde_json::to_string_pretty(&doc).map_err(|e| Failure::usage(e.to_string()))?;
     text.push('\n');
     super::write_atomic(&x.outputs.json, text.as_bytes())?;
-    let md = eval_table(&x, &rows);
+    let md = eval_table(x, rows);
     super::write_atomic(&x.outputs.table, md.as_bytes())?;
-    super::write_atomic(&x.outputs.figure, eval_figure(&x, &rows).as_bytes())?;
+    super::write_atomic(&x.outputs.figure, eval_figure(x, rows).as_bytes())?;
     out!("{md}");
     eprintln!(
         "wrote {}, {} and {}",
@@ -347,4 +346,21 @@ pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
         x.outputs.figure.display()
     );
     Ok(())
+}
+
+/// `hint2 eval`: every spec of an experiment under every guide on the same
+/// episodes (episode k uses seed + k); the specs are compiled in-process.
+pub(crate) fn eval(a: EvalArgs) -> Result<(), Failure> {
+    let x = eval_plan(&a)?;
+    let bundle = load_bundle(&x.bundle, a.engine)?;
+    check_eval_outputs(&x, &bundle)?;
+    let world = World::new(&bundle.manifest.env_id).map_err(Failure::usage)?;
+    let compiled = compile_experiment(&x, &world, &bundle)?;
+    let mut rows = Vec::new();
+    for (s, artifact) in x.specs.iter().zip(&compiled) {
+        for g in &x.guides {
+            rows.push(eval_cell(&x, s, g, artifact, (&world, &bundle, a.engine))?);
+        }
+    }
+    write_eval_outputs(&x, &rows)
 }
