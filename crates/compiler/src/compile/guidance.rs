@@ -97,6 +97,15 @@ impl Alphabet {
     }
 }
 
+/// The propositions of a restricted automaton: the labels, then the atoms.
+fn ap_names(labels: &[String], atoms: &[LowAtom]) -> Vec<String> {
+    labels
+        .iter()
+        .cloned()
+        .chain(atoms.iter().map(|x| x.name.clone()))
+        .collect()
+}
+
 /// The automaton over the alphabet, reduced again, with what it is made from.
 struct Restricted {
     dba: Dba,
@@ -293,12 +302,7 @@ fn restrict(r: &Resolved, dba: &Dba, a: &Alphabet) -> Restricted {
         }
     }
     let raw = Dba {
-        aps: a
-            .labels
-            .iter()
-            .cloned()
-            .chain(a.atoms.iter().map(|x| x.name.clone()))
-            .collect(),
+        aps: ap_names(&a.labels, &a.atoms),
         letters: (0..a.letters() as u64).collect(),
         init: dba.init,
         next,
@@ -649,12 +653,7 @@ fn split(r: &Resolved) -> (Option<String>, Option<String>) {
 pub fn artifact_dba(a: &Artifact) -> Dba {
     let n = a.num_states();
     Dba {
-        aps: a
-            .labels
-            .iter()
-            .cloned()
-            .chain(a.atoms.iter().map(|x| x.name.clone()))
-            .collect(),
+        aps: ap_names(&a.labels, &a.atoms),
         letters: (0..a.num_letters() as u64).collect(),
         init: a.automaton.initial,
         next: a.automaton.delta.iter().flatten().copied().collect(),
