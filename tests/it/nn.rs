@@ -1079,3 +1079,22 @@ fn pytorch_exports_load_run_and_differentiate() {
         }
     }
 }
+
+/// The wire format both ways: every model hint2 wrote itself (the committed
+/// Toy Squares bundle) decodes and encodes back to the same bytes, and the
+/// PyTorch exports decode and re-encode to bytes that decode to the same model.
+#[test]
+fn onnx_files_round_trip_through_the_codec() {
+    use hint2::nn::onnx::Model;
+    for which in ["policy", "hi", "lo"] {
+        let p = crate::common::root().join(format!("models/toy-squares/{which}.onnx"));
+        let bytes = std::fs::read(&p).unwrap();
+        let m = Model::decode(&bytes).unwrap();
+        assert!(m.encode() == bytes, "{which}.onnx re-encodes differently");
+    }
+    for which in ["policy", "hi", "lo"] {
+        let p = crate::common::root().join(format!("models/calvin-ur5e/{which}.onnx"));
+        let m = Model::decode(&std::fs::read(&p).unwrap()).unwrap();
+        assert_eq!(Model::decode(&m.encode()).unwrap(), m, "{which}.onnx");
+    }
+}

@@ -1,11 +1,12 @@
 //! The subset of ONNX's protobuf messages that hint2 reads and writes
 //! (`onnx.proto`, IR version 8: ModelProto, GraphProto, NodeProto,
-//! AttributeProto, TensorProto, ValueInfoProto with tensor types), with a
-//! hand-written protobuf wire-format decoder and encoder.
+//! AttributeProto, TensorProto, ValueInfoProto with tensor types): hint2's
+//! own types for them, read and written through `prost` messages (the `pb`
+//! module, checked in).
 //!
-//! Decoding never panics: every length is checked against the buffer, and
-//! nesting is bounded (a graph attribute inside a node is skipped, not
-//! descended). Unknown fields are skipped, as protobuf requires. Field numbers
+//! Decoding never panics: prost checks every length against the buffer and
+//! bounds nesting, and a graph attribute inside a node is kept as bytes, not
+//! descended. Unknown fields are skipped, as protobuf requires. Field numbers
 //! are those of the ONNX specification.
 //!
 //! Cost: O(bytes) to decode or encode.
@@ -118,368 +119,7 @@ pub struct ValueInfo {
     pub shape: Option<Vec<Dim>>,
 }
 
-// ---------------------------------------------------------------- decoding
-
-struct Reader<'a> {
-    buf: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn new(buf: &'a [u8]) -> Reader<'a> {
-        Reader { buf, pos: 0 }
-    }
-
-    fn done(&self) -> bool {
-        self.pos >= self.buf.len()
-    }
-
-    fn varint(&mut self) -> R<u64> {
-        let mut v = 0u64;
-        for shift in (0..64).step_by(7) {
-            let Some(&b) = self.buf.get(self.pos) else {
-                return bad("truncated varint");
-            };
-            self.pos += 1;
-            v |= u64::from(b & 0x7f) << shift;
-            if b & 0x80 == 0 {
-                return Ok(v);
-            }
-        }
-        bad("varint longer than 10 bytes")
-    }
-
-    fn key(&mut self) -> R<(u32, u8)> {
-        let k = self.varint()?;
-        let field = (k >> 3) as u32;
-        if field == 0 {
-            return bad("field number 0");
-        }
-        Ok((field, (k & 7) as u8))
-    }
-
-    fn take(&mut self, n: usize) -> R<&'a [u8]> {
-        if n > self.buf.len() - self.pos {
-            return bad(format!(
-                "a field of {n} bytes runs past the end ({} left)",
-                self.buf.len() - self.pos
-            ));
-        }
-        let s = &self.buf[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(s)
-    }
-
-    fn bytes(&mut self) -> R<&'a [u8]> {
-        let n = self.varint()?;
-        let n = usize::try_from(n).map_err(|_| DecodeError("length too large".into()))?;
-        self.take(n)
-    }
-
-    fn fixed32(&mut self) -> R<u32> {
-        let b = self.take(4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-
-    fn fixed64(&mut self) -> R<u64> {
-        let b = self.take(8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        Ok(u64::from_le_bytes(a))
-    }
-
-    fn skip(&mut self, wire: u8) -> R<()> {
-        match wire {
-            0 => self.varint().map(|_| ()),
-            1 => self.take(8).map(|_| ()),
-            2 => self.bytes().map(|_| ()),
-            5 => self.take(4).map(|_| ()),
-            w => bad(format!("unsupported wire type {w}")),
-        }
-    }
-
-    fn string(&mut self) -> R<String> {
-        let b = self.bytes()?;
-        String::from_utf8(b.to_vec()).map_err(|_| DecodeError("a string is not UTF-8".into()))
-    }
-}
-
-fn expect_wire(field: &str, got: u8, want: u8) -> R<()> {
-    if got == want {
-        Ok(())
-    } else {
-        bad(format!("field {field}: wire type {got}, expected {want}"))
-    }
-}
-
-/// Repeated int64 (packed or not).
-fn ints(r: &mut Reader<'_>, wire: u8, out: &mut Vec<i64>) -> R<()> {
-    if wire == 2 {
-        let mut p = Reader::new(r.bytes()?);
-        while !p.done() {
-            out.push(p.varint()? as i64);
-        }
-    } else {
-        expect_wire("ints", wire, 0)?;
-        out.push(r.varint()? as i64);
-    }
-    Ok(())
-}
-
-/// Repeated float (packed or not).
-fn floats(r: &mut Reader<'_>, wire: u8, out: &mut Vec<f32>) -> R<()> {
-    if wire == 2 {
-        let b = r.bytes()?;
-        if b.len() % 4 != 0 {
-            return bad("packed floats: length not a multiple of 4");
-        }
-        out.extend(
-            b.chunks_exact(4)
-                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])),
-        );
-    } else {
-        expect_wire("floats", wire, 5)?;
-        out.push(f32::from_bits(r.fixed32()?));
-    }
-    Ok(())
-}
-
-fn doubles(r: &mut Reader<'_>, wire: u8, out: &mut Vec<f64>) -> R<()> {
-    if wire == 2 {
-        let b = r.bytes()?;
-        if b.len() % 8 != 0 {
-            return bad("packed doubles: length not a multiple of 8");
-        }
-        out.extend(b.chunks_exact(8).map(|c| {
-            let mut a = [0u8; 8];
-            a.copy_from_slice(c);
-            f64::from_le_bytes(a)
-        }));
-    } else {
-        expect_wire("doubles", wire, 1)?;
-        out.push(f64::from_bits(r.fixed64()?));
-    }
-    Ok(())
-}
-
-fn ctx<T>(r: R<T>, what: impl FnOnce() -> String) -> R<T> {
-    r.map_err(|e| DecodeError(format!("{}: {}", what(), e.0)))
-}
-
-impl Model {
-    /// Decodes a serialized `ModelProto`.
-    pub fn decode(buf: &[u8]) -> R<Model> {
-        let mut r = Reader::new(buf);
-        let mut m = Model::default();
-        let mut graph = None;
-        while !r.done() {
-            let (f, w) = r.key()?;
-            match f {
-                1 => {
-                    expect_wire("ir_version", w, 0)?;
-                    m.ir_version = r.varint()? as i64;
-                }
-                2 if w == 2 => m.producer_name = r.string()?,
-                3 if w == 2 => m.producer_version = r.string()?,
-                6 if w == 2 => m.doc_string = r.string()?,
-                7 => {
-                    expect_wire("graph", w, 2)?;
-                    graph = Some(ctx(GraphProto::decode(r.bytes()?), || "graph".into())?);
-                }
-                8 => {
-                    expect_wire("opset_import", w, 2)?;
-                    let mut o = Reader::new(r.bytes()?);
-                    let (mut domain, mut version) = (String::new(), 0i64);
-                    while !o.done() {
-                        let (f, w) = o.key()?;
-                        match (f, w) {
-                            (1, 2) => domain = o.string()?,
-                            (2, 0) => version = o.varint()? as i64,
-                            (_, w) => o.skip(w)?,
-                        }
-                    }
-                    m.opsets.push((domain, version));
-                }
-                _ => r.skip(w)?,
-            }
-        }
-        match graph {
-            Some(g) => m.graph = g,
-            None => return bad("no graph in the model"),
-        }
-        Ok(m)
-    }
-
-    /// The opset version of the default (ai.onnx) domain.
-    pub fn opset(&self) -> Option<i64> {
-        self.opsets
-            .iter()
-            .find(|(d, _)| d.is_empty() || d == "ai.onnx")
-            .map(|&(_, v)| v)
-    }
-}
-
-impl GraphProto {
-    fn decode(buf: &[u8]) -> R<GraphProto> {
-        let mut r = Reader::new(buf);
-        let mut g = GraphProto::default();
-        while !r.done() {
-            let (f, w) = r.key()?;
-            match (f, w) {
-                (1, 2) => {
-                    let k = g.nodes.len();
-                    g.nodes
-                        .push(ctx(Node::decode(r.bytes()?), || format!("node {k}"))?);
-                }
-                (2, 2) => g.name = r.string()?,
-                (5, 2) => {
-                    let k = g.initializers.len();
-                    g.initializers
-                        .push(ctx(TensorProto::decode(r.bytes()?), || {
-                            format!("initializer {k}")
-                        })?);
-                }
-                (11, 2) => g.inputs.push(ValueInfo::decode(r.bytes()?)?),
-                (12, 2) => g.outputs.push(ValueInfo::decode(r.bytes()?)?),
-                (15, 2) => return bad("sparse initializers are not supported"),
-                (_, w) => r.skip(w)?,
-            }
-        }
-        Ok(g)
-    }
-}
-
-impl Node {
-    fn decode(buf: &[u8]) -> R<Node> {
-        let mut r = Reader::new(buf);
-        let mut n = Node::default();
-        while !r.done() {
-            let (f, w) = r.key()?;
-            match (f, w) {
-                (1, 2) => n.inputs.push(r.string()?),
-                (2, 2) => n.outputs.push(r.string()?),
-                (3, 2) => n.name = r.string()?,
-                (4, 2) => n.op_type = r.string()?,
-                (5, 2) => n.attributes.push(Attribute::decode(r.bytes()?)?),
-                (7, 2) => n.domain = r.string()?,
-                (_, w) => r.skip(w)?,
-            }
-        }
-        Ok(n)
-    }
-}
-
-impl Attribute {
-    fn decode(buf: &[u8]) -> R<Attribute> {
-        let mut r = Reader::new(buf);
-        let mut name = String::new();
-        let mut kind = 0u64;
-        let (mut f32v, mut i64v, mut s, mut t) = (None, None, None, None);
-        let (mut fl, mut il) = (Vec::new(), Vec::new());
-        let mut other = None;
-        while !r.done() {
-            let (f, w) = r.key()?;
-            match (f, w) {
-                (1, 2) => name = r.string()?,
-                (2, 5) => f32v = Some(f32::from_bits(r.fixed32()?)),
-                (3, 0) => i64v = Some(r.varint()? as i64),
-                (4, 2) => s = Some(r.bytes()?.to_vec()),
-                (5, 2) => t = Some(TensorProto::decode(r.bytes()?)?),
-                (6, 2) | (11, 2) => {
-                    r.skip(2)?;
-                    other = Some("a graph");
-                }
-                (7, w) => floats(&mut r, w, &mut fl)?,
-                (8, w) => ints(&mut r, w, &mut il)?,
-                (9, 2) => {
-                    r.skip(2)?;
-                    other = Some("strings");
-                }
-                (10, 2) => {
-                    r.skip(2)?;
-                    other = Some("tensors");
-                }
-                (20, 0) => kind = r.varint()?,
-                (_, w) => r.skip(w)?,
-            }
-        }
-        // The `type` field decides; old files may omit it, then the field present does.
-        let value = match kind {
-            1 => AttrValue::Float(f32v.unwrap_or(0.0)),
-            2 => AttrValue::Int(i64v.unwrap_or(0)),
-            3 => AttrValue::String(s.unwrap_or_default()),
-            4 => match t {
-                Some(t) => AttrValue::Tensor(t),
-                None => return bad(format!("attribute {name}: tensor missing")),
-            },
-            6 => AttrValue::Floats(fl),
-            7 => AttrValue::Ints(il),
-            0 => {
-                if let Some(v) = f32v {
-                    AttrValue::Float(v)
-                } else if let Some(v) = i64v {
-                    AttrValue::Int(v)
-                } else if let Some(v) = s {
-                    AttrValue::String(v)
-                } else if let Some(t) = t {
-                    AttrValue::Tensor(t)
-                } else if !fl.is_empty() {
-                    AttrValue::Floats(fl)
-                } else if !il.is_empty() {
-                    AttrValue::Ints(il)
-                } else {
-                    AttrValue::Unsupported(other.unwrap_or("an empty value"))
-                }
-            }
-            5 | 10 => AttrValue::Unsupported("a graph"),
-            8 => AttrValue::Unsupported("strings"),
-            9 => AttrValue::Unsupported("tensors"),
-            _ => AttrValue::Unsupported("a sparse tensor or type proto"),
-        };
-        Ok(Attribute { name, value })
-    }
-}
-
 impl TensorProto {
-    fn decode(buf: &[u8]) -> R<TensorProto> {
-        let mut r = Reader::new(buf);
-        let mut t = TensorProto::default();
-        while !r.done() {
-            let (f, w) = r.key()?;
-            match (f, w) {
-                (1, w) => ints(&mut r, w, &mut t.dims)?,
-                (2, 0) => t.data_type = r.varint()? as i32,
-                (4, w) => floats(&mut r, w, &mut t.float_data)?,
-                (5, w) => {
-                    let mut v = Vec::new();
-                    ints(&mut r, w, &mut v)?;
-                    t.int32_data.extend(v.into_iter().map(|x| x as i32));
-                }
-                (7, w) => ints(&mut r, w, &mut t.int64_data)?,
-                (8, 2) => t.name = r.string()?,
-                (9, 2) => t.raw_data = r.bytes()?.to_vec(),
-                (10, w) => doubles(&mut r, w, &mut t.double_data)?,
-                (13, 2) => {
-                    // StringStringEntryProto: key = 1, value = 2.
-                    let mut e = Reader::new(r.bytes()?);
-                    let (mut k, mut v) = (String::new(), String::new());
-                    while !e.done() {
-                        let (f, w) = e.key()?;
-                        match (f, w) {
-                            (1, 2) => k = e.string()?,
-                            (2, 2) => v = e.string()?,
-                            (_, w) => e.skip(w)?,
-                        }
-                    }
-                    t.external_data.push((k, v));
-                }
-                (14, 0) => t.external = r.varint()? == 1,
-                (_, w) => r.skip(w)?,
-            }
-        }
-        Ok(t)
-    }
-
     /// Number of elements the dims say (None on a negative dim or overflow).
     pub fn numel(&self) -> Option<usize> {
         self.dims.iter().try_fold(1usize, |acc, &d| {
@@ -612,61 +252,6 @@ impl TensorProto {
 }
 
 impl ValueInfo {
-    fn decode(buf: &[u8]) -> R<ValueInfo> {
-        let mut r = Reader::new(buf);
-        let mut v = ValueInfo::default();
-        while !r.done() {
-            let (f, w) = r.key()?;
-            match (f, w) {
-                (1, 2) => v.name = r.string()?,
-                (2, 2) => {
-                    // TypeProto: field 1 = tensor_type.
-                    let mut t = Reader::new(r.bytes()?);
-                    while !t.done() {
-                        let (f, w) = t.key()?;
-                        if (f, w) != (1, 2) {
-                            t.skip(w)?;
-                            continue;
-                        }
-                        let mut tt = Reader::new(t.bytes()?);
-                        while !tt.done() {
-                            let (f, w) = tt.key()?;
-                            match (f, w) {
-                                (1, 0) => v.elem_type = tt.varint()? as i32,
-                                (2, 2) => {
-                                    let mut dims = Vec::new();
-                                    let mut s = Reader::new(tt.bytes()?);
-                                    while !s.done() {
-                                        let (f, w) = s.key()?;
-                                        if (f, w) != (1, 2) {
-                                            s.skip(w)?;
-                                            continue;
-                                        }
-                                        let mut d = Reader::new(s.bytes()?);
-                                        let mut dim = Dim::Unknown;
-                                        while !d.done() {
-                                            let (f, w) = d.key()?;
-                                            match (f, w) {
-                                                (1, 0) => dim = Dim::Value(d.varint()? as i64),
-                                                (2, 2) => dim = Dim::Param(d.string()?),
-                                                (_, w) => d.skip(w)?,
-                                            }
-                                        }
-                                        dims.push(dim);
-                                    }
-                                    v.shape = Some(dims);
-                                }
-                                (_, w) => tt.skip(w)?,
-                            }
-                        }
-                    }
-                }
-                (_, w) => r.skip(w)?,
-            }
-        }
-        Ok(v)
-    }
-
     /// A float tensor value with the given dims (`None` = the symbolic batch).
     pub fn float(name: &str, dims: &[Option<usize>]) -> ValueInfo {
         ValueInfo {
@@ -684,212 +269,457 @@ impl ValueInfo {
     }
 }
 
-// ---------------------------------------------------------------- encoding
+// ------------------------------------------------------------- wire format
 
-#[derive(Default)]
-struct Writer {
-    buf: Vec<u8>,
-}
-
-impl Writer {
-    fn varint(&mut self, mut v: u64) {
-        loop {
-            let b = (v & 0x7f) as u8;
-            v >>= 7;
-            if v == 0 {
-                self.buf.push(b);
-                return;
-            }
-            self.buf.push(b | 0x80);
-        }
+/// The protobuf messages of `onnx.proto` that hint2 reads and writes, as
+/// `prost` messages (checked in: no protoc at build time; field numbers are
+/// the ONNX specification's). prost encodes fields in tag order, as the ONNX
+/// exporters do, and accepts repeated scalars packed or not.
+mod pb {
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct ModelProto {
+        #[prost(int64, tag = "1")]
+        pub ir_version: i64,
+        #[prost(string, tag = "2")]
+        pub producer_name: String,
+        #[prost(string, tag = "3")]
+        pub producer_version: String,
+        #[prost(string, tag = "6")]
+        pub doc_string: String,
+        #[prost(message, optional, tag = "7")]
+        pub graph: Option<GraphProto>,
+        #[prost(message, repeated, tag = "8")]
+        pub opset_import: Vec<OperatorSetIdProto>,
     }
 
-    fn key(&mut self, field: u32, wire: u8) {
-        self.varint(u64::from(field) << 3 | u64::from(wire));
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct OperatorSetIdProto {
+        #[prost(string, tag = "1")]
+        pub domain: String,
+        #[prost(int64, tag = "2")]
+        pub version: i64,
     }
 
-    fn int(&mut self, field: u32, v: i64) {
-        self.key(field, 0);
-        self.varint(v as u64);
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct GraphProto {
+        #[prost(message, repeated, tag = "1")]
+        pub node: Vec<NodeProto>,
+        #[prost(string, tag = "2")]
+        pub name: String,
+        #[prost(message, repeated, tag = "5")]
+        pub initializer: Vec<TensorProto>,
+        #[prost(message, repeated, tag = "11")]
+        pub input: Vec<ValueInfoProto>,
+        #[prost(message, repeated, tag = "12")]
+        pub output: Vec<ValueInfoProto>,
+        /// Only noticed (refused), never read.
+        #[prost(bytes = "vec", repeated, tag = "15")]
+        pub sparse_initializer: Vec<Vec<u8>>,
     }
 
-    fn bytes(&mut self, field: u32, b: &[u8]) {
-        self.key(field, 2);
-        self.varint(b.len() as u64);
-        self.buf.extend_from_slice(b);
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct NodeProto {
+        #[prost(string, repeated, tag = "1")]
+        pub input: Vec<String>,
+        #[prost(string, repeated, tag = "2")]
+        pub output: Vec<String>,
+        #[prost(string, tag = "3")]
+        pub name: String,
+        #[prost(string, tag = "4")]
+        pub op_type: String,
+        #[prost(message, repeated, tag = "5")]
+        pub attribute: Vec<AttributeProto>,
+        #[prost(string, tag = "7")]
+        pub domain: String,
     }
 
-    fn string(&mut self, field: u32, s: &str) {
-        if !s.is_empty() {
-            self.bytes(field, s.as_bytes());
-        }
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct AttributeProto {
+        #[prost(string, tag = "1")]
+        pub name: String,
+        #[prost(float, optional, tag = "2")]
+        pub f: Option<f32>,
+        #[prost(int64, optional, tag = "3")]
+        pub i: Option<i64>,
+        #[prost(bytes = "vec", optional, tag = "4")]
+        pub s: Option<Vec<u8>>,
+        #[prost(message, optional, tag = "5")]
+        pub t: Option<TensorProto>,
+        /// A graph (6), graphs (11), strings (9), tensors (10): noticed, not
+        /// read (no supported operator takes them).
+        #[prost(bytes = "vec", optional, tag = "6")]
+        pub g: Option<Vec<u8>>,
+        #[prost(float, repeated, tag = "7")]
+        pub floats: Vec<f32>,
+        #[prost(int64, repeated, tag = "8")]
+        pub ints: Vec<i64>,
+        #[prost(bytes = "vec", repeated, tag = "9")]
+        pub strings: Vec<Vec<u8>>,
+        #[prost(bytes = "vec", repeated, tag = "10")]
+        pub tensors: Vec<Vec<u8>>,
+        #[prost(bytes = "vec", repeated, tag = "11")]
+        pub graphs: Vec<Vec<u8>>,
+        #[prost(int32, tag = "20")]
+        pub r#type: i32,
     }
 
-    fn message(&mut self, field: u32, w: Writer) {
-        self.bytes(field, &w.buf);
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct TensorProto {
+        #[prost(int64, repeated, tag = "1")]
+        pub dims: Vec<i64>,
+        #[prost(int32, tag = "2")]
+        pub data_type: i32,
+        #[prost(float, repeated, tag = "4")]
+        pub float_data: Vec<f32>,
+        #[prost(int32, repeated, tag = "5")]
+        pub int32_data: Vec<i32>,
+        #[prost(int64, repeated, tag = "7")]
+        pub int64_data: Vec<i64>,
+        #[prost(string, tag = "8")]
+        pub name: String,
+        #[prost(bytes = "vec", tag = "9")]
+        pub raw_data: Vec<u8>,
+        #[prost(double, repeated, tag = "10")]
+        pub double_data: Vec<f64>,
+        #[prost(message, repeated, tag = "13")]
+        pub external_data: Vec<StringStringEntryProto>,
+        #[prost(int32, tag = "14")]
+        pub data_location: i32,
     }
 
-    fn packed_ints(&mut self, field: u32, v: &[i64]) {
-        if v.is_empty() {
-            return;
-        }
-        let mut p = Writer::default();
-        for &x in v {
-            p.varint(x as u64);
-        }
-        self.bytes(field, &p.buf);
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct StringStringEntryProto {
+        #[prost(string, tag = "1")]
+        pub key: String,
+        #[prost(string, tag = "2")]
+        pub value: String,
+    }
+
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct ValueInfoProto {
+        #[prost(string, tag = "1")]
+        pub name: String,
+        #[prost(message, optional, tag = "2")]
+        pub r#type: Option<TypeProto>,
+    }
+
+    /// Only the tensor type (field 1); sequences, maps and the rest are
+    /// skipped as unknown fields.
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct TypeProto {
+        #[prost(message, optional, tag = "1")]
+        pub tensor_type: Option<TensorTypeProto>,
+    }
+
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct TensorTypeProto {
+        /// Written even when 0, as `elem_type` is required.
+        #[prost(int32, optional, tag = "1")]
+        pub elem_type: Option<i32>,
+        #[prost(message, optional, tag = "2")]
+        pub shape: Option<TensorShapeProto>,
+    }
+
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct TensorShapeProto {
+        #[prost(message, repeated, tag = "1")]
+        pub dim: Vec<Dimension>,
+    }
+
+    #[derive(Clone, PartialEq, prost::Message)]
+    pub struct Dimension {
+        #[prost(oneof = "DimValue", tags = "1, 2")]
+        pub value: Option<DimValue>,
+    }
+
+    #[derive(Clone, PartialEq, prost::Oneof)]
+    pub enum DimValue {
+        #[prost(int64, tag = "1")]
+        DimValue(i64),
+        #[prost(string, tag = "2")]
+        DimParam(String),
     }
 }
 
 impl Model {
+    /// Decodes a serialized `ModelProto`.
+    pub fn decode(buf: &[u8]) -> R<Model> {
+        use prost::Message;
+        let m = pb::ModelProto::decode(buf).map_err(|e| DecodeError(e.to_string()))?;
+        let Some(graph) = m.graph else {
+            return bad("no graph in the model");
+        };
+        Ok(Model {
+            ir_version: m.ir_version,
+            opsets: m
+                .opset_import
+                .into_iter()
+                .map(|o| (o.domain, o.version))
+                .collect(),
+            producer_name: m.producer_name,
+            producer_version: m.producer_version,
+            doc_string: m.doc_string,
+            graph: ctx(GraphProto::from_pb(graph), || "graph".into())?,
+        })
+    }
+
+    /// The opset version of the default (ai.onnx) domain.
+    pub fn opset(&self) -> Option<i64> {
+        self.opsets
+            .iter()
+            .find(|(d, _)| d.is_empty() || d == "ai.onnx")
+            .map(|&(_, v)| v)
+    }
+
     /// Encodes the model as a serialized `ModelProto`.
     pub fn encode(&self) -> Vec<u8> {
-        let mut w = Writer::default();
-        w.int(1, self.ir_version);
-        w.string(2, &self.producer_name);
-        w.string(3, &self.producer_version);
-        w.string(6, &self.doc_string);
-        w.message(7, self.graph.encode());
-        for (domain, version) in &self.opsets {
-            let mut o = Writer::default();
-            o.string(1, domain);
-            o.int(2, *version);
-            w.message(8, o);
+        use prost::Message;
+        pb::ModelProto {
+            ir_version: self.ir_version,
+            producer_name: self.producer_name.clone(),
+            producer_version: self.producer_version.clone(),
+            doc_string: self.doc_string.clone(),
+            graph: Some(self.graph.to_pb()),
+            opset_import: self
+                .opsets
+                .iter()
+                .map(|(domain, version)| pb::OperatorSetIdProto {
+                    domain: domain.clone(),
+                    version: *version,
+                })
+                .collect(),
         }
-        w.buf
+        .encode_to_vec()
     }
 }
 
+fn ctx<T>(r: R<T>, what: impl FnOnce() -> String) -> R<T> {
+    r.map_err(|e| DecodeError(format!("{}: {}", what(), e.0)))
+}
+
 impl GraphProto {
-    fn encode(&self) -> Writer {
-        let mut w = Writer::default();
-        for n in &self.nodes {
-            w.message(1, n.encode());
+    fn from_pb(g: pb::GraphProto) -> R<GraphProto> {
+        if !g.sparse_initializer.is_empty() {
+            return bad("sparse initializers are not supported");
         }
-        w.string(2, &self.name);
-        for t in &self.initializers {
-            w.message(5, t.encode());
+        let nodes = g
+            .node
+            .into_iter()
+            .enumerate()
+            .map(|(k, n)| ctx(Node::from_pb(n), || format!("node {k}")))
+            .collect::<R<_>>()?;
+        Ok(GraphProto {
+            name: g.name,
+            nodes,
+            initializers: g
+                .initializer
+                .into_iter()
+                .map(TensorProto::from_pb)
+                .collect(),
+            inputs: g.input.into_iter().map(ValueInfo::from_pb).collect(),
+            outputs: g.output.into_iter().map(ValueInfo::from_pb).collect(),
+        })
+    }
+
+    fn to_pb(&self) -> pb::GraphProto {
+        pb::GraphProto {
+            node: self.nodes.iter().map(Node::to_pb).collect(),
+            name: self.name.clone(),
+            initializer: self.initializers.iter().map(TensorProto::to_pb).collect(),
+            input: self.inputs.iter().map(ValueInfo::to_pb).collect(),
+            output: self.outputs.iter().map(ValueInfo::to_pb).collect(),
+            sparse_initializer: Vec::new(),
         }
-        for v in &self.inputs {
-            w.message(11, v.encode());
-        }
-        for v in &self.outputs {
-            w.message(12, v.encode());
-        }
-        w
     }
 }
 
 impl Node {
-    fn encode(&self) -> Writer {
-        let mut w = Writer::default();
-        for i in &self.inputs {
-            w.bytes(1, i.as_bytes());
+    fn from_pb(n: pb::NodeProto) -> R<Node> {
+        Ok(Node {
+            name: n.name,
+            op_type: n.op_type,
+            domain: n.domain,
+            inputs: n.input,
+            outputs: n.output,
+            attributes: n
+                .attribute
+                .into_iter()
+                .map(Attribute::from_pb)
+                .collect::<R<_>>()?,
+        })
+    }
+
+    fn to_pb(&self) -> pb::NodeProto {
+        pb::NodeProto {
+            input: self.inputs.clone(),
+            output: self.outputs.clone(),
+            name: self.name.clone(),
+            op_type: self.op_type.clone(),
+            attribute: self.attributes.iter().map(Attribute::to_pb).collect(),
+            domain: self.domain.clone(),
         }
-        for o in &self.outputs {
-            w.bytes(2, o.as_bytes());
-        }
-        w.string(3, &self.name);
-        w.string(4, &self.op_type);
-        for a in &self.attributes {
-            w.message(5, a.encode());
-        }
-        w.string(7, &self.domain);
-        w
     }
 }
 
 impl Attribute {
-    fn encode(&self) -> Writer {
-        let mut w = Writer::default();
-        w.string(1, &self.name);
+    fn from_pb(a: pb::AttributeProto) -> R<Attribute> {
+        let other = if a.g.is_some() || !a.graphs.is_empty() {
+            Some("a graph")
+        } else if !a.strings.is_empty() {
+            Some("strings")
+        } else if !a.tensors.is_empty() {
+            Some("tensors")
+        } else {
+            None
+        };
+        // The `type` field decides; old files may omit it, then the field present does.
+        let value = match a.r#type {
+            1 => AttrValue::Float(a.f.unwrap_or(0.0)),
+            2 => AttrValue::Int(a.i.unwrap_or(0)),
+            3 => AttrValue::String(a.s.unwrap_or_default()),
+            4 => match a.t {
+                Some(t) => AttrValue::Tensor(TensorProto::from_pb(t)),
+                None => return bad(format!("attribute {}: tensor missing", a.name)),
+            },
+            6 => AttrValue::Floats(a.floats),
+            7 => AttrValue::Ints(a.ints),
+            0 => {
+                if let Some(v) = a.f {
+                    AttrValue::Float(v)
+                } else if let Some(v) = a.i {
+                    AttrValue::Int(v)
+                } else if let Some(v) = a.s {
+                    AttrValue::String(v)
+                } else if let Some(t) = a.t {
+                    AttrValue::Tensor(TensorProto::from_pb(t))
+                } else if !a.floats.is_empty() {
+                    AttrValue::Floats(a.floats)
+                } else if !a.ints.is_empty() {
+                    AttrValue::Ints(a.ints)
+                } else {
+                    AttrValue::Unsupported(other.unwrap_or("an empty value"))
+                }
+            }
+            5 | 10 => AttrValue::Unsupported("a graph"),
+            8 => AttrValue::Unsupported("strings"),
+            9 => AttrValue::Unsupported("tensors"),
+            _ => AttrValue::Unsupported("a sparse tensor or type proto"),
+        };
+        Ok(Attribute {
+            name: a.name,
+            value,
+        })
+    }
+
+    fn to_pb(&self) -> pb::AttributeProto {
+        let mut a = pb::AttributeProto {
+            name: self.name.clone(),
+            ..Default::default()
+        };
         match &self.value {
-            AttrValue::Float(f) => {
-                w.key(2, 5);
-                w.buf.extend_from_slice(&f.to_le_bytes());
-                w.int(20, 1);
-            }
-            AttrValue::Int(i) => {
-                w.int(3, *i);
-                w.int(20, 2);
-            }
-            AttrValue::String(s) => {
-                w.bytes(4, s);
-                w.int(20, 3);
-            }
-            AttrValue::Tensor(t) => {
-                w.message(5, t.encode());
-                w.int(20, 4);
-            }
-            AttrValue::Floats(v) => {
-                let b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
-                w.bytes(7, &b);
-                w.int(20, 6);
-            }
-            AttrValue::Ints(v) => {
-                w.packed_ints(8, v);
-                w.int(20, 7);
-            }
+            AttrValue::Float(f) => (a.f, a.r#type) = (Some(*f), 1),
+            AttrValue::Int(i) => (a.i, a.r#type) = (Some(*i), 2),
+            AttrValue::String(s) => (a.s, a.r#type) = (Some(s.clone()), 3),
+            AttrValue::Tensor(t) => (a.t, a.r#type) = (Some(t.to_pb()), 4),
+            AttrValue::Floats(v) => (a.floats, a.r#type) = (v.clone(), 6),
+            AttrValue::Ints(v) => (a.ints, a.r#type) = (v.clone(), 7),
             AttrValue::Unsupported(_) => {}
         }
-        w
+        a
     }
 }
 
 impl TensorProto {
-    fn encode(&self) -> Writer {
-        let mut w = Writer::default();
-        w.packed_ints(1, &self.dims);
-        w.int(2, i64::from(self.data_type));
-        if !self.float_data.is_empty() {
-            let b: Vec<u8> = self
-                .float_data
+    fn from_pb(t: pb::TensorProto) -> TensorProto {
+        TensorProto {
+            name: t.name,
+            dims: t.dims,
+            data_type: t.data_type,
+            float_data: t.float_data,
+            int32_data: t.int32_data,
+            int64_data: t.int64_data,
+            double_data: t.double_data,
+            raw_data: t.raw_data,
+            external: t.data_location == 1,
+            external_data: t
+                .external_data
+                .into_iter()
+                .map(|e| (e.key, e.value))
+                .collect(),
+        }
+    }
+
+    fn to_pb(&self) -> pb::TensorProto {
+        pb::TensorProto {
+            dims: self.dims.clone(),
+            data_type: self.data_type,
+            float_data: self.float_data.clone(),
+            int32_data: self.int32_data.clone(),
+            int64_data: self.int64_data.clone(),
+            name: self.name.clone(),
+            raw_data: self.raw_data.clone(),
+            double_data: self.double_data.clone(),
+            external_data: self
+                .external_data
                 .iter()
-                .flat_map(|x| x.to_le_bytes())
-                .collect();
-            w.bytes(4, &b);
+                .map(|(key, value)| pb::StringStringEntryProto {
+                    key: key.clone(),
+                    value: value.clone(),
+                })
+                .collect(),
+            data_location: i32::from(self.external),
         }
-        w.packed_ints(7, &self.int64_data);
-        w.string(8, &self.name);
-        if !self.raw_data.is_empty() {
-            w.bytes(9, &self.raw_data);
-        }
-        for (k, v) in &self.external_data {
-            let mut e = Writer::default();
-            e.string(1, k);
-            e.string(2, v);
-            w.message(13, e);
-        }
-        if self.external {
-            w.int(14, 1);
-        }
-        w
     }
 }
 
 impl ValueInfo {
-    fn encode(&self) -> Writer {
-        let mut w = Writer::default();
-        w.string(1, &self.name);
-        let mut tt = Writer::default();
-        tt.int(1, i64::from(self.elem_type));
-        if let Some(dims) = &self.shape {
-            let mut s = Writer::default();
-            for d in dims {
-                let mut dw = Writer::default();
-                match d {
-                    Dim::Value(v) => dw.int(1, *v),
-                    Dim::Param(p) => dw.string(2, p),
-                    Dim::Unknown => {}
-                }
-                s.message(1, dw);
-            }
-            tt.message(2, s);
+    fn from_pb(v: pb::ValueInfoProto) -> ValueInfo {
+        let tensor = v.r#type.and_then(|t| t.tensor_type);
+        let (elem_type, shape) = match tensor {
+            Some(t) => (
+                t.elem_type.unwrap_or(0),
+                t.shape.map(|s| {
+                    s.dim
+                        .into_iter()
+                        .map(|d| match d.value {
+                            Some(pb::DimValue::DimValue(n)) => Dim::Value(n),
+                            Some(pb::DimValue::DimParam(p)) => Dim::Param(p),
+                            None => Dim::Unknown,
+                        })
+                        .collect()
+                }),
+            ),
+            None => (0, None),
+        };
+        ValueInfo {
+            name: v.name,
+            elem_type,
+            shape,
         }
-        let mut t = Writer::default();
-        t.message(1, tt);
-        w.message(2, t);
-        w
+    }
+
+    fn to_pb(&self) -> pb::ValueInfoProto {
+        let shape = self.shape.as_ref().map(|dims| pb::TensorShapeProto {
+            dim: dims
+                .iter()
+                .map(|d| pb::Dimension {
+                    value: match d {
+                        Dim::Value(v) => Some(pb::DimValue::DimValue(*v)),
+                        Dim::Param(p) if !p.is_empty() => Some(pb::DimValue::DimParam(p.clone())),
+                        Dim::Param(_) | Dim::Unknown => None,
+                    },
+                })
+                .collect(),
+        });
+        pb::ValueInfoProto {
+            name: self.name.clone(),
+            r#type: Some(pb::TypeProto {
+                tensor_type: Some(pb::TensorTypeProto {
+                    elem_type: Some(self.elem_type),
+                    shape,
+                }),
+            }),
+        }
     }
 }
 
