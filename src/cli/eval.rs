@@ -193,29 +193,18 @@ fn eval_figure(x: &Experiment, rows: &[EvalRow]) -> String {
 
 /// Refuses outputs that are an input or one another.
 fn check_eval_outputs(x: &Experiment, bundle: &Bundle) -> Result<(), Failure> {
-    let outs = [
-        ("--out", &x.outputs.json),
-        ("--table", &x.outputs.table),
-        ("--figure", &x.outputs.figure),
-    ];
     let mut inputs = bundle.files();
     inputs.push(x.path.clone());
     inputs.push(x.env_file.clone());
     inputs.extend(x.specs.iter().map(|s| s.file.clone()));
-    for (flag, p) in outs {
-        super::refuse_same(flag, p, &inputs)?;
-    }
-    for (i, (f1, p1)) in outs.iter().enumerate() {
-        for (f2, p2) in &outs[i + 1..] {
-            if p1 == p2 || crate::fsutil::same_file(p1, p2) {
-                return Err(Failure::usage(format!(
-                    "{f1} and {f2} are the same file `{}`",
-                    p1.display()
-                )));
-            }
-        }
-    }
-    Ok(())
+    super::refuse_outputs(
+        &[
+            ("--out", x.outputs.json.as_path()),
+            ("--table", x.outputs.table.as_path()),
+            ("--figure", x.outputs.figure.as_path()),
+        ],
+        &inputs,
+    )
 }
 
 /// Every spec of the experiment compiled in-process against its env and
@@ -225,9 +214,7 @@ fn compile_experiment(
     world: &World,
     bundle: &Bundle,
 ) -> Result<Vec<Artifact>, Failure> {
-    let env_text = super::read_file_limited(&x.env_file, "env file", super::MAX_ENV_INPUT)?;
-    let env = crate::env::Env::from_json(&env_text)
-        .map_err(|e| Failure::usage(format!("env file `{}`: {e}", x.env_file.display())))?;
+    let (env, env_text) = super::load_env_with_text(&x.env_file)?;
     let mut out = Vec::new();
     for s in &x.specs {
         if s.map && !matches!(world, World::Toy) {

@@ -194,11 +194,7 @@ fn explain(code: Option<&str>) -> Result<(), Failure> {
 fn load_env_text(
     path: Option<&std::path::Path>,
 ) -> Result<Option<(crate::env::Env, String)>, Failure> {
-    let Some(p) = path else { return Ok(None) };
-    let text = super::read_file_limited(p, "env file", super::MAX_ENV_INPUT)?;
-    let env = crate::env::Env::from_json(&text)
-        .map_err(|e| Failure::usage(format!("env file `{}`: {e}", p.display())))?;
-    Ok(Some((env, text)))
+    path.map(super::load_env_with_text).transpose()
 }
 
 fn spec_source(

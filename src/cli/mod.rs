@@ -169,8 +169,15 @@ pub(crate) fn read_file_limited(path: &Path, what: &str, limit: u64) -> Result<S
 }
 
 pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {
+    load_env_with_text(path).map(|(env, _)| env)
+}
+
+/// An env file and its text (an artifact records the text's hash).
+pub(crate) fn load_env_with_text(path: &Path) -> Result<(Env, String), Failure> {
     let text = read_file_limited(path, "env file", MAX_ENV_INPUT)?;
-    Env::from_json(&text).map_err(|e| Failure::usage(format!("env file `{}`: {e}", path.display())))
+    let env = Env::from_json(&text)
+        .map_err(|e| Failure::usage(format!("env file `{}`: {e}", path.display())))?;
+    Ok((env, text))
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder,
@@ -195,6 +202,29 @@ pub(crate) fn refuse_same(
         ))),
         None => Ok(()),
     }
+}
+
+/// Refuses (exit 2) outputs that are any of `inputs` or one another: `outs`
+/// are (flag, path) pairs; the check is by device and inode where the files
+/// exist, by name where they do not.
+pub(crate) fn refuse_outputs(
+    outs: &[(&str, &Path)],
+    inputs: &[std::path::PathBuf],
+) -> Result<(), Failure> {
+    for (flag, p) in outs {
+        refuse_same(flag, p, inputs)?;
+    }
+    for (i, (f1, p1)) in outs.iter().enumerate() {
+        for (f2, p2) in &outs[i + 1..] {
+            if p1 == p2 || crate::fsutil::same_file(p1, p2) {
+                return Err(Failure::usage(format!(
+                    "{f1} and {f2} are the same file `{}`",
+                    p1.display()
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A clap parser for a count in `lo..=hi`: a value outside is refused

@@ -268,27 +268,16 @@ pub(crate) fn run_episodes(
         tty: std::io::stderr().is_terminal(),
         quiet,
     };
-    let labeler = world.state_labeler();
     let mut out = Vec::with_capacity(episodes);
     let mut timings = Timings::default();
     let mut satisfied = 0;
     progress.show(0, 0, label);
     for i in 0..episodes {
         let ep_seed = seed.wrapping_add(i as u64);
-        let base = Rng::new(ep_seed);
-        // The start depends on the seed only, so every guide sees the same starts.
-        let mut env = world
-            .reset_feasible(&mut base.fork(1), &feasible)
+        let (ep, t) = world
+            .run_episode(bundle, artifact, opts, ep_seed, max_steps, &feasible)
             .map_err(|e| Failure::usage(format!("episode seed {ep_seed}: {e}")))?;
-        let mut rng = base.fork(2);
-        let mut ctrl = Controller::new(bundle, artifact, opts.clone(), labeler);
-        let ep = episode::run(&mut ctrl, env.as_mut(), max_steps, &mut rng)
-            .map_err(|e| Failure::usage(format!("episode seed {ep_seed}: {e}")))?;
-        let t = ctrl.timings;
-        timings.decisions += t.decisions;
-        timings.sampling += t.sampling;
-        timings.scoring += t.scoring;
-        timings.low_level += t.low_level;
+        timings += t;
         satisfied += usize::from(ep.outcome == Outcome::Satisfied);
         out.push((ep_seed, ep));
         progress.show(i + 1, satisfied, label);
@@ -468,7 +457,7 @@ fn render_episodes(
         let shots = render::replay(
             &mut frames,
             scene,
-            &mut Rng::new(*seed).fork(1),
+            &mut crate::sim::reset_rng(*seed),
             &feasible,
             &ep.actions,
             &last,
@@ -521,19 +510,11 @@ pub(crate) fn run(a: RunArgs) -> Result<(), Failure> {
     let bundle = load_bundle(&a.bundle, a.engine)?;
     let mut inputs = bundle.files();
     inputs.push(a.artifact.clone());
-    for (flag, p) in [("--out", &a.out), ("--plot", &a.plot)] {
-        if let Some(p) = p {
-            super::refuse_same(flag, p, &inputs)?;
-        }
-    }
-    if let (Some(o), Some(p)) = (&a.out, &a.plot)
-        && (o == p || crate::fsutil::same_file(o, p))
-    {
-        return Err(Failure::usage(format!(
-            "--out and --plot are the same file `{}`",
-            o.display()
-        )));
-    }
+    let outs: Vec<(&str, &Path)> = [("--out", &a.out), ("--plot", &a.plot)]
+        .into_iter()
+        .filter_map(|(f, p)| p.as_deref().map(|p| (f, p)))
+        .collect();
+    super::refuse_outputs(&outs, &inputs)?;
     bundle.check_artifact(&artifact).map_err(|e| {
         Failure::usage(format!(
             "`{}` with `{}`: {e}",

@@ -172,9 +172,8 @@ fn toy_squares_refuses_the_calvin_reset_and_render_flags() {
 #[cfg(feature = "mujoco")]
 mod rollouts {
     use super::*;
-    use hint2::rng::Rng;
     use hint2::runtime::episode::{self, Outcome};
-    use hint2::runtime::{ControlOptions, Controller, Guide};
+    use hint2::runtime::{ControlOptions, Guide};
     use hint2::sim::World;
     use hint2::sim::calvin::labels::label_sequence;
 
@@ -193,12 +192,13 @@ mod rollouts {
         let world = World::new("calvin-ur5e").unwrap();
         let feasible: Vec<String> = feasible.iter().map(|s| s.to_string()).collect();
         let max = hint2::cli::runtime::auto_max_steps(art, world.steps_per_distance());
+        let opts = ControlOptions::new(guide, &b);
         (seed..seed + n)
             .map(|s| {
-                let base = Rng::new(s);
-                let mut env = world.reset_feasible(&mut base.fork(1), &feasible).unwrap();
-                let mut c = Controller::new(&b, art, ControlOptions::new(guide, &b), None);
-                episode::run(&mut c, env.as_mut(), max, &mut base.fork(2)).unwrap()
+                world
+                    .run_episode(&b, art, &opts, s, max, &feasible)
+                    .unwrap()
+                    .0
             })
             .collect()
     }

@@ -424,16 +424,16 @@ fn rollouts(
 ) -> Vec<episode::Episode> {
     let b = Bundle::load(&committed()).unwrap();
     let art = artifact(spec);
-    let labeler = |s: &[f64]| toy::labels_at([s[0], s[1]]);
-    let steps = hint2::cli::runtime::auto_max_steps(&art, 100);
+    let world = hint2::sim::World::new(toy::ID).unwrap();
+    let steps = hint2::cli::runtime::auto_max_steps(&art, world.steps_per_distance());
+    let mut opts = ControlOptions::new(guide, &b);
+    tweak(&mut opts);
     (0..episodes)
         .map(|i| {
-            let base = Rng::new(1000 + i);
-            let mut env = toy::ToySquares::reset(&mut base.fork(1));
-            let mut opts = ControlOptions::new(guide, &b);
-            tweak(&mut opts);
-            let mut c = Controller::new(&b, &art, opts, Some(&labeler));
-            episode::run(&mut c, &mut env, steps, &mut base.fork(2)).unwrap()
+            world
+                .run_episode(&b, &art, &opts, 1000 + i, steps, &[])
+                .unwrap()
+                .0
         })
         .collect()
 }

@@ -140,7 +140,7 @@ pub fn resolve(
                 m.broken |= !ok;
                 r.measures.insert(name, m);
                 if ok {
-                    let _ = r.expr(e, 0);
+                    let _ = r.expr(e);
                 }
             }
             DefValue::Formula(f) => {
@@ -680,8 +680,8 @@ impl<'a> Resolver<'a> {
     }
 
     fn predicate(&mut self, p: &'a ast::Predicate) -> Option<stl::Predicate> {
-        let l = self.expr(&p.lhs, 0);
-        let r = self.expr(&p.rhs, 0);
+        let l = self.expr(&p.lhs);
+        let r = self.expr(&p.rhs);
         let (l, r) = (l?, r?);
         let mut ok = true;
         for (e, ast_e) in [(&l, &p.lhs), (&r, &p.rhs)] {
@@ -707,7 +707,7 @@ impl<'a> Resolver<'a> {
         })
     }
 
-    fn expr(&mut self, e: &'a ast::Expr, depth: usize) -> Option<stl::Expr> {
+    fn expr(&mut self, e: &'a ast::Expr) -> Option<stl::Expr> {
         self.work += 1;
         if self.work > MAX_WORK {
             self.limit(
@@ -722,12 +722,12 @@ impl<'a> Resolver<'a> {
         }
         match &e.kind {
             ExprKind::Num(v) => Some(stl::Expr::Const(*v)),
-            ExprKind::Name(name) => self.expr_name(name, e.span, depth),
+            ExprKind::Name(name) => self.expr_name(name, e.span),
             ExprKind::Vector(items) => {
                 let mut out = Vec::new();
                 let mut ok = true;
                 for it in items {
-                    match self.expr(it, depth) {
+                    match self.expr(it) {
                         Some(x) if x.shape() == Shape::Scalar => out.push(x),
                         Some(x) => {
                             ok = false;
@@ -747,7 +747,7 @@ impl<'a> Resolver<'a> {
                 ok.then_some(stl::Expr::Vector(out))
             }
             ExprKind::Index(base, idx) => {
-                let b = self.expr(base, depth)?;
+                let b = self.expr(base)?;
                 match b.shape() {
                     Shape::Vector(n) if (idx.value as usize) < n => {
                         Some(stl::Expr::Index(Box::new(b), idx.value))
@@ -775,10 +775,10 @@ impl<'a> Resolver<'a> {
                     }
                 }
             }
-            ExprKind::Neg(x) => Some(stl::Expr::Neg(Box::new(self.expr(x, depth)?))),
+            ExprKind::Neg(x) => Some(stl::Expr::Neg(Box::new(self.expr(x)?))),
             ExprKind::Binary(op, a, b) => {
-                let x = self.expr(a, depth);
-                let y = self.expr(b, depth);
+                let x = self.expr(a);
+                let y = self.expr(b);
                 let (x, y) = (x?, y?);
                 let (sx, sy) = (x.shape(), y.shape());
                 let ok = match op {
@@ -809,7 +809,7 @@ impl<'a> Resolver<'a> {
             ExprKind::Call(func, args) => {
                 let mut out = Vec::new();
                 for a in args {
-                    out.push(self.expr(a, depth));
+                    out.push(self.expr(a));
                 }
                 let out: Vec<stl::Expr> = out.into_iter().collect::<Option<_>>()?;
                 let shapes: Vec<Shape> = out.iter().map(stl::Expr::shape).collect();
@@ -834,31 +834,22 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    fn expr_name(&mut self, name: &str, span: Span, depth: usize) -> Option<stl::Expr> {
+    /// A name in arithmetic. Definitions nest at most [`MAX_EXPANSION`] deep
+    /// here: every root expanded was measured first ([`Resolver::measure`]).
+    fn expr_name(&mut self, name: &str, span: Span) -> Option<stl::Expr> {
         if let Some(&def) = self.defs.get(name) {
             self.used.insert(def.name.name.as_str());
-            if depth >= MAX_EXPANSION {
-                self.limit(
-                    Diagnostic::error("definitions nest too deeply")
-                        .with_code("E0111")
-                        .with_primary(Label::new(span, "expanding this"))
-                        .with_hint(format!(
-                            "at most {MAX_EXPANSION} definitions may use one another in a chain"
-                        )),
-                );
-                return None;
-            }
             return match &def.value {
                 DefValue::Expr(e) => {
                     let before = self.errors.len();
-                    let out = self.expr(e, depth + 1);
+                    let out = self.expr(e);
                     self.errors.truncate(before);
                     out
                 }
                 DefValue::Formula(ast::Formula {
                     kind: FormulaKind::Atom(alias),
                     ..
-                }) => self.expr_name(alias, span, depth + 1),
+                }) => self.expr_name(alias, span),
                 DefValue::Formula(f) => self.error_expr(
                     Diagnostic::error(format!("`{name}` is a proposition, not a number"))
                         .with_code("E0112")
@@ -970,9 +961,8 @@ fn lower_stl(
         defs: &HashMap<&str, &ast::Def>,
         label_index: &dyn Fn(&str) -> u32,
         pred_index: &dyn Fn(&str) -> u32,
-        depth: usize,
     ) -> Stl {
-        let rec = |g: &ast::Formula| go(g, defs, label_index, pred_index, depth + 1);
+        let rec = |g: &ast::Formula| go(g, defs, label_index, pred_index);
         match &f.kind {
             FormulaKind::Bool(true) => Stl::True,
             FormulaKind::Bool(false) => Stl::False,
@@ -980,7 +970,7 @@ fn lower_stl(
                 Some(DefValue::Formula(g)) if matches!(g.kind, FormulaKind::Pred(_)) => {
                     Stl::Atom(pred_index(name))
                 }
-                Some(DefValue::Formula(g)) if depth < MAX_EXPANSION => rec(g),
+                Some(DefValue::Formula(g)) => rec(g),
                 _ => Stl::Label(label_index(name)),
             },
             FormulaKind::Pred(_) => Stl::Atom(pred_index(&print::formula(f))),
@@ -1056,5 +1046,5 @@ fn lower_stl(
             }
         }
     }
-    go(f, defs, &label_index, &pred_index, 0)
+    go(f, defs, &label_index, &pred_index)
 }

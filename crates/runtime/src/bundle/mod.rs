@@ -290,24 +290,11 @@ impl Manifest {
         }
     }
 
+    /// The field checks after the header (`header::check` has read the
+    /// format and version before the manifest was deserialized).
     fn validate(&self) -> Result<(), BundleError> {
         let at = "manifest.json";
         let f = |field: &str| format!("{at}: field `{field}`");
-        if self.format != FORMAT {
-            return bad(
-                f("format"),
-                format!("expected \"{FORMAT}\", found \"{}\"", self.format),
-            );
-        }
-        if self.version != VERSION {
-            return bad(
-                f("version"),
-                format!(
-                    "unsupported version {}; this hint2 reads version {VERSION}",
-                    self.version
-                ),
-            );
-        }
         for (name, v) in [
             ("state_dim", self.state_dim),
             ("action_dim", self.action_dim),

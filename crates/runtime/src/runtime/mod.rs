@@ -164,6 +164,15 @@ pub struct Timings {
     pub low_level: f64,
 }
 
+impl std::ops::AddAssign for Timings {
+    fn add_assign(&mut self, t: Timings) {
+        self.decisions += t.decisions;
+        self.sampling += t.sampling;
+        self.scoring += t.scoring;
+        self.low_level += t.low_level;
+    }
+}
+
 /// Labels of a (denormalized) state, as a bit set in the artifact's label order.
 pub type Labeler<'a> = &'a dyn Fn(&[f64]) -> u64;
 

@@ -4,8 +4,10 @@
 pub mod calvin;
 pub mod toy;
 
-use crate::runtime::Labeler;
-use crate::runtime::episode::Plant;
+use crate::bundle::Bundle;
+use crate::runtime::episode::{self, Episode, Plant};
+use crate::runtime::{ControlOptions, Controller, Labeler, Timings};
+use hint2_contract::artifact::Artifact;
 use hint2_contract::rng::Rng;
 
 /// What a build without the `render` feature says to `--render`.
@@ -14,6 +16,13 @@ pub const NO_RENDER: &str =
 
 fn toy_labels(s: &[f64]) -> u64 {
     toy::labels_at([s[0], s[1]])
+}
+
+/// The generator of episode `seed`'s start: the seed's `fork(1)`, so the
+/// start depends on the seed alone (the policy's noise is its `fork(2)`).
+/// [`World::run_episode`] and the replay of rendered episodes use it.
+pub fn reset_rng(seed: u64) -> Rng {
+    Rng::new(seed).fork(1)
 }
 
 /// The env ids the runtime can roll out.
@@ -70,9 +79,11 @@ impl World {
         rng: &mut Rng,
         labels: &[String],
     ) -> Result<Box<dyn Plant>, String> {
-        self.check_feasible(labels)?;
         match self {
-            World::Toy => Ok(Box::new(toy::ToySquares::reset(rng))),
+            World::Toy => {
+                self.check_feasible(labels)?;
+                Ok(Box::new(toy::ToySquares::reset(rng)))
+            }
             #[cfg(feature = "mujoco")]
             World::Calvin(scene) => calvin::plant::CalvinPlant::reset_feasible(
                 scene,
@@ -129,6 +140,31 @@ impl World {
             #[cfg(feature = "mujoco")]
             World::Calvin(_) => None,
         }
+    }
+
+    /// One guided episode from `seed`: the start from [`reset_rng`] (so every
+    /// guide sees the same starts), the policy's noise from the seed's
+    /// `fork(2)`; with the time its decisions took. What `hint2 run`,
+    /// `hint2 eval` and the rollout tests run.
+    pub fn run_episode(
+        &self,
+        bundle: &Bundle,
+        artifact: &Artifact,
+        opts: &ControlOptions,
+        seed: u64,
+        max_steps: usize,
+        feasible: &[String],
+    ) -> Result<(Episode, Timings), String> {
+        let mut plant = self.reset_feasible(&mut reset_rng(seed), feasible)?;
+        let mut ctrl = Controller::new(bundle, artifact, opts.clone(), self.state_labeler());
+        let ep = episode::run(
+            &mut ctrl,
+            plant.as_mut(),
+            max_steps,
+            &mut Rng::new(seed).fork(2),
+        )
+        .map_err(|e| e.to_string())?;
+        Ok((ep, ctrl.timings))
     }
 
     /// Default step limit per unit of automaton distance from the initial
