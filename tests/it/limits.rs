@@ -189,3 +189,24 @@ fn a_flood_of_diagnostics_is_counted_not_drawn() {
         "{err}"
     );
 }
+
+#[test]
+fn a_definition_used_deep_in_a_formula_lowers_to_its_body() {
+    // `m` under 70 `X`: the STL form is X^70 at_blue (label 3), not a label
+    // looked up by the definition's name.
+    let dir = tempdir("limits-deep-macro");
+    let env = crate::common::root().join("specs/toy-squares/env.json");
+    let (code, err) = compile(
+        &dir,
+        &format!("let m = at_blue;\n{}m", "X ".repeat(70)),
+        &["--env", &path_str(&env)],
+    );
+    assert_eq!(code, 0, "{err}");
+    let art: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    let mut s = &art["stl"];
+    for _ in 0..70 {
+        s = &s["next"];
+    }
+    assert_eq!(s, &serde_json::json!({"label": 3}), "{}", art["stl"]);
+}
