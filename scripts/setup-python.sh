@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Makes third_party/venv (git-ignored) with the pinned Python test oracles of
-# scripts/python-requirements.txt (RTAMT for the STL robustness tests, onnxruntime and onnx for the ONNX tests).
+# scripts/python-requirements.txt (RTAMT for the STL robustness tests, onnxruntime and onnx for the ONNX tests,
+# maturin and pytest for the Python package).
 # Idempotent: when the venv already has exactly these pins it exits at once.
 # Usage: bash scripts/setup-python.sh [--force]
 set -euo pipefail
@@ -31,7 +32,7 @@ fi
 echo "setup-python: installing the pinned oracles into third_party/venv"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     --require-hashes -r "$pins"
-"$venv/bin/python" -c "import rtamt, onnxruntime, onnx, numpy" || {
+"$venv/bin/python" -c "import rtamt, onnxruntime, onnx, numpy, pytest" && "$venv/bin/maturin" --version >/dev/null || {
     echo "setup-python: error: the oracles do not import in third_party/venv" >&2
     exit 2
 }

@@ -346,7 +346,10 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
                     Part::Liveness => compile::guidance::liveness_automaton(&b.restricted),
                     _ => b.restricted.clone(),
                 };
-                out!("{}", sigma_output(&b.artifact, &d, &title, a.hoa));
+                out!(
+                    "{}",
+                    compile::guidance::sigma_output(&b.artifact, &d, &title, a.hoa)
+                );
             }
             _ => {}
         }
@@ -361,30 +364,6 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         return Err(Failure::rejected());
     }
     Ok(())
-}
-
-/// HOA or DOT of an automaton over an artifact's letters.
-fn sigma_output(
-    art: &crate::artifact::Artifact,
-    d: &crate::automata::dba::Dba,
-    title: &str,
-    hoa_format: bool,
-) -> String {
-    let atoms: Vec<String> = art.atoms.iter().map(|x| x.name.clone()).collect();
-    let aps: Vec<String> = art
-        .labels
-        .iter()
-        .cloned()
-        .chain(atoms.iter().cloned())
-        .collect();
-    let label = |letters: &[usize]| {
-        compile::guidance::sigma_label(&art.labels, &art.sigma_m, &atoms, letters, hoa_format)
-    };
-    if hoa_format {
-        hoa::write_with(d, Some(title), &aps, &label)
-    } else {
-        dot::write_with(d, Some(title), &label)
-    }
 }
 
 /// The Σ_M lines of the human summary.
@@ -456,7 +435,10 @@ fn inspect_artifact(a: &InspectArgs, name: &str, text: &str) -> Result<(), Failu
             Part::Liveness => compile::guidance::liveness_automaton(&d),
             _ => d,
         };
-        out!("{}", sigma_output(&art, &d, &art.analysis.formula, a.hoa));
+        out!(
+            "{}",
+            compile::guidance::sigma_output(&art, &d, &art.analysis.formula, a.hoa)
+        );
         return Ok(());
     }
     let mut out = format!(

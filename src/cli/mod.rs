@@ -147,25 +147,21 @@ pub(crate) fn read_file(path: &Path, what: &str) -> Result<String, Failure> {
 /// Reads a UTF-8 text file of at most `limit` bytes (checked while reading, so
 /// a device or a file that grows is stopped too).
 pub(crate) fn read_file_limited(path: &Path, what: &str, limit: u64) -> Result<String, Failure> {
-    use std::io::Read;
-    let fail = |e: String| Failure::usage(format!("cannot read {what} `{}`: {e}", path.display()));
-    let f = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-    let mut bytes = Vec::new();
-    f.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| fail(e.to_string()))?;
-    if bytes.len() as u64 > limit {
-        return Err(fail(format!(
-            "it is larger than {} MiB, the limit for a{} {what}",
-            limit >> 20,
-            if what.starts_with(['a', 'e', 'i', 'o', 'u']) {
-                "n"
-            } else {
-                ""
-            }
-        )));
-    }
-    String::from_utf8(bytes).map_err(|e| fail(format!("not UTF-8 text ({e})")))
+    use crate::fsutil::{ReadError, read_text_limited};
+    read_text_limited(path, limit).map_err(|e| {
+        let why = match &e {
+            ReadError::TooLarge(_) => format!(
+                "{e}, the limit for a{} {what}",
+                if what.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                    "n"
+                } else {
+                    ""
+                }
+            ),
+            _ => e.to_string(),
+        };
+        Failure::usage(format!("cannot read {what} `{}`: {why}", path.display()))
+    })
 }
 
 pub(crate) fn load_env(path: &Path) -> Result<Env, Failure> {

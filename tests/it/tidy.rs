@@ -125,7 +125,14 @@ fn the_crate_graph_keeps_the_runtime_off_the_compiler() {
 #[test]
 fn every_source_file_says_what_it_is_for() {
     let mut bad = Vec::new();
-    for dir in ["src", "crates", "tests", "fuzz/fuzz_targets", "examples"] {
+    for dir in [
+        "src",
+        "crates",
+        "tests",
+        "fuzz/fuzz_targets",
+        "examples",
+        "python/src",
+    ] {
         let d = root().join(dir);
         if !d.exists() {
             continue;

@@ -61,6 +61,44 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     tmp.persist(&target).map(|_| ()).map_err(|e| e.error)
 }
 
+/// Why [`read_text_limited`] read no text.
+#[derive(Debug)]
+pub enum ReadError {
+    Io(std::io::Error),
+    /// The file has more than this many bytes.
+    TooLarge(u64),
+    NotUtf8(std::string::FromUtf8Error),
+}
+
+impl std::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "{e}"),
+            ReadError::TooLarge(limit) => write!(f, "it is larger than {} MiB", limit >> 20),
+            ReadError::NotUtf8(e) => write!(f, "not UTF-8 text ({e})"),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+/// Reads a UTF-8 text file of at most `limit` bytes, the limit checked while
+/// reading (so a device, or a file that grows, is stopped too): the one
+/// bounded reader of specs, env files and artifacts (the CLI's and the
+/// Python package's).
+pub fn read_text_limited(path: &Path, limit: u64) -> Result<String, ReadError> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).map_err(ReadError::Io)?;
+    let mut bytes = Vec::new();
+    f.take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(ReadError::Io)?;
+    if bytes.len() as u64 > limit {
+        return Err(ReadError::TooLarge(limit));
+    }
+    String::from_utf8(bytes).map_err(ReadError::NotUtf8)
+}
+
 /// The first of `inputs` that is the same file as `out` (by device and
 /// inode), if any.
 pub fn same_as_any<'a>(out: &Path, inputs: &'a [std::path::PathBuf]) -> Option<&'a Path> {

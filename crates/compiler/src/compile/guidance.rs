@@ -661,6 +661,26 @@ pub fn artifact_dba(a: &Artifact) -> Dba {
     }
 }
 
+/// HOA (`hoa_format`) or DOT of an automaton over an artifact's letters
+/// (an artifact's own, [`artifact_dba`], or a part of it): what `hint2c
+/// inspect --hoa/--dot` prints and the Python package's `to_hoa`/`to_dot`.
+pub fn sigma_output(art: &Artifact, d: &Dba, title: &str, hoa_format: bool) -> String {
+    let atoms: Vec<String> = art.atoms.iter().map(|x| x.name.clone()).collect();
+    let aps: Vec<String> = art
+        .labels
+        .iter()
+        .cloned()
+        .chain(atoms.iter().cloned())
+        .collect();
+    let label =
+        |letters: &[usize]| sigma_label(&art.labels, &art.sigma_m, &atoms, letters, hoa_format);
+    if hoa_format {
+        crate::automata::hoa::write_with(d, Some(title), &aps, &label)
+    } else {
+        crate::automata::dot::write_with(d, Some(title), &label)
+    }
+}
+
 /// The safety part φ_s as an automaton: the live states, all accepting; every
 /// other state becomes one rejecting sink.
 pub fn safety_automaton(d: &Dba) -> Dba {

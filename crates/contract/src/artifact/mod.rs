@@ -250,6 +250,20 @@ impl Artifact {
         })
     }
 
+    /// The shortest state vector the low-level atoms read: the largest state
+    /// index of their margin programs, plus one (0 without atoms).
+    pub fn state_len_needed(&self) -> usize {
+        self.atoms
+            .iter()
+            .flat_map(|a| a.margin.0.iter())
+            .filter_map(|i| match i {
+                crate::stl::program::Instr::State(k) => Some(*k as usize + 1),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0)
+    }
+
     /// δ(q, σ_h ∪ lo).
     pub fn step(&self, q: u32, h: usize, lo: u64) -> u32 {
         self.automaton.delta[q as usize][(h << self.atoms.len()) | lo as usize]

@@ -42,13 +42,13 @@ impl Artifact {
     }
 
     /// α_1 … α_N from state `q0` and the segment predictions `ells[k]`.
-    pub fn alphas(&self, q0: u32, ells: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    pub fn alphas<R: AsRef<[f64]>>(&self, q0: u32, ells: &[R]) -> Vec<Vec<f64>> {
         let n = self.num_states();
         let mut alpha = vec![0.0; n];
         alpha[q0 as usize] = 1.0;
         let mut out = Vec::with_capacity(ells.len());
         for ell in ells {
-            let p = self.sigma_probabilities(ell);
+            let p = self.sigma_probabilities(ell.as_ref());
             let mut next = vec![0.0; n];
             for (q, &aq) in alpha.iter().enumerate() {
                 if aq == 0.0 {
@@ -64,8 +64,9 @@ impl Artifact {
         out
     }
 
-    /// J = Σ_k vᵀ α_k.
-    pub fn score(&self, q0: u32, ells: &[Vec<f64>]) -> f64 {
+    /// J = Σ_k vᵀ α_k. `ells[k][i]` is ℓ_k(label i); a row may be a `Vec`
+    /// or a slice borrowed from a caller's buffer.
+    pub fn score<R: AsRef<[f64]>>(&self, q0: u32, ells: &[R]) -> f64 {
         self.alphas(q0, ells)
             .iter()
             .map(|a| {
@@ -82,7 +83,26 @@ impl Artifact {
     /// With b_N = v and b_k = v + M_{k+1}ᵀ b_{k+1}: ∂J/∂P_k(σ_h) =
     /// Σ_q α_{k−1}(q) · b_k(δ_hi(q, h)), then through P = u/Σu and the
     /// product u_h = Π_i (ℓ_i or 1 − ℓ_i).
-    pub fn score_grad(&self, q0: u32, ells: &[Vec<f64>]) -> (f64, Vec<Vec<f64>>) {
+    pub fn score_grad<R: AsRef<[f64]>>(&self, q0: u32, ells: &[R]) -> (f64, Vec<Vec<f64>>) {
+        let l = self.labels.len();
+        let mut flat = vec![0.0; ells.len() * l];
+        let j = self.score_grad_into(q0, ells, &mut flat);
+        let grads = if l == 0 {
+            vec![Vec::new(); ells.len()]
+        } else {
+            flat.chunks(l).map(<[f64]>::to_vec).collect()
+        };
+        (j, grads)
+    }
+
+    /// [`Self::score_grad`] writing the gradient into `grad` (row-major
+    /// `[N][L]`, overwritten; its length must be `ells.len()` · |AP_hi|):
+    /// no allocation per candidate for callers that own the output buffer
+    /// (the Python package writes straight into a numpy array).
+    ///
+    /// # Panics
+    /// If `grad` has another length.
+    pub fn score_grad_into<R: AsRef<[f64]>>(&self, q0: u32, ells: &[R], grad: &mut [f64]) -> f64 {
         let n = self.num_states();
         let l = self.labels.len();
         let big_n = ells.len();
@@ -94,6 +114,7 @@ impl Artifact {
         let mut ps = Vec::with_capacity(big_n);
         let mut j = 0.0;
         for ell in ells {
+            let ell = ell.as_ref();
             let e: Vec<f64> = (0..l)
                 .map(|i| ell.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0))
                 .collect();
@@ -129,7 +150,12 @@ impl Artifact {
             ps.push(p);
         }
         // Backward.
-        let mut grads = vec![vec![0.0; l]; big_n];
+        assert_eq!(
+            grad.len(),
+            big_n * l,
+            "score_grad_into: gradient buffer size"
+        );
+        grad.fill(0.0);
         let mut b = self.potentials.clone();
         for k in (0..big_n).rev() {
             let a_prev = &alphas_prev[k];
@@ -158,7 +184,7 @@ impl Artifact {
                             }
                         });
                         let sign = if set.contains(&(i as u32)) { 1.0 } else { -1.0 };
-                        grads[k][i] += gu * sign * rest;
+                        grad[k * l + i] += gu * sign * rest;
                     }
                 }
             }
@@ -171,6 +197,6 @@ impl Artifact {
             }
             b = nb;
         }
-        (j, grads)
+        j
     }
 }

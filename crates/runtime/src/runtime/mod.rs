@@ -224,6 +224,36 @@ pub type Rollouts = Vec<Vec<Vec<f64>>>;
 /// and, where a gradient is wanted, d value / d states.
 pub type TrajectoryObjective<'f> = dyn Fn(&[Vec<f64>]) -> (f64, Option<Vec<Vec<f64>>>) + 'f;
 
+/// What a controller remembers of its episode between calls: the automaton
+/// state, the observation history, the last state and labels. A caller that
+/// cannot keep a borrowing [`Controller`] alive (the Python package's
+/// `Guide`) keeps this instead and resumes with [`Controller::with_memory`];
+/// the decisions are the same as one controller's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Memory {
+    pub q: u32,
+    history: Vec<Vec<f32>>,
+    state: Vec<f64>,
+    labels: u64,
+}
+
+impl Memory {
+    /// A fresh episode's memory: the initial state, nothing observed.
+    pub fn new(artifact: &Artifact) -> Memory {
+        Memory {
+            q: artifact.automaton.initial,
+            history: Vec::new(),
+            state: Vec::new(),
+            labels: 0,
+        }
+    }
+
+    /// Has a state been observed yet (can the controller decide)?
+    pub fn observed(&self) -> bool {
+        !self.history.is_empty()
+    }
+}
+
 /// The runtime state of one episode.
 pub struct Controller<'a> {
     pub bundle: &'a Bundle,
@@ -261,6 +291,25 @@ impl<'a> Controller<'a> {
             labeler,
             goal: None,
             goal_states_n: Vec::new(),
+        }
+    }
+
+    /// The controller resuming an episode from `memory` (see [`Memory`]).
+    pub fn with_memory(mut self, memory: Memory) -> Controller<'a> {
+        self.q = memory.q;
+        self.history = memory.history;
+        self.state = memory.state;
+        self.labels = memory.labels;
+        self
+    }
+
+    /// What this controller remembers of its episode.
+    pub fn memory(&self) -> Memory {
+        Memory {
+            q: self.q,
+            history: self.history.clone(),
+            state: self.state.clone(),
+            labels: self.labels,
         }
     }
 
