@@ -60,8 +60,10 @@ def _is_path(spec):
         raise TypeError("spec: give str text or a path, not bytes")
     if not isinstance(spec, str):
         raise TypeError(f"spec: expected spec text or a path, got {type(spec).__name__}")
-    # A one-line string naming an existing file is that file; anything else is text.
-    return "\n" not in spec and len(spec) < 4096 and _os.path.isfile(spec)
+    # A one-line string naming an existing file, or ending in `.spec` (which no
+    # formula does), is a path; anything else is text.
+    one_line = "\n" not in spec and len(spec) < 4096
+    return one_line and (spec.endswith(".spec") or _os.path.isfile(spec))
 
 
 def compile(spec, env=None, gamma=_native.DEFAULT_GAMMA, strict=False,
@@ -69,7 +71,7 @@ def compile(spec, env=None, gamma=_native.DEFAULT_GAMMA, strict=False,
     """Compiles a spec to an `Artifact`.
 
     `spec`: the spec text, or the path of a spec file (an `os.PathLike`, or a
-    one-line string naming an existing file). `env`: the path of the env
+    one-line string naming an existing file or ending in `.spec`). `env`: the path of the env
     description (`hint2-env` JSON). `gamma`: the potentials' discount, in
     (0, 1]. `strict`: refuse a spec that is not stutter-invariant relative to
     the env instead of warning.

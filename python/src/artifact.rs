@@ -339,9 +339,7 @@ impl Artifact {
             let mut rho = Vec::with_capacity(k);
             let mut grad = Vec::with_capacity(k * hz * s);
             for c in 0..k {
-                let traj: Vec<Vec<f64>> = (0..hz)
-                    .map(|t| vals[(c * hz + t) * s..(c * hz + t + 1) * s].to_vec())
-                    .collect();
+                let traj = rows(&vals[c * hz * s..(c + 1) * hz * s], hz, s);
                 let (r, g) = a.safety_robustness(q, h, &traj, sem);
                 rho.push(r);
                 for row in g {
@@ -401,7 +399,7 @@ pub fn bench_score_rust(
     let vals = probs.values();
     let (k, n) = (shape[0], shape[1]);
     let a = &*artifact.inner;
-    let repeats = repeats.max(1);
+    let repeats = repeats.clamp(1, 1_000_000);
     Ok(py.detach(|| {
         let t = std::time::Instant::now();
         let mut sink = 0.0;

@@ -151,6 +151,9 @@ def test_bad_env_files_name_the_file(tmp_path):
         hint2.compile("F at_red", env=bad)
     with pytest.raises(TypeError):
         hint2.compile(b"F at_red")
+    # A missing `.spec` file is a missing file, not a formula to parse.
+    with pytest.raises(FileNotFoundError, match="cannot read spec `.*missing.spec`"):
+        hint2.compile(str(tmp_path / "missing.spec"))
 
 
 def test_the_state_limit_stops_the_translation():

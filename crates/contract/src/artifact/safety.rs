@@ -91,26 +91,33 @@ impl Artifact {
     /// ρ of the predicted trajectory from state `q0` with label set `h` held, and
     /// its gradient with respect to each predicted state (`grad[k]` for
     /// `traj[k]`). An empty trajectory has ρ = +∞.
-    pub fn safety_robustness(
+    /// A state may be a `Vec` or a slice borrowed from a caller's buffer.
+    pub fn safety_robustness<R: AsRef<[f64]>>(
         &self,
         q0: u32,
         h: usize,
-        traj: &[Vec<f64>],
+        traj: &[R],
         sem: Semantics,
     ) -> (f64, Vec<Vec<f64>>) {
         self.safety_run(q0, h, traj, sem, true)
     }
 
     /// ρ alone, as [`Self::safety_robustness`] computes it (no gradient work).
-    pub fn safety_value(&self, q0: u32, h: usize, traj: &[Vec<f64>], sem: Semantics) -> f64 {
-        self.safety_run(q0, h, traj, sem, false).0
-    }
-
-    fn safety_run(
+    pub fn safety_value<R: AsRef<[f64]>>(
         &self,
         q0: u32,
         h: usize,
-        traj: &[Vec<f64>],
+        traj: &[R],
+        sem: Semantics,
+    ) -> f64 {
+        self.safety_run(q0, h, traj, sem, false).0
+    }
+
+    fn safety_run<R: AsRef<[f64]>>(
+        &self,
+        q0: u32,
+        h: usize,
+        traj: &[R],
         sem: Semantics,
         want_grad: bool,
     ) -> (f64, Vec<Vec<f64>>) {
@@ -118,6 +125,7 @@ impl Artifact {
         let mut vals = Vec::with_capacity(traj.len());
         let mut grads = Vec::with_capacity(traj.len());
         for s in traj {
+            let s = s.as_ref();
             let c = self.low_level.allowed[q as usize][h] as usize;
             // Each atom's margin once per state: for the constraint's
             // robustness and for the valuation the automaton reads.
