@@ -57,6 +57,14 @@ impl Floats<'_> {
             Floats::F32(a) => Cow::Owned(a.as_array().iter().map(|&x| f64::from(x)).collect()),
         }
     }
+
+    /// [`Self::values`], each finite (and in `range` when given), else an
+    /// error naming `what` and the index.
+    pub fn checked(&self, what: &str, range: Option<(f64, f64)>) -> PyResult<Cow<'_, [f64]>> {
+        let v = self.values();
+        check_range(what, self.shape(), &v, range)?;
+        Ok(v)
+    }
 }
 
 /// The Python type name of `obj`, for messages.

@@ -50,6 +50,12 @@ impl Artifact {
         Ok(q as u32)
     }
 
+    /// A `label_probs` argument: float32/64 of shape [K, N, L].
+    fn label_probs<'py>(&self, obj: &Bound<'py, PyAny>) -> PyResult<arrays::Floats<'py>> {
+        let l = self.inner.labels.len();
+        arrays::floats(obj, "label_probs", &[None, None, Some(l)], "[K, N, L]")
+    }
+
     fn part(&self, part: &str) -> PyResult<hint2_compiler::automata::dba::Dba> {
         let d = artifact_dba(&self.inner);
         match part {
@@ -235,15 +241,9 @@ impl Artifact {
     ) -> PyResult<Bound<'py, PyAny>> {
         let q = self.check_q(q)?;
         let l = self.inner.labels.len();
-        let probs = arrays::floats(
-            label_probs,
-            "label_probs",
-            &[None, None, Some(l)],
-            "[K, N, L]",
-        )?;
+        let probs = self.label_probs(label_probs)?;
+        let vals = probs.checked("label_probs", Some((0.0, 1.0)))?;
         let shape = probs.shape().to_vec();
-        let vals = probs.values();
-        arrays::check_range("label_probs", &shape, &vals, Some((0.0, 1.0)))?;
         let (k, n) = (shape[0], shape[1]);
         let a = &*self.inner;
         let j = py.detach(|| {
@@ -267,15 +267,9 @@ impl Artifact {
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let q = self.check_q(q)?;
         let l = self.inner.labels.len();
-        let probs = arrays::floats(
-            label_probs,
-            "label_probs",
-            &[None, None, Some(l)],
-            "[K, N, L]",
-        )?;
+        let probs = self.label_probs(label_probs)?;
+        let vals = probs.checked("label_probs", Some((0.0, 1.0)))?;
         let shape = probs.shape().to_vec();
-        let vals = probs.values();
-        arrays::check_range("label_probs", &shape, &vals, Some((0.0, 1.0)))?;
         let (k, n) = (shape[0], shape[1]);
         let a = &*self.inner;
         let dtype = probs.dtype();
@@ -331,8 +325,7 @@ impl Artifact {
                 need - 1
             )));
         }
-        let vals = st.values();
-        arrays::check_range("states", &shape, &vals, None)?;
+        let vals = st.checked("states", None)?;
         let a = &*self.inner;
         let dtype = st.dtype();
         let (rho, grad) = py.detach(|| {
@@ -389,14 +382,9 @@ pub fn bench_score_rust(
 ) -> PyResult<f64> {
     let q = artifact.check_q(q)?;
     let l = artifact.inner.labels.len();
-    let probs = arrays::floats(
-        label_probs,
-        "label_probs",
-        &[None, None, Some(l)],
-        "[K, N, L]",
-    )?;
+    let probs = artifact.label_probs(label_probs)?;
+    let vals = probs.checked("label_probs", Some((0.0, 1.0)))?;
     let shape = probs.shape().to_vec();
-    let vals = probs.values();
     let (k, n) = (shape[0], shape[1]);
     let a = &*artifact.inner;
     let repeats = repeats.clamp(1, 1_000_000);
@@ -452,7 +440,7 @@ pub fn low_bits(a: &Inner, state: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
         )));
     };
     let st = arrays::floats(state, "state", &[None], "[S]")?;
-    let vals = st.values();
+    let vals = st.checked("state", None)?;
     let need = a.state_len_needed();
     if vals.len() < need {
         return Err(errors::value(format!(
@@ -461,7 +449,6 @@ pub fn low_bits(a: &Inner, state: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
             vals.len()
         )));
     }
-    arrays::check_range("state", st.shape(), &vals, None)?;
     Ok(a.low_bits(&vals))
 }
 

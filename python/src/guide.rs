@@ -80,8 +80,7 @@ impl Guide {
     ) -> PyResult<()> {
         let sd = self.bundle.manifest.state_dim;
         let st = arrays::floats(state, "state", &[Some(sd)], "[S]")?;
-        let vals = st.values().into_owned();
-        arrays::check_range("state", &[sd], &vals, None)?;
+        let vals = st.checked("state", None)?.into_owned();
         let bits = arrays::label_set(labels, &self.artifact.labels, "labels")?;
         self.with_controller(|c, _| c.observe(&vals, bits))
     }
@@ -366,8 +365,7 @@ impl Env {
     /// One control step with `action` (`[A]`, denormalized).
     fn step(&mut self, action: &Bound<'_, PyAny>) -> PyResult<()> {
         let a = arrays::floats(action, "action", &[None], "[A]")?;
-        let vals = a.values().into_owned();
-        arrays::check_range("action", a.shape(), &vals, None)?;
+        let vals = a.checked("action", None)?.into_owned();
         if vals.len() < 2 {
             return Err(errors::value(format!(
                 "action: a toy-squares action has 2 components, got {}",
