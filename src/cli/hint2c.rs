@@ -93,6 +93,26 @@ struct BenchArgs {
     /// Largest automaton built along the way.
     #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_STATES, value_parser = parse_max_states)]
     max_states: usize,
+    /// Instead of the table: the growth curve of a formula family, whole
+    /// process, beside Spot's `ltl2tgba -D -B` when it is on the PATH.
+    #[arg(long, value_name = "NAME", value_parser = clap::builder::PossibleValuesParser::new(super::family::FAMILIES))]
+    family: Option<String>,
+    /// The family's sizes, `A..B` (or one size).
+    #[arg(long = "n", value_name = "A..B", default_value = "2..16", value_parser = super::family::parse_range, requires = "family")]
+    sizes: (usize, usize),
+    /// Seconds after which one process is stopped (larger sizes are not run).
+    #[arg(long, value_name = "S", default_value_t = 30.0, value_parser = parse_timeout, requires = "family")]
+    timeout: f64,
+    /// The env the family is compiled against (calvin-chain: specs/calvin/env.json).
+    #[arg(long, value_name = "ENV.json", requires = "family")]
+    env: Option<PathBuf>,
+}
+
+fn parse_timeout(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if t > 0.0 && t <= 3600.0 => Ok(t),
+        _ => Err(format!("`{s}` is not a number of seconds in (0, 3600]")),
+    }
 }
 
 fn parse_max_states(s: &str) -> Result<usize, String> {
@@ -188,6 +208,24 @@ fn explain(code: Option<&str>) -> Result<(), Failure> {
             code.chars().take(40).collect::<String>()
         ))),
     }
+}
+
+/// `hint2c bench --family`: the CSV to `-o` or standard output, the
+/// Markdown table to standard error.
+fn bench_family(a: &BenchArgs, family: &str) -> Result<(), Failure> {
+    let (csv, md) = super::family::run(&super::family::FamilyArgs {
+        family,
+        sizes: a.sizes,
+        reps: a.reps,
+        timeout: a.timeout,
+        env: a.env.as_deref(),
+    })?;
+    match &a.out {
+        Some(p) => super::write_atomic(p, csv.as_bytes())?,
+        None => out!("{csv}"),
+    }
+    eprint!("{md}");
+    Ok(())
 }
 
 /// The env, and its text (the artifact records its hash).
@@ -622,6 +660,9 @@ struct BenchOut<'a> {
 }
 
 fn bench(a: BenchArgs) -> Result<(), Failure> {
+    if let Some(family) = &a.family {
+        return bench_family(&a, family);
+    }
     let text = read_file(&a.table, "bench table")?;
     let table = a.table.display().to_string();
     let mut reader = csv::Reader::from_reader(text.as_bytes());

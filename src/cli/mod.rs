@@ -6,6 +6,7 @@
 //! refused), [`EXIT_USAGE`] 2 (bad arguments, unreadable or invalid input files).
 
 pub mod eval;
+pub mod family;
 pub mod hint2;
 pub mod hint2c;
 pub mod models;

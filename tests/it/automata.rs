@@ -103,6 +103,14 @@ fn classic_stutter_invariance_matches_spot() {
         let dba = t.result.unwrap();
         let ours = stutter::classic(&dba);
         checked += 1;
+        // The compiler skips the check for formulas without X (Peled & Wilke):
+        // Spot agrees that every one of them is stutter-invariant.
+        if !hint2::ltl::has_next(&r.arena, r.formula) && !row.stutter_invariant {
+            failures.push(format!(
+                "{} {}: X-free but not stutter-invariant for Spot",
+                row.index, row.formula
+            ));
+        }
         if ours.is_ok() != row.stutter_invariant {
             failures.push(format!(
                 "{} {}: ours {:?}, Spot {}",

@@ -10,7 +10,10 @@
 //! the DBA k ≥ 2 times on one letter (w repeats a letter w' does not). Then L is
 //! stutter-invariant iff the closure accepts nothing outside L: the product of
 //! the closure with the DBA has no cycle with an accepting closure edge whose
-//! DBA states are all rejecting. Cost: O(|Q|² · |Σ|²).
+//! DBA states are all rejecting. Cost: O(|Q|² · |Σ|²). [`classic`] decides the
+//! same on words cut into blocks of one letter, over pairs of DBA states
+//! (no letter in the product state), and is what the compiler runs; the
+//! explicit closure ([`classic_explicit`]) is its test oracle.
 //!
 //! Env-relative (Definition 1): δ(δ(q, σ), σ) = δ(q, σ) for every reachable q and
 //! letter σ of the (restricted) alphabet. Cost: O(|Q| · |Σ|).
@@ -32,7 +35,146 @@ const NO_LETTER: u32 = u32::MAX;
 
 /// Is the language of `d` classically stutter-invariant? `Err` gives a word
 /// that stutters to a word of L but is not in L.
+///
+/// Runs on words cut into blocks of one letter ([`classic_blocks`]) over the
+/// automaton's letter classes ([`Dba::letter_quotient`]): letters
+/// that lead every state to the same successor are interchangeable in every
+/// word, so L is stutter-invariant iff its restriction to one letter per
+/// class is (a word over the representatives that stutters out of L is a
+/// witness for L itself; conversely any witness maps to one over the
+/// representatives, letter by letter, keeping its repetitions). The cost is
+/// then O(|Q|⁴ · C) for C classes at worst, not the explicit closure's
+/// O(|Q|² · |Σ|²): with 2^n letters, the difference between seconds and
+/// milliseconds.
 pub fn classic(d: &Dba) -> Result<(), StutterWitness> {
+    classic_blocks(&d.letter_quotient())
+}
+
+/// One block step of the pair product: from (q, r), read letter `letter`
+/// m ≥ 1 times on the closure's side (q) and `copies` = m′ ≥ 1 times on the
+/// word's side (r).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+struct Block {
+    to: u32,
+    /// The closure's run passed an accepting state inside the block.
+    acc_q: bool,
+    /// The word's run passed an accepting state inside the block.
+    acc_r: bool,
+    letter: u32,
+    copies: u32,
+}
+
+/// For each state and letter, the distinct (δ^m(q, a), accepting state
+/// passed along δ^1..δ^m, smallest m) for m ≥ 1.
+fn powers(d: &Dba) -> Vec<Vec<(u32, bool, u32)>> {
+    let l = d.num_letters();
+    let mut out = vec![Vec::new(); d.num_states() * l];
+    for q in 0..d.num_states() {
+        for i in 0..l {
+            let mut seen: Vec<(u32, bool, u32)> = Vec::new();
+            let (mut s, mut acc) = (q as u32, false);
+            // δ^m is eventually periodic with period and preperiod ≤ |Q|;
+            // the accepting flag only grows: 2|Q| + 2 powers cover both.
+            for m in 1..=(2 * d.num_states() as u32 + 2) {
+                s = d.succ(s, i);
+                acc |= d.accepting[s as usize];
+                if !seen.iter().any(|&(t, a, _)| (t, a) == (s, acc)) {
+                    seen.push((s, acc, m));
+                }
+            }
+            out[q * l + i] = seen;
+        }
+    }
+    out
+}
+
+/// [`classic`] on words cut into blocks: L is not stutter-invariant iff
+/// some word w of L and some w′ outside L are both i₁^{m₁} i₂^{m₂} … and
+/// i₁^{m′₁} i₂^{m′₂} … (stutter-equivalent exactly when they can be cut so).
+/// The product of the DBA with itself on such blocks has the pairs (q, r) as
+/// states, w's run q and w′'s run r; a witness is a reachable cycle whose
+/// blocks pass an accepting state on q's side and none on r's. O(|Q|² · |Σ| ·
+/// P²) edges before deduplication, P ≤ 2|Q| the distinct powers of a
+/// letter: no factor |Σ| in the states, as the explicit closure has.
+fn classic_blocks(d: &Dba) -> Result<(), StutterWitness> {
+    let (n, l) = (d.num_states(), d.num_letters());
+    let pw = powers(d);
+    let id = |q: u32, r: u32| q as usize * n + r as usize;
+    // Reachable pairs from (init, init) and their deduplicated blocks.
+    let mut adj: Vec<Vec<Block>> = vec![Vec::new(); n * n];
+    let mut seen = vec![false; n * n];
+    let start = id(d.init, d.init);
+    seen[start] = true;
+    let mut queue = vec![start];
+    while let Some(v) = queue.pop() {
+        let (q, r) = ((v / n) as u32, (v % n) as u32);
+        let mut out: Vec<Block> = Vec::new();
+        for i in 0..l {
+            for &(q2, acc_q, _) in &pw[q as usize * l + i] {
+                for &(r2, acc_r, copies) in &pw[r as usize * l + i] {
+                    out.push(Block {
+                        to: id(q2, r2) as u32,
+                        acc_q,
+                        acc_r,
+                        letter: i as u32,
+                        copies,
+                    });
+                }
+            }
+        }
+        // One block per (destination, flags): the first letter, the fewest copies.
+        out.sort_by_key(|b| (b.to, b.acc_q, b.acc_r, b.copies, b.letter));
+        out.dedup_by_key(|b| (b.to, b.acc_q, b.acc_r));
+        for b in &out {
+            if !seen[b.to as usize] {
+                seen[b.to as usize] = true;
+                queue.push(b.to as usize);
+            }
+        }
+        adj[v] = out;
+    }
+    // Cycles through blocks that pass no accepting state of w′'s run.
+    let quiet = |v: u32| adj[v as usize].iter().filter(|b| !b.acc_r).map(|b| b.to).collect::<Vec<_>>();
+    let (comp, comps) = sccs(n * n, quiet);
+    for (c, members) in comps.iter().enumerate() {
+        let found = members.iter().find_map(|&v| {
+            adj[v as usize]
+                .iter()
+                .find(|b| b.acc_q && !b.acc_r && comp[b.to as usize] as usize == c)
+                .map(|b| (v, *b))
+        });
+        let Some((v, edge)) = found else { continue };
+        let word = |blocks: Vec<Block>| -> Vec<Letter> {
+            blocks
+                .iter()
+                .flat_map(|b| std::iter::repeat_n(d.letters[b.letter as usize], b.copies as usize))
+                .collect()
+        };
+        let block_path = |from: u32, to: u32, inside: bool| -> Vec<Block> {
+            crate::automata::graph::shortest_path(n * n, from, to, |x, out| {
+                out.extend(
+                    adj[x as usize]
+                        .iter()
+                        .filter(|b| !inside || (!b.acc_r && comp[b.to as usize] as usize == c))
+                        .map(|b| (b.to, *b)),
+                )
+            })
+            .unwrap_or_default()
+        };
+        let prefix = word(block_path(start as u32, v, false));
+        let mut cycle_blocks = vec![edge];
+        cycle_blocks.extend(block_path(edge.to, v, true));
+        return Err(StutterWitness {
+            prefix,
+            cycle: word(cycle_blocks),
+        });
+    }
+    Ok(())
+}
+
+/// [`classic`] by the explicit stutter-closure product below (the module
+/// docs): the oracle of [`classic_blocks`] in the tests.
+pub fn classic_explicit(d: &Dba) -> Result<(), StutterWitness> {
     let l = d.num_letters();
     // For each (q, letter): the states δ^k(q, a), k ≥ 2, with "an accepting state
     // was visited along δ^1..δ^k".
@@ -183,6 +325,53 @@ mod tests {
             next,
             accepting,
         }
+    }
+
+    /// The quotient changes nothing: on random automata whose letters come
+    /// in duplicated columns, `classic` and `classic_explicit` agree, and a
+    /// witness of either is a word the automaton rejects.
+    #[test]
+    fn the_letter_quotient_keeps_the_verdict() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut disagreements = 0;
+        let mut invariant = 0;
+        for _ in 0..400 {
+            let n = 1 + (next() % 4) as usize;
+            let classes = 1 + (next() % 3) as usize;
+            let columns: Vec<Vec<u32>> = (0..classes)
+                .map(|_| (0..n).map(|_| (next() % n as u64) as u32).collect())
+                .collect();
+            // Four letters (two APs), each a copy of one of the columns.
+            let pick: Vec<usize> = (0..4).map(|_| (next() % classes as u64) as usize).collect();
+            let mut nx = vec![0; n * 4];
+            for q in 0..n {
+                for (i, &c) in pick.iter().enumerate() {
+                    nx[q * 4 + i] = columns[c][q];
+                }
+            }
+            let d = Dba {
+                aps: vec!["a".into(), "b".into()],
+                letters: vec![0, 1, 2, 3],
+                init: 0,
+                next: nx,
+                accepting: (0..n).map(|_| next() % 2 == 0).collect(),
+            };
+            let (q, e) = (classic(&d), classic_explicit(&d));
+            disagreements += usize::from(q.is_ok() != e.is_ok());
+            if let Err(w) = &q {
+                assert_eq!(d.accepts_lasso(&w.prefix, &w.cycle), Some(false), "{d:?} {w:?}");
+            }
+            invariant += usize::from(e.is_ok());
+        }
+        assert_eq!(disagreements, 0);
+        // Both verdicts occur.
+        assert!(invariant > 20 && invariant < 380, "{invariant}");
     }
 
     #[test]

@@ -420,7 +420,10 @@ fn stutter_verdicts(
     a: &Alphabet,
     high: &HighLevel,
 ) -> Stutter {
-    let classic = stutter::classic(dba).is_ok();
+    // LTL without X is stutter-invariant (Peled & Wilke, IPL 1997): no
+    // automaton check is needed, and for many propositions that check is
+    // the most expensive step of compiling (O(|Q|² · |Σ|²) letters; issue 14).
+    let classic = !crate::ltl::has_next(&r.arena, r.formula) || stutter::classic(dba).is_ok();
     let reach = rd.dba.reachable();
     let dh = &high.delta_hi;
     let hi_ok = (0..rd.dba.num_states())

@@ -369,6 +369,24 @@ impl Arena {
 }
 
 /// The direct children of a node, left to right.
+/// Does `f` contain `X`, the one operator that can count steps? (Without
+/// it the language is stutter-invariant: Peled & Wilke, IPL 1997.)
+pub fn has_next(arena: &Arena, f: Formula) -> bool {
+    let mut stack = vec![f];
+    let mut seen = std::collections::HashSet::new();
+    while let Some(g) = stack.pop() {
+        if !seen.insert(g) {
+            continue;
+        }
+        let node = arena.node(g);
+        if matches!(node, Node::Next(_)) {
+            return true;
+        }
+        stack.extend(children(node));
+    }
+    false
+}
+
 pub fn children(n: &Node) -> Vec<Formula> {
     match n {
         Node::True | Node::False | Node::Ap(_) => Vec::new(),

@@ -45,6 +45,36 @@ impl Dba {
         self.next[q as usize * self.letters.len() + i]
     }
 
+    /// The automaton on one letter per class of letters that lead every state
+    /// to the same successor (the first letter of each class, in alphabet
+    /// order): the same behaviour on every word up to renaming letters within
+    /// a class. O(|Q| · |Σ|).
+    pub fn letter_quotient(&self) -> Dba {
+        let (n, l) = (self.num_states(), self.num_letters());
+        let mut seen = std::collections::HashSet::new();
+        let mut reps = Vec::new();
+        for i in 0..l {
+            let column: Vec<u32> = (0..n).map(|q| self.succ(q as u32, i)).collect();
+            if seen.insert(column) {
+                reps.push(i);
+            }
+        }
+        if reps.len() == l {
+            return self.clone();
+        }
+        let mut next = Vec::with_capacity(n * reps.len());
+        for q in 0..n {
+            next.extend(reps.iter().map(|&i| self.succ(q as u32, i)));
+        }
+        Dba {
+            aps: self.aps.clone(),
+            letters: reps.iter().map(|&i| self.letters[i]).collect(),
+            init: self.init,
+            next,
+            accepting: self.accepting.clone(),
+        }
+    }
+
     /// The index of `letter` in the alphabet, if it is in it.
     pub fn letter_index(&self, letter: Letter) -> Option<usize> {
         self.letters.binary_search(&letter).ok()

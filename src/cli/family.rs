@@ -1,0 +1,298 @@
+//! `hint2c bench --family NAME --n A..B`: growth curves of the whole-process
+//! compile time over a family of formulas with n propositions (or n steps),
+//! hint2 beside Spot's `ltl2tgba -D -B` where it is on the PATH, each process
+//! run `--reps` times (median) and stopped at `--timeout`.
+//!
+//! The families (issue 14): `gf-and` (G F a0 & … & G F a(n−1)), `f-and`
+//! (F a0 & … & F a(n−1)), `chain` (F(a0 & X F(a1 & X F(… a(n−1))))), and
+//! `calvin-chain`, a chain of n CALVIN behaviours compiled against
+//! `specs/calvin/env.json` (the labels cycle through the env's seven, so
+//! consecutive steps differ); Spot gets the same formula without the env.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use super::Failure;
+
+/// The families `--family` accepts.
+pub const FAMILIES: [&str; 4] = ["gf-and", "f-and", "chain", "calvin-chain"];
+
+/// The CALVIN behaviours in the order a chain visits them.
+const CALVIN_ORDER: [&str; 7] = [
+    "drawer_open",
+    "switch_on",
+    "drawer_close",
+    "switch_off",
+    "button_pressed",
+    "door_left",
+    "door_right",
+];
+
+/// The formula of `family` at size `n` (n ≥ 1).
+pub fn formula(family: &str, n: usize) -> Option<String> {
+    let names: Vec<String> = match family {
+        "calvin-chain" => (0..n)
+            .map(|i| CALVIN_ORDER[i % CALVIN_ORDER.len()].to_string())
+            .collect(),
+        _ => (0..n).map(|i| format!("a{i}")).collect(),
+    };
+    match family {
+        "gf-and" => Some(
+            names
+                .iter()
+                .map(|a| format!("G F {a}"))
+                .collect::<Vec<_>>()
+                .join(" & "),
+        ),
+        "f-and" => Some(
+            names
+                .iter()
+                .map(|a| format!("F {a}"))
+                .collect::<Vec<_>>()
+                .join(" & "),
+        ),
+        "chain" | "calvin-chain" => {
+            let mut s = names.last()?.clone();
+            for a in names.iter().rev().skip(1) {
+                s = format!("{a} & X F({s})");
+            }
+            Some(format!("F({s})"))
+        }
+        _ => None,
+    }
+}
+
+/// `A..B` or `N`: the sizes, 1 ≤ A ≤ B ≤ 64.
+pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("`{s}` is not a size range like 2..16 (sizes 1 to 64)");
+    let (a, b) = match s.split_once("..") {
+        Some((a, b)) => (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        ),
+        None => {
+            let n = s.trim().parse().map_err(|_| bad())?;
+            (n, n)
+        }
+    };
+    if a == 0 || a > b || b > 64 {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// One timed process: its median wall time over the runs that finished, the
+/// states of the automaton it printed (HOA `States:`), or that it ran past
+/// the timeout or failed.
+#[derive(Clone, Debug)]
+pub enum Timed {
+    Done { ms: f64, states: Option<usize> },
+    TimedOut,
+    Failed(String),
+}
+
+impl Timed {
+    fn cell(&self, timeout: f64) -> (String, String) {
+        match self {
+            Timed::Done { ms, states } => (
+                format!("{ms:.1}"),
+                states.map_or(String::new(), |s| s.to_string()),
+            ),
+            Timed::TimedOut => (format!(">{:.0}", timeout * 1e3), String::new()),
+            Timed::Failed(_) => ("failed".into(), String::new()),
+        }
+    }
+}
+
+/// Runs `program args` `reps` times, each stopped after `timeout` seconds.
+fn time_process(program: &Path, args: &[String], reps: u32, timeout: f64) -> Timed {
+    let mut times = Vec::new();
+    let mut states = None;
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let child = Command::new(program)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn();
+        let mut child = match child {
+            Ok(c) => c,
+            Err(e) => return Timed::Failed(format!("cannot run `{}`: {e}", program.display())),
+        };
+        // Drain stdout on a thread so a large automaton cannot block the child.
+        let mut out = child.stdout.take();
+        let reader = std::thread::spawn(move || {
+            let mut s = String::new();
+            if let Some(o) = out.as_mut() {
+                let _ = std::io::Read::read_to_string(o, &mut s);
+            }
+            s
+        });
+        let status = loop {
+            match child.try_wait() {
+                Ok(Some(st)) => break Some(st),
+                Ok(None) if t0.elapsed().as_secs_f64() > timeout => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    break None;
+                }
+                Ok(None) => std::thread::sleep(Duration::from_micros(200)),
+                Err(e) => return Timed::Failed(e.to_string()),
+            }
+        };
+        let elapsed = t0.elapsed().as_secs_f64() * 1e3;
+        let text = reader.join().unwrap_or_default();
+        match status {
+            None => return Timed::TimedOut,
+            Some(st) if !st.success() => {
+                return Timed::Failed(format!("exit status {}", st.code().unwrap_or(-1)));
+            }
+            Some(_) => {}
+        }
+        states = text
+            .lines()
+            .find_map(|l| l.strip_prefix("States:"))
+            .and_then(|n| n.trim().parse().ok())
+            .or(states);
+        times.push(elapsed);
+    }
+    times.sort_by(f64::total_cmp);
+    Timed::Done {
+        ms: times[times.len() / 2],
+        states,
+    }
+}
+
+/// `ltl2tgba` on the PATH, if any.
+fn find_spot() -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("ltl2tgba"))
+        .find(|p| p.is_file())
+}
+
+pub struct FamilyArgs<'a> {
+    pub family: &'a str,
+    pub sizes: (usize, usize),
+    pub reps: u32,
+    pub timeout: f64,
+    pub env: Option<&'a Path>,
+}
+
+/// The growth curve as CSV (family, n, hint2 ms and states, Spot ms and
+/// states), and a Markdown table of the same rows for the docs.
+pub(crate) fn run(a: &FamilyArgs<'_>) -> Result<(String, String), Failure> {
+    let me = std::env::current_exe()
+        .map_err(|e| Failure::usage(format!("cannot find the hint2c executable: {e}")))?;
+    let env = match (a.family, a.env) {
+        (_, Some(e)) => Some(e.to_path_buf()),
+        ("calvin-chain", None) => Some(PathBuf::from("specs/calvin/env.json")),
+        _ => None,
+    };
+    if let Some(e) = &env {
+        if !e.is_file() {
+            return Err(Failure::usage(format!(
+                "--env `{}`: no such file (run from the repository root, or give --env)",
+                e.display()
+            )));
+        }
+    }
+    let spot = find_spot();
+    let mut csv = String::from("family,n,hint2_ms,hint2_states,spot_ms,spot_states\n");
+    let mut md = format!(
+        "| n | hint2 ms | hint2 states | Spot `-D -B` ms | Spot states |\n|---:|---:|---:|---:|---:|\n"
+    );
+    let mut spot_timed_out = false;
+    let mut ours_timed_out = false;
+    for n in a.sizes.0..=a.sizes.1 {
+        let f = formula(a.family, n).ok_or_else(|| Failure::usage("empty family member"))?;
+        // The compile command over the env; without one, the automaton as HOA
+        // (what `ltl2tgba -D -B` prints) after the whole pipeline of `inspect`.
+        let args: Vec<String> = match &env {
+            Some(e) => vec![
+                "compile".into(),
+                "-f".into(),
+                f.clone(),
+                "--env".into(),
+                e.display().to_string(),
+            ],
+            None => vec!["inspect".into(), "-f".into(), f.clone(), "--hoa".into()],
+        };
+        let ours = if ours_timed_out {
+            Timed::TimedOut
+        } else {
+            time_process(&me, &args, a.reps, a.timeout)
+        };
+        ours_timed_out = matches!(ours, Timed::TimedOut);
+        let theirs = match &spot {
+            Some(p) if !spot_timed_out => {
+                let t = time_process(
+                    p,
+                    &["-D".into(), "-B".into(), "-f".into(), f.clone()],
+                    a.reps,
+                    a.timeout,
+                );
+                spot_timed_out = matches!(t, Timed::TimedOut);
+                Some(t)
+            }
+            Some(_) => Some(Timed::TimedOut),
+            None => None,
+        };
+        if let Timed::Failed(why) = &ours {
+            return Err(Failure::usage(format!("hint2c on `{f}`: {why}")));
+        }
+        let (om, os) = ours.cell(a.timeout);
+        let (sm, ss) = theirs
+            .as_ref()
+            .map_or((String::new(), String::new()), |t| t.cell(a.timeout));
+        csv.push_str(&format!("{},{n},{om},{os},{sm},{ss}\n", a.family));
+        let dash = |s: &str| {
+            if s.is_empty() {
+                "–".to_string()
+            } else {
+                s.to_string()
+            }
+        };
+        md.push_str(&format!(
+            "| {n} | {om} | {} | {} | {} |\n",
+            dash(&os),
+            dash(&sm),
+            dash(&ss)
+        ));
+    }
+    if spot.is_none() {
+        md.push_str("\n(`ltl2tgba` is not on the PATH: no Spot column.)\n");
+    }
+    Ok((csv, md))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_families_are_the_issues_formulas() {
+        assert_eq!(formula("gf-and", 3).unwrap(), "G F a0 & G F a1 & G F a2");
+        assert_eq!(formula("f-and", 2).unwrap(), "F a0 & F a1");
+        assert_eq!(formula("chain", 3).unwrap(), "F(a0 & X F(a1 & X F(a2)))");
+        assert_eq!(formula("chain", 1).unwrap(), "F(a0)");
+        let c = formula("calvin-chain", 9).unwrap();
+        assert!(c.starts_with("F(drawer_open & X F(switch_on & X F(drawer_close"));
+        // The eighth step is the first again; nine opening and closing parentheses.
+        assert!(c.ends_with("door_right & X F(drawer_open & X F(switch_on)))))))))"));
+        assert_eq!(c.matches('(').count(), 9);
+        assert_eq!(c.matches(')').count(), 9);
+        assert_eq!(formula("nope", 3), None);
+    }
+
+    #[test]
+    fn size_ranges_are_checked() {
+        assert_eq!(parse_range("2..16"), Ok((2, 16)));
+        assert_eq!(parse_range("5"), Ok((5, 5)));
+        for bad in ["0..3", "4..2", "1..65", "a..b", "", "3.."] {
+            assert!(parse_range(bad).is_err(), "{bad}");
+        }
+    }
+}
