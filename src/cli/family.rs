@@ -151,11 +151,7 @@ fn time_process(program: &Path, args: &[String], reps: u32, timeout: f64) -> Tim
             }
             Some(_) => {}
         }
-        states = text
-            .lines()
-            .find_map(|l| l.strip_prefix("States:"))
-            .and_then(|n| n.trim().parse().ok())
-            .or(states);
+        states = automaton_states(&text).or(states);
         times.push(elapsed);
     }
     times.sort_by(f64::total_cmp);
@@ -163,6 +159,18 @@ fn time_process(program: &Path, args: &[String], reps: u32, timeout: f64) -> Tim
         ms: times[times.len() / 2],
         states,
     }
+}
+
+/// The states of the automaton a process printed: HOA's `States:` line, or
+/// an artifact's `"automaton":{"states":N`.
+fn automaton_states(text: &str) -> Option<usize> {
+    if let Some(n) = text.lines().find_map(|l| l.strip_prefix("States:")) {
+        return n.trim().parse().ok();
+    }
+    let key = "\"automaton\":{\"states\":";
+    let rest = &text[text.find(key)? + key.len()..];
+    let end = rest.find(|c: char| !c.is_ascii_digit())?;
+    rest[..end].parse().ok()
 }
 
 /// `ltl2tgba` on the PATH, if any.
@@ -201,8 +209,8 @@ pub(crate) fn run(a: &FamilyArgs<'_>) -> Result<(String, String), Failure> {
     }
     let spot = find_spot();
     let mut csv = String::from("family,n,hint2_ms,hint2_states,spot_ms,spot_states\n");
-    let mut md = format!(
-        "| n | hint2 ms | hint2 states | Spot `-D -B` ms | Spot states |\n|---:|---:|---:|---:|---:|\n"
+    let mut md = String::from(
+        "| n | hint2 ms | hint2 states | Spot `-D -B` ms | Spot states |\n|---:|---:|---:|---:|---:|\n",
     );
     let mut spot_timed_out = false;
     let mut ours_timed_out = false;
@@ -285,6 +293,19 @@ mod tests {
         assert_eq!(c.matches('(').count(), 9);
         assert_eq!(c.matches(')').count(), 9);
         assert_eq!(formula("nope", 3), None);
+    }
+
+    #[test]
+    fn states_come_from_hoa_or_an_artifact() {
+        assert_eq!(
+            automaton_states("HOA: v1\nStates: 17\nStart: 0\n"),
+            Some(17)
+        );
+        assert_eq!(
+            automaton_states(r#"{"format":"hint2-guidance","automaton":{"states":9,"initial":0}}"#),
+            Some(9)
+        );
+        assert_eq!(automaton_states("nothing"), None);
     }
 
     #[test]

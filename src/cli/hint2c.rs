@@ -334,8 +334,12 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         .as_ref()
         .err()
         .map(|w| compile::refusal(&resolved, t.semantic_class, w));
-    // Over Σ_M: the restricted automaton, the stutter checks and the split.
+    // Over Σ_M: the restricted automaton, the stutter checks and the split;
+    // not needed for the formula's own automaton as HOA or DOT (what
+    // `ltl2tgba -D -B` prints), which it would only slow down.
+    let formula_only = (a.hoa || a.dot) && matches!(a.part, Part::Formula);
     let built = match &t.result {
+        Ok(_) if formula_only => None,
         Ok(dba) => compile::guidance::build(
             &mut resolved,
             &t,

@@ -271,23 +271,29 @@ fn bfs(adj: &[Vec<(u32, usize)>], from: u32, to: u32, ok: impl Fn(u32) -> bool) 
 pub fn same_language(a: &Dba, b: &Dba) -> bool {
     debug_assert_eq!(a.letters, b.letters);
     let l = a.num_letters();
-    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+    let nb = b.num_states();
+    // A dense index of the pairs (|A| · |B| entries): no hashing per letter.
+    let mut index: Vec<u32> = vec![u32::MAX; a.num_states() * nb];
     let mut states: Vec<(u32, u32)> = vec![(a.init, b.init)];
-    index.insert((a.init, b.init), 0);
+    index[a.init as usize * nb + b.init as usize] = 0;
     let mut adj: Vec<Vec<u32>> = Vec::new();
     let mut head = 0;
     while head < states.len() {
         let (p, q) = states[head];
         head += 1;
-        let mut row = Vec::with_capacity(l);
+        let mut row = Vec::with_capacity(l.min(64));
         for i in 0..l {
             let key = (a.succ(p, i), b.succ(q, i));
-            let id = *index.entry(key).or_insert_with(|| {
+            let slot = &mut index[key.0 as usize * nb + key.1 as usize];
+            if *slot == u32::MAX {
+                *slot = states.len() as u32;
                 states.push(key);
-                (states.len() - 1) as u32
-            });
-            row.push(id);
+            }
+            row.push(*slot);
         }
+        // Many letters lead to the same pair: one edge each.
+        row.sort_unstable();
+        row.dedup();
         adj.push(row);
     }
     for a_side in [true, false] {

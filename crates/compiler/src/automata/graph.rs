@@ -21,8 +21,23 @@ pub fn sccs<I: IntoIterator<Item = u32>>(
     for _ in 0..n {
         g.add_node(());
     }
+    // Repeated successors (many letters, one target) are added once, at their
+    // last occurrence: petgraph walks a node's edges newest first, so the
+    // searches meet every node in the same order as with the repeats, and the
+    // SCCs come out in the same order; the graph just has fewer edges.
+    let mut mark = vec![u32::MAX; n];
+    let mut out: Vec<u32> = Vec::new();
     for v in 0..n as u32 {
-        for w in succ(v) {
+        out.clear();
+        out.extend(succ(v));
+        let mut kept: Vec<u32> = Vec::with_capacity(out.len());
+        for &w in out.iter().rev() {
+            if mark[w as usize] != v {
+                mark[w as usize] = v;
+                kept.push(w);
+            }
+        }
+        for &w in kept.iter().rev() {
             g.add_edge(NodeIndex::new(v as usize), NodeIndex::new(w as usize), ());
         }
     }

@@ -1,9 +1,10 @@
 //! Edge labels: a set of letters written as a small Boolean formula.
 //!
 //! [`cover`] computes a sum of products covering exactly the set: the prime
-//! implicants by Quine–McCluskey merging, then essential primes and a greedy
-//! cover of the rest. Cost: O(m² · k) for m letters in the set and k
-//! propositions, fine for the alphabets the compiler accepts. The printers give
+//! implicants by Quine–McCluskey merging (each cube's partners looked up,
+//! not searched for), then essential primes and a greedy cover of the rest.
+//! Cost: O(m · k · log m) a merging round for m letters in the set and k
+//! propositions, then O(m · p) for p primes. The printers give
 //! HOA syntax (`0&!1 | 2`) or names (`a & !b | c`).
 
 use super::letters::LetterSet;
@@ -32,6 +33,19 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
     if set.is_full() {
         return vec![Cube { care: 0, value: 0 }];
     }
+    // A set that is exactly one cube (the bits all its letters share, and
+    // as many letters as that cube has) is its own cover: the only prime,
+    // so the one Quine–McCluskey would choose, found in O(m).
+    let and = minterms.iter().fold(full, |acc, &m| acc & m);
+    let or = minterms.iter().fold(0, |acc, &m| acc | m);
+    let care = full & !(and ^ or);
+    let free = k as u32 - care.count_ones();
+    if free < 64 && minterms.len() as u64 == 1u64 << free {
+        return vec![Cube {
+            care,
+            value: and & care,
+        }];
+    }
     // Prime implicants by repeated merging of cubes that differ in one cared bit.
     let mut current: Vec<Cube> = minterms
         .iter()
@@ -46,19 +60,27 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
         current.dedup();
         let mut merged = vec![false; current.len()];
         let mut next: Vec<Cube> = Vec::new();
+        // Partners differ in one cared bit: look each one up (current is
+        // sorted) instead of comparing all pairs, O(m · k · log m) a round.
         for i in 0..current.len() {
-            for j in i + 1..current.len() {
-                let (a, b) = (current[i], current[j]);
-                if a.care != b.care {
-                    continue;
+            let a = current[i];
+            let mut bits = a.care;
+            while bits != 0 {
+                let bit = bits & bits.wrapping_neg();
+                bits &= bits - 1;
+                if a.value & bit != 0 {
+                    continue; // each pair once, from its member with the bit clear
                 }
-                let diff = a.value ^ b.value;
-                if diff.count_ones() == 1 {
+                let b = Cube {
+                    care: a.care,
+                    value: a.value | bit,
+                };
+                if let Ok(j) = current.binary_search(&b) {
                     merged[i] = true;
                     merged[j] = true;
                     next.push(Cube {
-                        care: a.care & !diff,
-                        value: a.value & !diff,
+                        care: a.care & !bit,
+                        value: a.value & !bit,
                     });
                 }
             }

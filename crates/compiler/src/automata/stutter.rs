@@ -134,7 +134,13 @@ fn classic_blocks(d: &Dba) -> Result<(), StutterWitness> {
         adj[v] = out;
     }
     // Cycles through blocks that pass no accepting state of w′'s run.
-    let quiet = |v: u32| adj[v as usize].iter().filter(|b| !b.acc_r).map(|b| b.to).collect::<Vec<_>>();
+    let quiet = |v: u32| {
+        adj[v as usize]
+            .iter()
+            .filter(|b| !b.acc_r)
+            .map(|b| b.to)
+            .collect::<Vec<_>>()
+    };
     let (comp, comps) = sccs(n * n, quiet);
     for (c, members) in comps.iter().enumerate() {
         let found = members.iter().find_map(|&v| {
@@ -365,7 +371,11 @@ mod tests {
             let (q, e) = (classic(&d), classic_explicit(&d));
             disagreements += usize::from(q.is_ok() != e.is_ok());
             if let Err(w) = &q {
-                assert_eq!(d.accepts_lasso(&w.prefix, &w.cycle), Some(false), "{d:?} {w:?}");
+                assert_eq!(
+                    d.accepts_lasso(&w.prefix, &w.cycle),
+                    Some(false),
+                    "{d:?} {w:?}"
+                );
             }
             invariant += usize::from(e.is_ok());
         }

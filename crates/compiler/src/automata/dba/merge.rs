@@ -27,9 +27,13 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
     let l = d.num_letters();
     let succ = |v: u32| -> Vec<u32> {
         let (p, q) = (v as usize / n, v as usize % n);
-        (0..l)
+        let mut out: Vec<u32> = (0..l)
             .map(|i| (d.succ(p as u32, i) as usize * n + d.succ(q as u32, i) as usize) as u32)
-            .collect()
+            .collect();
+        // Many letters lead to the same pair: one edge each.
+        out.sort_unstable();
+        out.dedup();
+        out
     };
     let mut bad = vec![false; n * n];
     for left in [true, false] {

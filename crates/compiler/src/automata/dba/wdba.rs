@@ -100,14 +100,21 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
         offset[d as usize] + pos as u32
     };
     // Per D-state, its letters grouped by D-successor.
+    // (`slot[dn]`: the position of dn's class in this D-state's list, valid
+    // while `stamp[dn] == d`; no search per letter.)
+    let mut slot = vec![0usize; n];
+    let mut stamp = vec![usize::MAX; n];
     let classes: Vec<Vec<(u32, LetterSet)>> = (0..n)
         .map(|d| {
             let mut cs: Vec<(u32, LetterSet)> = Vec::new();
             for i in 0..l {
                 let dn = next[d * l + i];
-                match cs.iter_mut().find(|(x, _)| *x == dn) {
-                    Some((_, set)) => set.insert(i as Letter),
-                    None => cs.push((dn, LetterSet::single(l, i as Letter))),
+                if stamp[dn as usize] == d {
+                    cs[slot[dn as usize]].1.insert(i as Letter);
+                } else {
+                    stamp[dn as usize] = d;
+                    slot[dn as usize] = cs.len();
+                    cs.push((dn, LetterSet::single(l, i as Letter)));
                 }
             }
             cs

@@ -81,32 +81,47 @@ fn union_sorted(a: &[Formula], b: &[Formula]) -> Vec<Formula> {
 }
 
 fn tidy(ts: Vec<Term>) -> Vec<Term> {
+    // Terms with the same successor and promises merge (their letters
+    // united), found through a map rather than a search: a conjunction of
+    // k eventualities expands to 2^k terms.
     let mut merged: Vec<Term> = Vec::with_capacity(ts.len());
+    let mut at: std::collections::HashMap<(Vec<Formula>, u64), usize> =
+        std::collections::HashMap::new();
     for t in ts {
         if t.letters.is_empty() {
             continue;
         }
-        if let Some(m) = merged
-            .iter_mut()
-            .find(|m| m.next == t.next && m.promises == t.promises)
-        {
-            m.letters.or_assign(&t.letters);
-        } else {
-            merged.push(t);
+        match at.entry((t.next.clone(), t.promises)) {
+            std::collections::hash_map::Entry::Occupied(e) => {
+                merged[*e.get()].letters.or_assign(&t.letters);
+            }
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert(merged.len());
+                merged.push(t);
+            }
         }
+    }
+    // A term is dropped when another with the same successor, fewer
+    // promises and more letters subsumes it; only terms of one successor
+    // are compared.
+    let mut by_next: std::collections::HashMap<&[Formula], Vec<usize>> =
+        std::collections::HashMap::new();
+    for (i, t) in merged.iter().enumerate() {
+        by_next.entry(t.next.as_slice()).or_default().push(i);
     }
     let keep: Vec<bool> = (0..merged.len())
         .map(|i| {
             let t = &merged[i];
-            !merged.iter().enumerate().any(|(j, o)| {
+            !by_next[t.next.as_slice()].iter().any(|&j| {
+                let o = &merged[j];
                 j != i
-                    && o.next == t.next
                     && o.promises & t.promises == o.promises
                     && t.letters.is_subset(&o.letters)
                     && (o.promises != t.promises || o.letters != t.letters || j < i)
             })
         })
         .collect();
+    drop(by_next);
     merged
         .into_iter()
         .zip(keep)
