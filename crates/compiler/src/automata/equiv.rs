@@ -273,6 +273,8 @@ pub fn same_language(a: &Dba, b: &Dba) -> bool {
     let l = a.num_letters();
     let nb = b.num_states();
     // A dense index of the pairs (|A| · |B| entries): no hashing per letter.
+    // Its one caller, `dba::merge`, only checks when |A| · |B| · |Σ| is within
+    // its work limit, so the index stays under 80 MB.
     let mut index: Vec<u32> = vec![u32::MAX; a.num_states() * nb];
     let mut states: Vec<(u32, u32)> = vec![(a.init, b.init)];
     index[a.init as usize * nb + b.init as usize] = 0;

@@ -36,18 +36,39 @@ const NO_LETTER: u32 = u32::MAX;
 /// Is the language of `d` classically stutter-invariant? `Err` gives a word
 /// that stutters to a word of L but is not in L.
 ///
-/// Runs on words cut into blocks of one letter ([`classic_blocks`]) over the
-/// automaton's letter classes ([`Dba::letter_quotient`]): letters
+/// Runs on the automaton's letter classes ([`Dba::letter_quotient`]), with
+/// the block product ([`classic_blocks`]) or the explicit closure, whichever
+/// has fewer edges: letters
 /// that lead every state to the same successor are interchangeable in every
 /// word, so L is stutter-invariant iff its restriction to one letter per
 /// class is (a word over the representatives that stutters out of L is a
 /// witness for L itself; conversely any witness maps to one over the
 /// representatives, letter by letter, keeping its repetitions). The cost is
-/// then O(|Q|⁴ · C) for C classes at worst, not the explicit closure's
-/// O(|Q|² · |Σ|²): with 2^n letters, the difference between seconds and
-/// milliseconds.
+/// then bounded by the smaller of the two products: with 2^n letters, the
+/// difference between seconds and milliseconds.
 pub fn classic(d: &Dba) -> Result<(), StutterWitness> {
-    classic_blocks(&d.letter_quotient())
+    let q = d.letter_quotient();
+    let pw = powers(&q);
+    // Both products decide the same; take the one with fewer edges. With
+    // S_a = Σ_q (distinct powers of letter a from q): the block product has
+    // at most Σ_a S_a² edges, the explicit closure about |Q| · |Σ| · Σ_a S_a.
+    // Many letters favour blocks; long chains of states (a bounded window
+    // `F[0,255] p`: 257 states, 2 letters) favour the explicit closure.
+    let (n, l) = (q.num_states() as u128, q.num_letters());
+    let s: Vec<u128> = (0..l)
+        .map(|i| {
+            (0..q.num_states())
+                .map(|x| pw[x * l + i].len() as u128)
+                .sum()
+        })
+        .collect();
+    let blocks: u128 = s.iter().map(|x| x * x).sum();
+    let explicit: u128 = n * l as u128 * s.iter().sum::<u128>() + n * n * (l * l) as u128;
+    if blocks <= explicit {
+        classic_blocks(&q, &pw)
+    } else {
+        classic_explicit(&q)
+    }
 }
 
 /// One block step of the pair product: from (q, r), read letter `letter`
@@ -96,9 +117,8 @@ fn powers(d: &Dba) -> Vec<Vec<(u32, bool, u32)>> {
 /// blocks pass an accepting state on q's side and none on r's. O(|Q|² · |Σ| ·
 /// P²) edges before deduplication, P ≤ 2|Q| the distinct powers of a
 /// letter: no factor |Σ| in the states, as the explicit closure has.
-fn classic_blocks(d: &Dba) -> Result<(), StutterWitness> {
+fn classic_blocks(d: &Dba, pw: &[Vec<(u32, bool, u32)>]) -> Result<(), StutterWitness> {
     let (n, l) = (d.num_states(), d.num_letters());
-    let pw = powers(d);
     let id = |q: u32, r: u32| q as usize * n + r as usize;
     // Reachable pairs from (init, init) and their deduplicated blocks.
     let mut adj: Vec<Vec<Block>> = vec![Vec::new(); n * n];
@@ -333,9 +353,10 @@ mod tests {
         }
     }
 
-    /// The quotient changes nothing: on random automata whose letters come
-    /// in duplicated columns, `classic` and `classic_explicit` agree, and a
-    /// witness of either is a word the automaton rejects.
+    /// The block product on the quotient decides what the explicit closure
+    /// decides: on random automata whose letters come in duplicated columns,
+    /// `classic_blocks` (and `classic`, whichever it picks) agree with
+    /// `classic_explicit`, and a block witness is a word the automaton rejects.
     #[test]
     fn the_letter_quotient_keeps_the_verdict() {
         let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -368,9 +389,12 @@ mod tests {
                 next: nx,
                 accepting: (0..n).map(|_| next() % 2 == 0).collect(),
             };
-            let (q, e) = (classic(&d), classic_explicit(&d));
-            disagreements += usize::from(q.is_ok() != e.is_ok());
-            if let Err(w) = &q {
+            let quotient = d.letter_quotient();
+            let b = classic_blocks(&quotient, &powers(&quotient));
+            let e = classic_explicit(&d);
+            disagreements += usize::from(b.is_ok() != e.is_ok());
+            disagreements += usize::from(classic(&d).is_ok() != e.is_ok());
+            if let Err(w) = &b {
                 assert_eq!(
                     d.accepts_lasso(&w.prefix, &w.cycle),
                     Some(false),
