@@ -266,14 +266,3 @@ pub fn label_set(obj: &Bound<'_, PyAny>, names: &[String], what: &str) -> PyResu
     }
     Ok(bits)
 }
-
-/// The names of a label set, for messages.
-pub fn names_of(bits: u64, names: &[String]) -> String {
-    let set: Vec<&str> = names
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| bits >> i & 1 == 1)
-        .map(|(_, n)| n.as_str())
-        .collect();
-    format!("{{{}}}", set.join(", "))
-}

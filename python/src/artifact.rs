@@ -15,7 +15,7 @@ use hint2_compiler::compile::guidance::{
     artifact_dba, liveness_automaton, safety_automaton, sigma_output,
 };
 use hint2_contract::artifact::Artifact as Inner;
-use hint2_contract::fsutil::{read_text_limited, write_atomic};
+use hint2_contract::fsutil::{MAX_TEXT_INPUT, read_text_limited, write_atomic};
 use hint2_contract::stl::robustness::Semantics;
 use hint2_runtime::runtime::episode::required_visits;
 use numpy::PyArray1;
@@ -23,9 +23,6 @@ use pyo3::prelude::*;
 
 use crate::arrays;
 use crate::errors::{self, ArtifactError};
-
-/// Largest artifact file read (the CLI's limit for any text input).
-const MAX_ARTIFACT: u64 = 64 << 20;
 
 /// A compiled spec: the automaton, its potentials, the labels and low-level
 /// atoms, and the analysis. Immutable; shared by its trackers and guides.
@@ -75,12 +72,7 @@ impl Artifact {
             Some(l) => arrays::label_set(l, &a.labels, "labels")?,
             None => 0,
         };
-        a.sigma_index(bits).ok_or_else(|| {
-            errors::value(format!(
-                "labels: the label set {} is not feasible in the env (not in Σ_M)",
-                arrays::names_of(bits, &a.labels)
-            ))
-        })
+        feasible(a, bits)
     }
 }
 
@@ -89,7 +81,7 @@ impl Artifact {
     /// Reads and validates an artifact file (`hint2c compile -o`).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Artifact> {
-        let text = read_text_limited(&path, MAX_ARTIFACT)
+        let text = read_text_limited(&path, MAX_TEXT_INPUT)
             .map_err(|e| errors::read("artifact", &path, e))?;
         Inner::from_json(&text)
             .map(Artifact::new)
@@ -364,6 +356,16 @@ impl Artifact {
     }
 }
 
+/// The index in Σ_M of the label set `bits`, or why it has none.
+fn feasible(a: &Inner, bits: u64) -> PyResult<usize> {
+    a.sigma_index(bits).ok_or_else(|| {
+        errors::value(format!(
+            "labels: the label set {{{}}} is not feasible in the env (not in Σ_M)",
+            a.label_names(bits).join(", ")
+        ))
+    })
+}
+
 /// `n` rows of `l` values borrowed from one candidate's block.
 fn rows(block: &[f64], n: usize, l: usize) -> Vec<&[f64]> {
     (0..n).map(|k| &block[k * l..(k + 1) * l]).collect()
@@ -465,12 +467,7 @@ impl Tracker {
     ) -> PyResult<u32> {
         let a = &*self.artifact;
         let bits = arrays::label_set(labels, &a.labels, "labels")?;
-        let h = a.sigma_index(bits).ok_or_else(|| {
-            errors::value(format!(
-                "labels: the label set {} is not feasible in the env (not in Σ_M)",
-                arrays::names_of(bits, &a.labels)
-            ))
-        })?;
+        let h = feasible(a, bits)?;
         let lo = low_bits(a, state)?;
         self.q = a.step(self.q, h, lo);
         let acc = a.is_accepting(self.q);

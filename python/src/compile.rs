@@ -10,20 +10,16 @@ use hint2_compiler::compile::{self, CompileOptions, guidance::GuidanceOptions};
 use hint2_compiler::diagnostic::{Diagnostic, render};
 use hint2_compiler::env::Env;
 use hint2_compiler::syntax::span::LineIndex;
-use hint2_contract::fsutil::read_text_limited;
+use hint2_contract::fsutil::{MAX_ENV_INPUT, MAX_TEXT_INPUT, read_text_limited};
 use pyo3::prelude::*;
 
 use crate::artifact::Artifact;
 use crate::errors::{self, SpecError};
 
-/// Largest spec file read (the CLI's limit for any text input).
-const MAX_SPEC: u64 = 64 << 20;
-/// Largest env file read (the CLI's).
-const MAX_ENV: u64 = 1 << 20;
-
 /// The env description and its text (the artifact records its hash).
 fn load_env(path: &Path) -> PyResult<(Env, String)> {
-    let text = read_text_limited(path, MAX_ENV).map_err(|e| errors::read("env file", path, e))?;
+    let text =
+        read_text_limited(path, MAX_ENV_INPUT).map_err(|e| errors::read("env file", path, e))?;
     let env = Env::from_json(&text)
         .map_err(|e| errors::value(format!("env file `{}`: {e}", path.display())))?;
     Ok((env, text))
@@ -35,7 +31,7 @@ fn options(gamma: f64, strict: bool, max_states: usize) -> PyResult<CompileOptio
             "gamma = {gamma} is not a discount in (0, 1]"
         )));
     }
-    if !(1..=10_000_000).contains(&max_states) {
+    if !hint2_compiler::automata::translate::MAX_STATES_RANGE.contains(&max_states) {
         return Err(errors::value(format!(
             "max_states = {max_states} is not a number of states from 1 to 10000000"
         )));
@@ -122,6 +118,7 @@ pub fn compile_file(
     max_states: usize,
 ) -> PyResult<(Artifact, Vec<String>)> {
     let opts = options(gamma, strict, max_states)?;
-    let source = read_text_limited(&path, MAX_SPEC).map_err(|e| errors::read("spec", &path, e))?;
+    let source =
+        read_text_limited(&path, MAX_TEXT_INPUT).map_err(|e| errors::read("spec", &path, e))?;
     run(py, &path.display().to_string(), &source, env, opts)
 }

@@ -55,26 +55,33 @@ pub struct Guide {
 }
 
 impl Guide {
-    /// Runs `f` on a controller resumed from the guide's memory, and keeps
-    /// the memory it leaves.
-    fn with_controller<T>(
+    /// Runs `f` on a controller resumed from the guide's memory, with the
+    /// interpreter detached (the models run inside), and keeps the memory
+    /// and the timings it leaves.
+    fn with_controller<T: Send>(
         &mut self,
-        f: impl FnOnce(&mut Controller<'_>, &mut Rng) -> Result<T, ControlError>,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Controller<'_>, &mut Rng) -> Result<T, ControlError> + Send,
     ) -> PyResult<T> {
-        let labeler = sim::World::new(&self.bundle.manifest.env_id)
-            .ok()
-            .and_then(|w| w.state_labeler());
-        let mut ctrl = Controller::new(&self.bundle, &self.artifact, self.opts.clone(), labeler)
-            .with_memory(self.memory.clone());
-        let out = f(&mut ctrl, &mut self.rng);
-        self.memory = ctrl.memory();
-        self.decisions += ctrl.timings.decisions;
-        self.seconds += ctrl.timings.per_decision.iter().sum::<f64>();
+        let (bundle, artifact, opts) = (&self.bundle, &*self.artifact, self.opts.clone());
+        let (memory, rng) = (self.memory.clone(), &mut self.rng);
+        let (out, memory, timings) = py.detach(|| {
+            let labeler = sim::World::new(&bundle.manifest.env_id)
+                .ok()
+                .and_then(|w| w.state_labeler());
+            let mut ctrl = Controller::new(bundle, artifact, opts, labeler).with_memory(memory);
+            let out = f(&mut ctrl, rng);
+            (out, ctrl.memory(), ctrl.timings)
+        });
+        self.memory = memory;
+        self.decisions += timings.decisions;
+        self.seconds += timings.per_decision.iter().sum::<f64>();
         out.map_err(control_error)
     }
 
     fn observe_inner(
         &mut self,
+        py: Python<'_>,
         state: &Bound<'_, PyAny>,
         labels: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
@@ -82,7 +89,7 @@ impl Guide {
         let st = arrays::floats(state, "state", &[Some(sd)], "[S]")?;
         let vals = st.checked("state", None)?.into_owned();
         let bits = arrays::label_set(labels, &self.artifact.labels, "labels")?;
-        self.with_controller(|c, _| c.observe(&vals, bits))
+        self.with_controller(py, move |c, _| c.observe(&vals, bits))
     }
 
     fn decide_inner(&mut self, py: Python<'_>) -> PyResult<Vec<Vec<f64>>> {
@@ -91,22 +98,7 @@ impl Guide {
                 "observe a state before deciding (observe, act or decide with a state)",
             ));
         }
-        // The models run with the interpreter detached.
-        let (bundle, artifact, opts) = (&self.bundle, &*self.artifact, self.opts.clone());
-        let memory = self.memory.clone();
-        let rng = &mut self.rng;
-        let (out, memory, timings) = py.detach(|| {
-            let labeler = sim::World::new(&bundle.manifest.env_id)
-                .ok()
-                .and_then(|w| w.state_labeler());
-            let mut ctrl = Controller::new(bundle, artifact, opts, labeler).with_memory(memory);
-            let out = ctrl.decide(rng);
-            (out, ctrl.memory(), ctrl.timings)
-        });
-        self.memory = memory;
-        self.decisions += timings.decisions;
-        self.seconds += timings.per_decision.iter().sum::<f64>();
-        out.map_err(control_error)
+        self.with_controller(py, |c, rng| c.decide(rng))
     }
 }
 
@@ -201,8 +193,13 @@ impl Guide {
     /// Reads the real state (denormalized, `[S]`) and labels: advances the
     /// automaton and the observation history. Call it on every state you do
     /// not `act` or `decide` on.
-    fn observe(&mut self, state: &Bound<'_, PyAny>, labels: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.observe_inner(state, labels)
+    fn observe(
+        &mut self,
+        py: Python<'_>,
+        state: &Bound<'_, PyAny>,
+        labels: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        self.observe_inner(py, state, labels)
     }
 
     /// Observes, then plans: the `exec_horizon` actions to execute, `[E, A]`
@@ -213,7 +210,7 @@ impl Guide {
         state: &Bound<'py, PyAny>,
         labels: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.observe_inner(state, labels)?;
+        self.observe_inner(py, state, labels)?;
         self.plan.clear();
         let acts = self.decide_inner(py)?;
         actions_array(py, &acts)
@@ -227,7 +224,7 @@ impl Guide {
         state: &Bound<'py, PyAny>,
         labels: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.observe_inner(state, labels)?;
+        self.observe_inner(py, state, labels)?;
         if self.plan.is_empty() {
             let mut acts = self.decide_inner(py)?;
             acts.reverse();

@@ -154,23 +154,20 @@ fn time_process(program: &Path, args: &[String], reps: u32, timeout: f64) -> Tim
         states = automaton_states(&text).or(states);
         times.push(elapsed);
     }
-    times.sort_by(f64::total_cmp);
     Timed::Done {
-        ms: times[times.len() / 2],
+        ms: super::runtime::median(times),
         states,
     }
 }
 
 /// The states of the automaton a process printed: HOA's `States:` line, or
-/// an artifact's `"automaton":{"states":N`.
+/// an artifact's `automaton.states`.
 fn automaton_states(text: &str) -> Option<usize> {
     if let Some(n) = text.lines().find_map(|l| l.strip_prefix("States:")) {
         return n.trim().parse().ok();
     }
-    let key = "\"automaton\":{\"states\":";
-    let rest = &text[text.find(key)? + key.len()..];
-    let end = rest.find(|c: char| !c.is_ascii_digit())?;
-    rest[..end].parse().ok()
+    let v: serde_json::Value = serde_json::from_str(text).ok()?;
+    v["automaton"]["states"].as_u64().map(|n| n as usize)
 }
 
 /// `ltl2tgba` on the PATH, if any.

@@ -117,7 +117,7 @@ fn parse_timeout(s: &str) -> Result<f64, String> {
 
 fn parse_max_states(s: &str) -> Result<usize, String> {
     match s.parse::<usize>() {
-        Ok(n) if (1..=10_000_000).contains(&n) => Ok(n),
+        Ok(n) if translate::MAX_STATES_RANGE.contains(&n) => Ok(n),
         _ => Err(format!(
             "`{s}` is not a number of states from 1 to 10000000"
         )),

@@ -134,12 +134,7 @@ pub(crate) fn finish(r: Result<(), Failure>) -> i32 {
     }
 }
 
-/// Largest text input read (a spec, an env file, an artifact, a table): larger
-/// files are refused before they are read.
-pub(crate) const MAX_INPUT: u64 = 64 << 20;
-
-/// Largest env file (a real one is a few kilobytes).
-pub(crate) const MAX_ENV_INPUT: u64 = 1 << 20;
+pub(crate) use crate::fsutil::{MAX_ENV_INPUT, MAX_TEXT_INPUT as MAX_INPUT};
 
 pub(crate) fn read_file(path: &Path, what: &str) -> Result<String, Failure> {
     read_file_limited(path, what, MAX_INPUT)

@@ -61,6 +61,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     tmp.persist(&target).map(|_| ()).map_err(|e| e.error)
 }
 
+/// Largest text input read (a spec, an artifact, a table): larger files are
+/// refused before they are read. The CLI's and the Python package's.
+pub const MAX_TEXT_INPUT: u64 = 64 << 20;
+
+/// Largest env file read (a real one is a few kilobytes).
+pub const MAX_ENV_INPUT: u64 = 1 << 20;
+
 /// Why [`read_text_limited`] read no text.
 #[derive(Debug)]
 pub enum ReadError {

@@ -10,10 +10,11 @@
 //! the DBA k ≥ 2 times on one letter (w repeats a letter w' does not). Then L is
 //! stutter-invariant iff the closure accepts nothing outside L: the product of
 //! the closure with the DBA has no cycle with an accepting closure edge whose
-//! DBA states are all rejecting. Cost: O(|Q|² · |Σ|²). [`classic`] decides the
-//! same on words cut into blocks of one letter, over pairs of DBA states
-//! (no letter in the product state), and is what the compiler runs; the
-//! explicit closure ([`classic_explicit`]) is its test oracle.
+//! DBA states are all rejecting. Cost: O(|Q|² · |Σ|²). The same is decided on
+//! words cut into blocks of one letter, over pairs of DBA states (no letter in
+//! the product state; [`classic_blocks`]): cheaper with many letters, dearer
+//! on long chains of states. [`classic`] takes the smaller product; the tests
+//! check the two against each other.
 //!
 //! Env-relative (Definition 1): δ(δ(q, σ), σ) = δ(q, σ) for every reachable q and
 //! letter σ of the (restricted) alphabet. Cost: O(|Q| · |Σ|).
@@ -36,16 +37,14 @@ const NO_LETTER: u32 = u32::MAX;
 /// Is the language of `d` classically stutter-invariant? `Err` gives a word
 /// that stutters to a word of L but is not in L.
 ///
-/// Runs on the automaton's letter classes ([`Dba::letter_quotient`]), with
-/// the block product ([`classic_blocks`]) or the explicit closure, whichever
-/// has fewer edges: letters
-/// that lead every state to the same successor are interchangeable in every
-/// word, so L is stutter-invariant iff its restriction to one letter per
-/// class is (a word over the representatives that stutters out of L is a
-/// witness for L itself; conversely any witness maps to one over the
-/// representatives, letter by letter, keeping its repetitions). The cost is
-/// then bounded by the smaller of the two products: with 2^n letters, the
-/// difference between seconds and milliseconds.
+/// Runs on the automaton's letter classes ([`Dba::letter_quotient`]):
+/// letters that lead every state to the same successor are interchangeable
+/// in every word, so L is stutter-invariant iff its restriction to one
+/// letter per class is (a word over the representatives that stutters out
+/// of L is a witness for L itself; conversely any witness maps to one over
+/// the representatives, letter by letter, keeping its repetitions). Then
+/// with the block product ([`classic_blocks`]) or the explicit closure
+/// ([`classic_explicit`]), whichever has fewer edges.
 pub fn classic(d: &Dba) -> Result<(), StutterWitness> {
     let q = d.letter_quotient();
     let pw = powers(&q);
@@ -198,8 +197,7 @@ fn classic_blocks(d: &Dba, pw: &[Vec<(u32, bool, u32)>]) -> Result<(), StutterWi
     Ok(())
 }
 
-/// [`classic`] by the explicit stutter-closure product below (the module
-/// docs): the oracle of [`classic_blocks`] in the tests.
+/// [`classic`] by the explicit stutter-closure product (the module docs).
 pub fn classic_explicit(d: &Dba) -> Result<(), StutterWitness> {
     let l = d.num_letters();
     // For each (q, letter): the states δ^k(q, a), k ≥ 2, with "an accepting state

@@ -39,6 +39,10 @@ pub struct TranslateOptions {
 
 pub const DEFAULT_MAX_STATES: usize = 20_000;
 
+/// The state limits a user may set (`--max-states`, the Python package's
+/// `max_states`).
+pub const MAX_STATES_RANGE: std::ops::RangeInclusive<usize> = 1..=10_000_000;
+
 impl Default for TranslateOptions {
     fn default() -> TranslateOptions {
         TranslateOptions {

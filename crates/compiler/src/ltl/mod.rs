@@ -368,7 +368,6 @@ impl Arena {
     }
 }
 
-/// The direct children of a node, left to right.
 /// Does `f` contain `X`, the one operator that can count steps? (Without
 /// it the language is stutter-invariant: Peled & Wilke, IPL 1997.)
 pub fn has_next(arena: &Arena, f: Formula) -> bool {
@@ -387,6 +386,7 @@ pub fn has_next(arena: &Arena, f: Formula) -> bool {
     false
 }
 
+/// The direct children of a node, left to right.
 pub fn children(n: &Node) -> Vec<Formula> {
     match n {
         Node::True | Node::False | Node::Ap(_) => Vec::new(),

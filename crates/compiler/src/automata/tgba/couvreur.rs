@@ -104,24 +104,25 @@ fn tidy(ts: Vec<Term>) -> Vec<Term> {
     // A term is dropped when another with the same successor, fewer
     // promises and more letters subsumes it; only terms of one successor
     // are compared.
-    let mut by_next: std::collections::HashMap<&[Formula], Vec<usize>> =
-        std::collections::HashMap::new();
-    for (i, t) in merged.iter().enumerate() {
-        by_next.entry(t.next.as_slice()).or_default().push(i);
-    }
-    let keep: Vec<bool> = (0..merged.len())
-        .map(|i| {
-            let t = &merged[i];
-            !by_next[t.next.as_slice()].iter().any(|&j| {
-                let o = &merged[j];
-                j != i
-                    && o.promises & t.promises == o.promises
-                    && t.letters.is_subset(&o.letters)
-                    && (o.promises != t.promises || o.letters != t.letters || j < i)
+    let keep: Vec<bool> = {
+        let mut by_next: std::collections::HashMap<&[Formula], Vec<usize>> =
+            std::collections::HashMap::new();
+        for (i, t) in merged.iter().enumerate() {
+            by_next.entry(t.next.as_slice()).or_default().push(i);
+        }
+        (0..merged.len())
+            .map(|i| {
+                let t = &merged[i];
+                !by_next[t.next.as_slice()].iter().any(|&j| {
+                    let o = &merged[j];
+                    j != i
+                        && o.promises & t.promises == o.promises
+                        && t.letters.is_subset(&o.letters)
+                        && (o.promises != t.promises || o.letters != t.letters || j < i)
+                })
             })
-        })
-        .collect();
-    drop(by_next);
+            .collect()
+    };
     merged
         .into_iter()
         .zip(keep)
