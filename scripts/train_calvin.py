@@ -60,7 +60,12 @@ import torch.nn.functional as F
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from export_fixtures import ConditionalUnet1D, HiWorldModel, LoWorldModel  # noqa: E402
 
+# The state size and the label count are the env's: calvin-ur5e's by default, set from the
+# play data by `data` (and from WORK/data.json by every later command: set_dims).
 S, A, L = 23, 7, 7
+ENV = "calvin-ur5e"
+# The episode formats `hint2 collect` writes, by env.
+FORMATS = {"hint2-calvin-episode": "calvin-ur5e", "hint2-pour-episode": "ur5e-pour"}
 T_O, H, C, EXEC = 2, 16, 8, 8
 HELD_OUT_EVERY = 20
 UNET = dict(down_dims=(32, 64, 128), kernel=3, dsed=64)
@@ -78,8 +83,13 @@ def load_play(play):
     for f in files:
         with open(f) as fh:
             d = json.load(fh)
-        if d.get("format") != "hint2-calvin-episode" or d.get("state_dim") != S:
-            sys.exit(f"error: {f} is not a calvin-ur5e episode of state_dim {S}")
+        env = FORMATS.get(d.get("format"))
+        if env is None:
+            sys.exit(f"error: {f} is not a hint2 collect episode (format {d.get('format')!r})")
+        if not eps:
+            set_env(env, d.get("state_dim"), len(d.get("labels", [])))
+        if env != ENV or d.get("state_dim") != S or len(d.get("labels", [])) != L:
+            sys.exit(f"error: {f} is not a {ENV} episode of state_dim {S} with {L} labels")
         eps.append(dict(
             states=np.asarray(d["states"], np.float32),
             actions=np.asarray(d["actions"], np.float32),
@@ -87,6 +97,17 @@ def load_play(play):
             episode=d["episode"],
         ))
     return eps, files
+
+
+def set_env(env, state_dim, labels):
+    global ENV, S, L
+    ENV, S, L = env, int(state_dim), int(labels)
+
+
+def set_dims(work):
+    """The env, state size and label count of the data in WORK (calvin-ur5e's if unrecorded)."""
+    d = json.loads((Path(work) / "data.json").read_text())
+    set_env(d.get("env", "calvin-ur5e"), d.get("state_dim", 23), d.get("label_count", 7))
 
 
 def minmax(x):
@@ -148,8 +169,8 @@ def cmd_data(args):
             arrays["ep_len"].append(np.full(T, T))
         np.savez(work / f"{name}.npz", **{k: np.concatenate(v) for k, v in arrays.items()})
     steps = int(sum(len(e["actions"]) for e in eps))
-    meta = {"episodes": len(eps), "train_episodes": len(train), "held_out_episodes": len(held),
-            "control_steps": steps, "train_steps": int(len(ac)), "play": str(args.play),
+    meta = {"env": ENV, "state_dim": S, "label_count": L, "episodes": len(eps), "train_episodes": len(train), "held_out_episodes": len(held),
+            "control_steps": steps, "train_steps": int(len(ac)), "play": str(args.play), "collect": args.collect,
             "first_file": os.path.basename(files[0]), "last_file": os.path.basename(files[-1]),
             "normalization": norm}
     (work / "data.json").write_text(json.dumps(meta, indent=1) + "\n")
@@ -528,7 +549,7 @@ def cmd_export(args):
                    "sample": torch.randn(B, H, A, generator=g),
                    "timestep": torch.tensor([0.0, 37.0, 99.0])},
         "hi": {"state": torch.rand(B, S, generator=g) * 2 - 1,
-               "label": torch.eye(L)[[0, 3, 6]],
+               "label": torch.eye(L)[[0, L // 2, L - 1]],
                "actions": torch.rand(B, C, A, generator=g) * 2 - 1},
         "lo": {"state": torch.rand(B, S, generator=g) * 2 - 1,
                "action": torch.rand(B, A, generator=g) * 2 - 1},
@@ -570,7 +591,7 @@ def cmd_export(args):
         "diffusers": __import__("diffusers").__version__,
         "data": {k: data[k] for k in ("episodes", "train_episodes", "held_out_episodes",
                                       "control_steps", "train_steps")},
-        "collect": "hint2 collect --env calvin-ur5e --episodes 560 --behaviours 8 --seed 100000",
+        "collect": data.get("collect") or "hint2 collect --env calvin-ur5e --episodes 560 --behaviours 8 --seed 100000",
         "policy": {"architecture": "ConditionalUnet1D", **{k: list(v) if isinstance(v, tuple) else v
                                                            for k, v in UNET.items()},
                    "params": count(policy), "obs_horizon": T_O, "pred_horizon": H,
@@ -580,11 +601,11 @@ def cmd_export(args):
         "hi": {"widths": HI_WIDTHS, "segments": n, "params": count(hi),
                "chosen_by": "held-out accuracy of the first next label",
                "held_out": hi_info["held_out"], "last_log": last(f"hi{n}")},
-        "lo": {"widths": "23+7 -> 512 x 4 -> 23, Mish, dropout 0.02", "params": count(lo),
+        "lo": {"widths": f"{S}+{A} -> 512 x 4 -> {S}, Mish, dropout 0.02", "params": count(lo),
                "last_log": last("lo")},
     }
     stats = {"normalization": data["normalization"], "exec_horizon": EXEC,
-             "description": "calvin-ur5e: ConditionalUnet1D policy, hi and lo world models trained "
+             "description": f"{ENV}: ConditionalUnet1D policy, hi and lo world models trained "
                             "on hint2 collect play data (scripts/train_calvin.py)",
              "training": training}
     (out / "stats.json").write_text(json.dumps(stats, indent=1) + "\n")
@@ -665,6 +686,7 @@ def main():
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("data")
     p.add_argument("--play", required=True)
+    p.add_argument("--collect", default=None, help="the hint2 collect command (provenance)")
     p.add_argument("--work", required=True)
     for name, default_epochs in (("lo", 6), ("hi", 4)):
         p = sub.add_parser(name)
@@ -688,6 +710,8 @@ def main():
     p = sub.add_parser("scheduler-ref")
     p.add_argument("--out", required=True)
     args = ap.parse_args()
+    if getattr(args, "work", None) and args.cmd != "data":
+        set_dims(args.work)
     {"data": cmd_data, "lo": cmd_lo, "hi": cmd_hi, "policy": cmd_policy, "export": cmd_export,
      "scheduler-ref": cmd_scheduler_ref, "sizes": cmd_sizes}[args.cmd](args)
 

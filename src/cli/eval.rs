@@ -1237,20 +1237,17 @@ fn write_outputs(plan: &Plan, records: &[Record]) -> Result<(), Failure> {
 fn write_strips(plan: &Plan, records: &[Record], dir: &Path) -> Result<(), Failure> {
     use crate::sim::calvin::render;
     let world = World::new(&plan.env).map_err(Failure::usage)?;
-    let World::Calvin(scene) = &world else {
+    if matches!(world, World::Toy) {
         eprintln!(
             "film strips are drawn for MuJoCo envs; none for {}",
             plan.env
         );
         return Ok(());
-    };
+    }
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::usage(format!("cannot create `{}`: {e}", dir.display())))?;
-    let mut frames = render::Frames::new(scene).map_err(|e| Failure::usage(e.to_string()))?;
+    let mut frames = world.frames().map_err(Failure::usage)?;
     for (i, s) in plan.specs.iter().enumerate() {
-        let feasible = world
-            .start_conditions(&s.feasible)
-            .map_err(Failure::usage)?;
         let mut rows = Vec::new();
         for guide in ["hint2", "none"] {
             let Some(r) = records.iter().find(|r| {
@@ -1259,16 +1256,16 @@ fn write_strips(plan: &Plan, records: &[Record], dir: &Path) -> Result<(), Failu
                 continue;
             };
             let every = (r.actions.len() / 5).max(1);
-            let shots = render::replay(
-                &mut frames,
-                scene,
-                r.seed,
-                &feasible,
-                &r.actions,
-                &r.last_state,
-                every,
-            )
-            .map_err(|e| Failure::usage(format!("spec `{}`, {guide}: {e}", s.name)))?;
+            let shots = world
+                .replay(
+                    &mut frames,
+                    r.seed,
+                    &s.feasible,
+                    &r.actions,
+                    &r.last_state,
+                    every,
+                )
+                .map_err(|e| Failure::usage(format!("spec `{}`, {guide}: {e}", s.name)))?;
             rows.extend(render::strip(&shots, 6, 2));
         }
         if let Some(c) = render::stack(&rows, 8) {

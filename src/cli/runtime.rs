@@ -551,7 +551,7 @@ fn check_render_dir(d: &Path) -> Result<(), Failure> {
 }
 
 /// Frames and a film strip of each episode, by replaying its actions from
-/// its seed (calvin-ur5e).
+/// its seed (the MuJoCo envs).
 #[cfg(feature = "render")]
 fn render_episodes(
     world: &World,
@@ -561,28 +561,19 @@ fn render_episodes(
     feasible: &[String],
 ) -> Result<(), Failure> {
     use crate::sim::calvin::render;
-    let feasible = world.start_conditions(feasible).map_err(Failure::usage)?;
-    let World::Calvin(scene) = world else {
-        return Err(Failure::usage("--render needs a MuJoCo env"));
-    };
     let io = |e: std::io::Error, p: &Path| {
         Failure::usage(format!("cannot write `{}`: {e}", p.display()))
     };
-    let mut frames = render::Frames::new(scene).map_err(|e| Failure::usage(e.to_string()))?;
+    let mut frames = world
+        .frames()
+        .map_err(|e| Failure::usage(format!("--render: {e}")))?;
     for (seed, ep) in eps {
         let sub = dir.join(format!("episode_{seed:06}"));
         std::fs::create_dir_all(&sub).map_err(|e| io(e, &sub))?;
         let last = ep.states.last().cloned().unwrap_or_default();
-        let shots = render::replay(
-            &mut frames,
-            scene,
-            *seed,
-            &feasible,
-            &ep.actions,
-            &last,
-            every,
-        )
-        .map_err(|e| Failure::usage(format!("episode seed {seed}: {e}")))?;
+        let shots = world
+            .replay(&mut frames, *seed, feasible, &ep.actions, &last, every)
+            .map_err(|e| Failure::usage(format!("episode seed {seed}: {e}")))?;
         for (t, c) in &shots {
             let p = sub.join(format!("frame_{t:06}.png"));
             c.write_png(&p).map_err(|e| io(e, &p))?;

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use super::Failure;
 
 /// The environments `collect` and `bench-env` know.
-pub const SIM_ENVS: [&str; 1] = ["calvin-ur5e"];
+pub const SIM_ENVS: [&str; 2] = ["calvin-ur5e", "ur5e-pour"];
 
 pub const NO_MUJOCO: &str =
     "built without MuJoCo support; run scripts/setup-mujoco.sh and build with --features mujoco";
@@ -72,6 +72,10 @@ pub(crate) fn collect(a: CollectArgs) -> Result<(), Failure> {
         Err(Failure::usage(NO_MUJOCO))
     }
     #[cfg(feature = "mujoco")]
+    if a.env == crate::sim::pour::ID {
+        return collect_pour(&a);
+    }
+    #[cfg(feature = "mujoco")]
     {
         use crate::sim::calvin::dataset::{CollectConfig, collect};
         crate::sim::calvin::dataset::ensure_dir(&a.out, "output folder").map_err(Failure::usage)?;
@@ -103,6 +107,42 @@ pub(crate) fn collect(a: CollectArgs) -> Result<(), Failure> {
     }
 }
 
+/// `hint2 collect --env ur5e-pour`: demonstrations (no frames yet).
+#[cfg(feature = "mujoco")]
+fn collect_pour(a: &CollectArgs) -> Result<(), Failure> {
+    use crate::sim::pour::dataset::{CollectConfig, collect};
+    if a.render.is_some() {
+        return Err(Failure::usage(
+            "--render: ur5e-pour collects no frames; render rollouts with `hint2 run --render`",
+        ));
+    }
+    crate::sim::calvin::dataset::ensure_dir(&a.out, "output folder").map_err(Failure::usage)?;
+    let scene = crate::sim::pour::scene::PourScene::load_default()
+        .map_err(|e| Failure::usage(e.to_string()))?;
+    let cfg = CollectConfig {
+        episodes: a.episodes,
+        out: a.out.clone(),
+        seed: a.seed,
+        behaviours_per_episode: a.behaviours,
+        noise: a.noise,
+    };
+    let report = collect(&scene, &cfg, |k, _| {
+        if (k + 1) % 10 == 0 {
+            eprintln!("collect: {} / {} episodes", k + 1, a.episodes);
+        }
+    })
+    .map_err(Failure::usage)?;
+    super::out!("{}", report.tally.table());
+    super::outln!(
+        "wrote {} episodes ({} control steps) to {} in {:.1} s",
+        a.episodes,
+        report.steps,
+        a.out.display(),
+        report.seconds
+    );
+    Ok(())
+}
+
 pub(crate) fn bench_env(env: &str, steps: usize, seed: u64) -> Result<(), Failure> {
     check_env(env)?;
     if steps == 0 {
@@ -112,6 +152,19 @@ pub(crate) fn bench_env(env: &str, steps: usize, seed: u64) -> Result<(), Failur
     {
         let _ = seed;
         Err(Failure::usage(NO_MUJOCO))
+    }
+    #[cfg(feature = "mujoco")]
+    if env == crate::sim::pour::ID {
+        let scene = crate::sim::pour::scene::PourScene::load_default()
+            .map_err(|e| Failure::usage(e.to_string()))?;
+        let (n, secs, behaviours) =
+            crate::sim::pour::dataset::bench(&scene, steps, seed).map_err(Failure::usage)?;
+        super::outln!(
+            "env {env}: {n} control steps ({behaviours} behaviours, expert running) in {secs:.2} s: {:.0} control steps/s ({:.0} physics steps/s)",
+            n as f64 / secs,
+            n as f64 * crate::sim::pour::env::SUBSTEPS as f64 / secs
+        );
+        return Ok(());
     }
     #[cfg(feature = "mujoco")]
     {

@@ -16,6 +16,7 @@ mod lasso;
 mod limits;
 mod nn;
 mod parse;
+mod pour;
 mod robustness;
 mod roundtrip;
 mod runtime;

@@ -1,7 +1,9 @@
-//! Simulated environments: [`calvin`] (calvin-ur5e, MuJoCo) and [`toy`]
-//! (toy-squares), and [`World`], which picks the plant for a bundle's env.
+//! Simulated environments: [`calvin`] (calvin-ur5e, MuJoCo), [`pour`]
+//! (ur5e-pour, MuJoCo) and [`toy`] (toy-squares), and [`World`], which
+//! picks the plant for a bundle's env.
 
 pub mod calvin;
+pub mod pour;
 pub mod toy;
 
 use crate::bundle::Bundle;
@@ -39,14 +41,26 @@ pub struct EpisodeSetup<'s> {
     pub goal: Option<(&'s str, &'s [Vec<f64>])>,
 }
 
+/// Envs whose resets have no start conditions refuse every `--feasible`.
+fn no_start_conditions(id: &str, labels: &[String]) -> Result<(), String> {
+    match labels.first() {
+        Some(l) => Err(format!(
+            "--feasible `{l}`: {id} resets have no start conditions"
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The env ids the runtime can roll out.
-pub const ROLLOUT_ENVS: [&str; 2] = [toy::ID, calvin::ID];
+pub const ROLLOUT_ENVS: [&str; 3] = [toy::ID, calvin::ID, pour::ID];
 
 /// A simulated env, ready to reset episodes from seeds.
 pub enum World {
     Toy,
     #[cfg(feature = "mujoco")]
     Calvin(Box<calvin::scene::Scene>),
+    #[cfg(feature = "mujoco")]
+    Pour(Box<pour::scene::PourScene>),
 }
 
 impl World {
@@ -59,10 +73,13 @@ impl World {
             calvin::ID => calvin::scene::Scene::load_default()
                 .map(|s| World::Calvin(Box::new(s)))
                 .map_err(|e| e.to_string()),
+            #[cfg(feature = "mujoco")]
+            pour::ID => pour::scene::PourScene::load_default()
+                .map(|s| World::Pour(Box::new(s)))
+                .map_err(|e| e.to_string()),
             #[cfg(not(feature = "mujoco"))]
-            calvin::ID => Err(format!(
-                "rollouts on {} need MuJoCo: run scripts/setup-mujoco.sh and build with --features mujoco",
-                calvin::ID
+            calvin::ID | pour::ID => Err(format!(
+                "rollouts on {env_id} need MuJoCo: run scripts/setup-mujoco.sh and build with --features mujoco"
             )),
             other => Err(format!(
                 "no simulator for env `{other}`; rollouts run on: {}",
@@ -77,6 +94,8 @@ impl World {
             World::Toy => toy::ID,
             #[cfg(feature = "mujoco")]
             World::Calvin(_) => calvin::ID,
+            #[cfg(feature = "mujoco")]
+            World::Pour(_) => pour::ID,
         }
     }
 
@@ -106,6 +125,13 @@ impl World {
             )
             .map(|p| Box::new(p) as Box<dyn Plant>)
             .map_err(|e| e.to_string()),
+            #[cfg(feature = "mujoco")]
+            World::Pour(scene) => {
+                self.check_feasible(labels)?;
+                pour::plant::PourPlant::reset(scene, rng)
+                    .map(|p| Box::new(p) as Box<dyn Plant>)
+                    .map_err(|e| e.to_string())
+            }
         }
     }
 
@@ -114,12 +140,9 @@ impl World {
     /// behaviours' names.
     pub fn check_feasible(&self, labels: &[String]) -> Result<(), String> {
         match self {
-            World::Toy => match labels.first() {
-                Some(l) => Err(format!(
-                    "--feasible `{l}`: toy-squares resets have no start conditions"
-                )),
-                None => Ok(()),
-            },
+            World::Toy => no_start_conditions(self.id(), labels),
+            #[cfg(feature = "mujoco")]
+            World::Pour(_) => no_start_conditions(self.id(), labels),
             #[cfg(feature = "mujoco")]
             World::Calvin(_) => self.start_conditions(labels).map(|_| ()),
         }
@@ -149,12 +172,15 @@ impl World {
     }
 
     /// The names a goal can give (`--goal`): calvin-ur5e's eight behaviours,
-    /// toy-squares' squares (its labels).
+    /// toy-squares' squares (its labels); ur5e-pour has none (the paper
+    /// compares it with none and stl-gpc only).
     pub fn goal_names(&self) -> Vec<&'static str> {
         match self {
             World::Toy => toy::LABELS.to_vec(),
             #[cfg(feature = "mujoco")]
             World::Calvin(_) => calvin::tasks::Behaviour::ALL.map(|b| b.name()).to_vec(),
+            #[cfg(feature = "mujoco")]
+            World::Pour(_) => Vec::new(),
         }
     }
 
@@ -213,6 +239,8 @@ impl World {
                 })
             }
             #[cfg(feature = "mujoco")]
+            World::Pour(_) => Err(format!("{} has no goals", self.id())),
+            #[cfg(feature = "mujoco")]
             World::Calvin(_) => {
                 let b = calvin::tasks::Behaviour::from_name(behaviour).expect("checked");
                 Ok(Goal {
@@ -234,7 +262,7 @@ impl World {
         match self {
             World::Toy => Some(&toy_labels),
             #[cfg(feature = "mujoco")]
-            World::Calvin(_) => None,
+            World::Calvin(_) | World::Pour(_) => None,
         }
     }
 
@@ -276,6 +304,45 @@ impl World {
         Ok((ep, ctrl.timings))
     }
 
+    /// A renderer for this world's scene (MuJoCo envs; a build with
+    /// `render`).
+    #[cfg(feature = "render")]
+    pub fn frames(&self) -> Result<calvin::render::Frames, String> {
+        match self {
+            World::Toy => Err("frames are drawn for MuJoCo envs; toy-squares has none".into()),
+            World::Calvin(scene) => calvin::render::Frames::new(scene).map_err(|e| e.to_string()),
+            World::Pour(scene) => pour::render::frames(scene).map_err(|e| e.to_string()),
+        }
+    }
+
+    /// Frames of a recorded rollout, replayed from its `seed` (with the
+    /// same start conditions) and `actions`: every `every` steps and the
+    /// last; an error if the replay does not end in `last_state`.
+    #[cfg(feature = "render")]
+    pub fn replay(
+        &self,
+        frames: &mut calvin::render::Frames,
+        seed: u64,
+        feasible: &[String],
+        actions: &[Vec<f64>],
+        last_state: &[f64],
+        every: usize,
+    ) -> Result<Vec<(usize, crate::plot::Canvas)>, String> {
+        match self {
+            World::Toy => Err("frames are drawn for MuJoCo envs; toy-squares has none".into()),
+            World::Calvin(scene) => {
+                let feasible = self.start_conditions(feasible)?;
+                calvin::render::replay(frames, scene, seed, &feasible, actions, last_state, every)
+                    .map_err(|e| e.to_string())
+            }
+            World::Pour(scene) => {
+                self.check_feasible(feasible)?;
+                pour::render::replay(frames, scene, seed, actions, last_state, every)
+                    .map_err(|e| e.to_string())
+            }
+        }
+    }
+
     /// Default step limit per unit of automaton distance from the initial
     /// state to acceptance (docs/calvin.md, "Step limits").
     pub fn steps_per_distance(&self) -> usize {
@@ -283,6 +350,8 @@ impl World {
             World::Toy => 100,
             #[cfg(feature = "mujoco")]
             World::Calvin(_) => calvin::STEPS_PER_BEHAVIOUR,
+            #[cfg(feature = "mujoco")]
+            World::Pour(_) => pour::STEPS_PER_BEHAVIOUR,
         }
     }
 }

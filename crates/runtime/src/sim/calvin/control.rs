@@ -20,7 +20,7 @@ use std::sync::Arc;
 
 use mujoco_rs::prelude::*;
 
-use super::scene::Scene;
+use super::scene::{Robot, Scene};
 
 /// Metres per unit of the position action.
 pub const POS_SCALE: f64 = 0.02;
@@ -190,7 +190,7 @@ pub struct IkResult {
 /// Damped-least-squares IK on the TCP site, on its own scratch `MjData` so
 /// that solving never disturbs the simulation.
 pub struct Ik {
-    scene_ids: super::scene::Ids,
+    robot: Robot,
     scratch: MjData<Arc<MjModel>>,
     /// Damping λ² of the least-squares step.
     pub damping: f64,
@@ -205,15 +205,21 @@ const ROT_WEIGHT: f64 = 0.3;
 
 impl Ik {
     pub fn new(scene: &Scene) -> Ik {
+        Ik::for_robot(&scene.model, scene.ids.robot())
+    }
+
+    /// The solver for `robot` in any scene's `model` (calvin-ur5e's,
+    /// ur5e-pour's).
+    pub fn for_robot(model: &Arc<MjModel>, robot: Robot) -> Ik {
         let mut limits = [(0.0, 0.0); 6];
         for (k, l) in limits.iter_mut().enumerate() {
-            let [lo, hi] = scene.ids.arm_range[k];
+            let [lo, hi] = robot.arm_range[k];
             *l = (lo.max(ARM_LIMITS[k][0]), hi.min(ARM_LIMITS[k][1]));
         }
         Ik {
             limits,
-            scene_ids: scene.ids.clone(),
-            scratch: MjData::new(scene.model.clone()),
+            robot,
+            scratch: MjData::new(model.clone()),
             damping: 1e-4,
             max_step: 0.2,
         }
@@ -221,7 +227,7 @@ impl Ik {
 
     /// The TCP pose for arm joints `q` (forward kinematics).
     pub fn fk(&mut self, q: &[f64; 6]) -> Pose {
-        let ids = &self.scene_ids;
+        let ids = &self.robot;
         for (k, &qk) in q.iter().enumerate() {
             self.scratch.qpos_mut()[ids.arm_qpos[k]] = qk;
         }
@@ -269,7 +275,7 @@ impl Ik {
                 break;
             }
             self.scratch.com_pos();
-            let ids = &self.scene_ids;
+            let ids = &self.robot;
             let (jp, jr) = self.scratch.jac_site(true, true, ids.tcp_site);
             // J: 6×6 over the arm's dofs; rows 0..3 position, 3..6 weighted rotation.
             let mut j = [0.0; 36];
@@ -355,6 +361,49 @@ pub fn advance_reference(reference: &Pose, measured: &Pose, action: &[f64; 7]) -
         rot = mat_mul(&rot_exp(&scale(&lead, MAX_LEAD_ROT / l)), &measured.rot);
     }
     Pose { pos, rot }
+}
+
+/// The action that moves the controller's `reference` toward `target`
+/// (position) and `rot` at most `speed` (a fraction of the largest position
+/// action) per step, turning at most one unit of rotation action; `noise`
+/// is the standard deviation of Gaussian noise added to the position part.
+/// The scripted experts of every scene drive the arm through this.
+pub fn relative_action(
+    reference: &Pose,
+    target: [f64; 3],
+    rot: Mat3,
+    closed: bool,
+    speed: f64,
+    noise: f64,
+    rng: &mut hint2_contract::rng::Rng,
+) -> [f64; 7] {
+    let e = sub(&target, &reference.pos);
+    let mut dp = scale(&e, 1.0 / POS_SCALE);
+    let n = norm(&dp);
+    if n > speed {
+        dp = scale(&dp, speed / n);
+    }
+    if noise > 0.0 {
+        for d in &mut dp {
+            *d += noise * rng.normal();
+        }
+    }
+    let er = rot_error(&rot, &reference.rot);
+    let mut dr = scale(&er, 1.0 / ROT_SCALE);
+    let n = norm(&dr);
+    if n > 1.0 {
+        dr = scale(&dr, 1.0 / n);
+    }
+    let c = |x: f64| x.clamp(-1.0, 1.0);
+    [
+        c(dp[0]),
+        c(dp[1]),
+        c(dp[2]),
+        c(dr[0]),
+        c(dr[1]),
+        c(dr[2]),
+        if closed { -1.0 } else { 1.0 },
+    ]
 }
 
 /// Clips an action into [-1, 1]; `Err` names the first non-finite entry.

@@ -64,26 +64,41 @@ impl Tally {
 
     /// The table `hint2 collect` prints.
     pub fn table(&self) -> String {
-        let mut out = format!(
-            "{:<14} {:>8} {:>9} {:>8}\n",
-            "behaviour", "attempts", "successes", "rate"
-        );
-        let (mut a, mut s) = (0, 0);
-        for b in Behaviour::ALL {
-            let i = b as usize;
-            out.push_str(&format!(
-                "{:<14} {:>8} {:>9} {:>8}\n",
-                b.name(),
-                self.attempts[i],
-                self.successes[i],
-                rate(self.successes[i], self.attempts[i])
-            ));
-            a += self.attempts[i];
-            s += self.successes[i];
-        }
-        out.push_str(&format!("{:<14} {a:>8} {s:>9} {:>8}\n", "all", rate(s, a)));
-        out
+        let rows: Vec<(&str, usize, usize)> = Behaviour::ALL
+            .into_iter()
+            .map(|b| {
+                (
+                    b.name(),
+                    self.attempts[b as usize],
+                    self.successes[b as usize],
+                )
+            })
+            .collect();
+        tally_table(&rows)
     }
+}
+
+/// The per-behaviour success table of `hint2 collect` (every env's): one
+/// row of (behaviour, attempts, successes) each, then the total.
+pub fn tally_table(rows: &[(&str, usize, usize)]) -> String {
+    let mut out = format!(
+        "{:<14} {:>8} {:>9} {:>8}\n",
+        "behaviour", "attempts", "successes", "rate"
+    );
+    let (mut a, mut s) = (0, 0);
+    for &(name, attempts, successes) in rows {
+        out.push_str(&format!(
+            "{:<14} {:>8} {:>9} {:>8}\n",
+            name,
+            attempts,
+            successes,
+            rate(successes, attempts)
+        ));
+        a += attempts;
+        s += successes;
+    }
+    out.push_str(&format!("{:<14} {a:>8} {s:>9} {:>8}\n", "all", rate(s, a)));
+    out
 }
 
 fn rate(s: usize, a: usize) -> String {

@@ -16,7 +16,7 @@
 //!   [`Labeler`] the dataset labels come from: the behaviour's label must have
 //!   completed during the behaviour and its end condition must hold.
 
-use super::control::{self, Mat3, POS_SCALE, ROT_SCALE};
+use super::control::{self, Mat3};
 use super::dataset::{Episode, Segment, Tally};
 use super::env::{CalvinEnv, DOWN, InitState, Rng};
 use super::labels::{
@@ -379,34 +379,8 @@ impl Expert {
         noisy: bool,
         rng: &mut Rng,
     ) -> [f64; 7] {
-        let reference = env.reference();
-        let e = control::sub(&target, &reference.pos);
-        let mut dp = control::scale(&e, 1.0 / POS_SCALE);
-        let n = control::norm(&dp);
-        if n > speed {
-            dp = control::scale(&dp, speed / n);
-        }
-        if noisy && self.style.noise > 0.0 {
-            for d in &mut dp {
-                *d += self.style.noise * rng.normal();
-            }
-        }
-        let er = control::rot_error(&rot, &reference.rot);
-        let mut dr = control::scale(&er, 1.0 / ROT_SCALE);
-        let n = control::norm(&dr);
-        if n > 1.0 {
-            dr = control::scale(&dr, 1.0 / n);
-        }
-        let c = |x: f64| x.clamp(-1.0, 1.0);
-        [
-            c(dp[0]),
-            c(dp[1]),
-            c(dp[2]),
-            c(dr[0]),
-            c(dr[1]),
-            c(dr[2]),
-            if closed { -1.0 } else { 1.0 },
-        ]
+        let noise = if noisy { self.style.noise } else { 0.0 };
+        control::relative_action(&env.reference(), target, rot, closed, speed, noise, rng)
     }
 }
 

@@ -6,6 +6,7 @@
 //! [`Frames::new`], never a panic.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use mujoco_rs::prelude::*;
 use mujoco_rs::renderer::MjRenderer;
@@ -25,11 +26,16 @@ pub struct Frames {
 
 impl Frames {
     pub fn new(scene: &Scene) -> Result<Frames, SimError> {
+        Frames::for_model(&scene.model, scene.ids.camera)
+    }
+
+    /// A renderer of any scene's `model` from its fixed camera `camera`.
+    pub fn for_model(model: &Arc<MjModel>, camera: usize) -> Result<Frames, SimError> {
         let renderer = MjRenderer::builder()
             .width(WIDTH)
             .height(HEIGHT)
-            .camera(MjvCamera::new_fixed(scene.ids.camera))
-            .build(&scene.model)
+            .camera(MjvCamera::new_fixed(camera))
+            .build(model)
             .map_err(|e| sim_err(format!("cannot start the offscreen renderer (EGL): {e}")))?;
         Ok(Frames { renderer })
     }
@@ -44,8 +50,13 @@ impl Frames {
 
     /// Renders the env's current state into a canvas.
     pub fn capture(&mut self, env: &mut CalvinEnv) -> Result<Canvas, SimError> {
+        self.capture_data(env.data_mut())
+    }
+
+    /// Renders a simulation's current state into a canvas.
+    pub fn capture_data(&mut self, data: &mut MjData<Arc<MjModel>>) -> Result<Canvas, SimError> {
         self.renderer
-            .sync_data(env.data_mut())
+            .sync_data(data)
             .map_err(|e| sim_err(format!("rendering failed: {e}")))?;
         self.renderer
             .render()

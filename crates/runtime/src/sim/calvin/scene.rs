@@ -54,9 +54,15 @@ pub struct Assets {
 impl Assets {
     /// The assets of a checkout at `root` (scenes/ and third_party/).
     pub fn in_root(root: &Path) -> Assets {
+        Assets::scene_in_root(root, "calvin_ur5e.xml")
+    }
+
+    /// The assets of a checkout at `root` with the scene `scenes/FILE` (the
+    /// UR5e and the gripper are the same for every scene).
+    pub fn scene_in_root(root: &Path, file: &str) -> Assets {
         let menagerie = root.join("third_party/menagerie");
         Assets {
-            scene: root.join("scenes/calvin_ur5e.xml"),
+            scene: root.join("scenes").join(file),
             ur5e: menagerie.join("universal_robots_ur5e/ur5e.xml"),
             gripper: menagerie.join("robotiq_2f85/2f85.xml"),
         }
@@ -108,6 +114,20 @@ pub const ARM_JOINTS: [&str; 6] = [
     "wrist_2_joint",
     "wrist_3_joint",
 ];
+
+/// Indices of the robot (UR5e + 2F-85) in a compiled model: what the IK,
+/// the servos and the state reader need in every scene with this robot.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    pub arm_qpos: [usize; 6],
+    pub arm_dof: [usize; 6],
+    pub arm_range: [[f64; 2]; 6],
+    pub arm_act: [usize; 6],
+    pub grip_act: usize,
+    pub grip_driver_qpos: usize,
+    pub tcp_site: usize,
+    pub pads: [usize; 2],
+}
 
 /// Indices into the model of everything the simulator touches.
 #[derive(Clone, Debug)]
@@ -169,9 +189,25 @@ pub fn check_mujoco_version() -> Result<(), SimError> {
     Ok(())
 }
 
-fn path_str(p: &Path) -> Result<&str, SimError> {
+pub(crate) fn path_str(p: &Path) -> Result<&str, SimError> {
     p.to_str()
         .ok_or_else(|| sim_err(format!("path `{}` is not valid UTF-8", p.display())))
+}
+
+impl Ids {
+    /// The robot's part.
+    pub fn robot(&self) -> Robot {
+        Robot {
+            arm_qpos: self.arm_qpos,
+            arm_dof: self.arm_dof,
+            arm_range: self.arm_range,
+            arm_act: self.arm_act,
+            grip_act: self.grip_act,
+            grip_driver_qpos: self.grip_driver_qpos,
+            tcp_site: self.tcp_site,
+            pads: self.pads,
+        }
+    }
 }
 
 impl Scene {
@@ -184,46 +220,7 @@ impl Scene {
     /// the gripper to the arm's flange, turns on gravity compensation for the
     /// robot and compiles.
     pub fn load(assets: &Assets) -> Result<Scene, SimError> {
-        assets.check()?;
-        check_mujoco_version()?;
-        let scene_path = path_str(&assets.scene)?;
-        let mut spec = MjSpec::from_xml(scene_path).map_err(|e| {
-            sim_err(format!(
-                "cannot load scene `{}`: {e}",
-                assets.scene.display()
-            ))
-        })?;
-        let mut gripper = MjSpec::from_xml(path_str(&assets.gripper)?).map_err(|e| {
-            sim_err(format!(
-                "cannot load gripper model `{}`: {e}",
-                assets.gripper.display()
-            ))
-        })?;
-        let flange = spec.site_mut("ur5e/attachment_site").ok_or_else(|| {
-            sim_err(format!(
-                "scene `{}` has no site `ur5e/attachment_site` (the UR5e must be attached with prefix `ur5e/`)",
-                assets.scene.display()
-            ))
-        })?;
-        flange
-            .attach_by_deep_copy(&mut gripper, "gripper/", "")
-            .map_err(|e| sim_err(format!("cannot attach the gripper: {e}")))?;
-        let robot_bodies: Vec<String> = spec
-            .body_iter()
-            .map(|b| b.name().to_string())
-            .filter(|n| n.starts_with("ur5e/") || n.starts_with("gripper/"))
-            .collect();
-        for name in &robot_bodies {
-            if let Some(b) = spec.body_mut(name) {
-                b.set_gravcomp(1.0);
-            }
-        }
-        let model = spec.compile().map_err(|e| {
-            sim_err(format!(
-                "cannot compile scene `{}`: {e}",
-                assets.scene.display()
-            ))
-        })?;
+        let model = build_model(assets)?;
         let ids = resolve(&model)
             .map_err(|e| sim_err(format!("scene `{}`: {e}", assets.scene.display())))?;
         Ok(Scene {
@@ -233,12 +230,55 @@ impl Scene {
     }
 }
 
-fn id(m: &MjModel, ty: MjtObjBase, name: &str, what: &str) -> Result<usize, String> {
-    m.name_to_id(ty, name)
-        .ok_or_else(|| format!("the model has no {what} `{name}`"))
+/// Builds a model with the robot: parses the scene (which attaches the arm
+/// with prefix `ur5e/`), attaches the gripper to the arm's flange with
+/// prefix `gripper/`, turns on gravity compensation for the robot and
+/// compiles. Every scene with this robot loads through here.
+pub fn build_model(assets: &Assets) -> Result<MjModel, SimError> {
+    assets.check()?;
+    check_mujoco_version()?;
+    let scene_path = path_str(&assets.scene)?;
+    let mut spec = MjSpec::from_xml(scene_path).map_err(|e| {
+        sim_err(format!(
+            "cannot load scene `{}`: {e}",
+            assets.scene.display()
+        ))
+    })?;
+    let mut gripper = MjSpec::from_xml(path_str(&assets.gripper)?).map_err(|e| {
+        sim_err(format!(
+            "cannot load gripper model `{}`: {e}",
+            assets.gripper.display()
+        ))
+    })?;
+    let flange = spec.site_mut("ur5e/attachment_site").ok_or_else(|| {
+        sim_err(format!(
+            "scene `{}` has no site `ur5e/attachment_site` (the UR5e must be attached with prefix `ur5e/`)",
+            assets.scene.display()
+        ))
+    })?;
+    flange
+        .attach_by_deep_copy(&mut gripper, "gripper/", "")
+        .map_err(|e| sim_err(format!("cannot attach the gripper: {e}")))?;
+    let robot_bodies: Vec<String> = spec
+        .body_iter()
+        .map(|b| b.name().to_string())
+        .filter(|n| n.starts_with("ur5e/") || n.starts_with("gripper/"))
+        .collect();
+    for name in &robot_bodies {
+        if let Some(b) = spec.body_mut(name) {
+            b.set_gravcomp(1.0);
+        }
+    }
+    spec.compile().map_err(|e| {
+        sim_err(format!(
+            "cannot compile scene `{}`: {e}",
+            assets.scene.display()
+        ))
+    })
 }
 
-fn resolve(m: &MjModel) -> Result<Ids, String> {
+/// The robot's indices in a model built by [`build_model`].
+pub fn resolve_robot(m: &MjModel) -> Result<Robot, String> {
     use MjtObjBase as O;
     let joint = |n: &str| id(m, O::mjOBJ_JOINT, n, "joint");
     let mut arm_qpos = [0; 6];
@@ -253,6 +293,31 @@ fn resolve(m: &MjModel) -> Result<Ids, String> {
         let act = format!("ur5e/{}", j.trim_end_matches("_joint"));
         arm_act[k] = id(m, O::mjOBJ_ACTUATOR, &act, "actuator")?;
     }
+    let grip_driver = joint("gripper/right_driver_joint")?;
+    Ok(Robot {
+        arm_qpos,
+        arm_dof,
+        arm_range,
+        arm_act,
+        grip_act: id(m, O::mjOBJ_ACTUATOR, "gripper/fingers_actuator", "actuator")?,
+        grip_driver_qpos: m.jnt_qposadr()[grip_driver] as usize,
+        tcp_site: id(m, O::mjOBJ_SITE, "gripper/pinch", "site")?,
+        pads: [
+            id(m, O::mjOBJ_GEOM, "gripper/left_pad1", "geom")?,
+            id(m, O::mjOBJ_GEOM, "gripper/right_pad1", "geom")?,
+        ],
+    })
+}
+
+pub(crate) fn id(m: &MjModel, ty: MjtObjBase, name: &str, what: &str) -> Result<usize, String> {
+    m.name_to_id(ty, name)
+        .ok_or_else(|| format!("the model has no {what} `{name}`"))
+}
+
+fn resolve(m: &MjModel) -> Result<Ids, String> {
+    use MjtObjBase as O;
+    let joint = |n: &str| id(m, O::mjOBJ_JOINT, n, "joint");
+    let robot = resolve_robot(m)?;
     let mut obj_qpos = [0; 4];
     let mut obj_dof = [0; 4];
     for (k, j) in ["door", "drawer", "switch", "button"].iter().enumerate() {
@@ -269,19 +334,15 @@ fn resolve(m: &MjModel) -> Result<Ids, String> {
         Ok(m.geom_pos()[id(m, O::mjOBJ_GEOM, g, "geom")?])
     };
     let unsafe_geom = id(m, O::mjOBJ_GEOM, "unsafe_region", "geom")?;
-    let grip_driver = joint("gripper/right_driver_joint")?;
     Ok(Ids {
-        arm_qpos,
-        arm_dof,
-        arm_range,
-        arm_act,
-        grip_act: id(m, O::mjOBJ_ACTUATOR, "gripper/fingers_actuator", "actuator")?,
-        grip_driver_qpos: m.jnt_qposadr()[grip_driver] as usize,
-        tcp_site: id(m, O::mjOBJ_SITE, "gripper/pinch", "site")?,
-        pads: [
-            id(m, O::mjOBJ_GEOM, "gripper/left_pad1", "geom")?,
-            id(m, O::mjOBJ_GEOM, "gripper/right_pad1", "geom")?,
-        ],
+        arm_qpos: robot.arm_qpos,
+        arm_dof: robot.arm_dof,
+        arm_range: robot.arm_range,
+        arm_act: robot.arm_act,
+        grip_act: robot.grip_act,
+        grip_driver_qpos: robot.grip_driver_qpos,
+        tcp_site: robot.tcp_site,
+        pads: robot.pads,
         obj_qpos,
         obj_dof,
         lightbulb_mocap: mocap("lightbulb_lit")?,

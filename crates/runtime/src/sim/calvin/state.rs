@@ -39,8 +39,13 @@ pub fn tilt_deg(rot: &[f64; 9]) -> f64 {
 
 /// The finger opening (m) from the pad geoms.
 pub fn gripper_width<M: ModelType>(d: &MjData<M>, ids: &Ids) -> f64 {
-    let a = d.geom_xpos()[ids.pads[0]];
-    let b = d.geom_xpos()[ids.pads[1]];
+    pad_opening(d, ids.pads)
+}
+
+/// The inner distance of the two pad geoms `pads` (m).
+pub fn pad_opening<M: ModelType>(d: &MjData<M>, pads: [usize; 2]) -> f64 {
+    let a = d.geom_xpos()[pads[0]];
+    let b = d.geom_xpos()[pads[1]];
     let dist = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
     (dist - 2.0 * PAD_HALF_THICKNESS).max(0.0)
 }
