@@ -55,7 +55,7 @@
     <material name="box_top" rgba="0.95 0.80 0.15 1"/>
     <material name="bowl_left" rgba="0.20 0.45 0.80 1"/>
     <material name="bowl_right" rgba="0.20 0.65 0.35 1"/>
-    <material name="unsafe" rgba="1 0.1 0.1 0.30"/>
+    <material name="unsafe" rgba="1 0.1 0.1 0.2"/>
     <material name="home" rgba="0.2 0.2 0.2 0.25"/>
   </asset>
 
@@ -79,7 +79,7 @@
     <light name="fill" pos="1.0 -1.0 1.8" dir="-0.5 0.5 -0.7" diffuse="0.3 0.3 0.3" castshadow="false"/>
     <geom name="floor" type="plane" size="3 3 0.05" material="floor" contype="2" conaffinity="1"/>
 
-    <camera name="front" pos="0.0 -0.85 1.45" xyaxes="1 0 0 0 0.55 0.835" fovy="55"/>
+    <camera name="front" pos="0.95 -0.45 1.55" xyaxes="0.620 0.785 0 -0.444 0.350 0.825" fovy="50"/>
 
     <!-- the robot: a pedestal in front of the table, base on top of it -->
     <geom name="pedestal" class="static" material="metal" pos="0 -0.20 0.30" size="0.10 0.10 0.30"/>

@@ -30,7 +30,7 @@ enum Command {
     /// Run the scripted expert in a simulated env and write play data
     /// (needs the `mujoco` feature).
     Collect {
-        /// The simulated env (calvin-ur5e).
+        /// The simulated env (calvin-ur5e, ur5e-pour).
         #[arg(long)]
         env: String,
         /// Number of play episodes.
@@ -75,7 +75,7 @@ enum Command {
     /// Measure control steps per second of a simulated env with the expert
     /// running (needs the `mujoco` feature).
     BenchEnv {
-        /// The simulated env (calvin-ur5e).
+        /// The simulated env (calvin-ur5e, ur5e-pour).
         #[arg(long)]
         env: String,
         /// Control steps to run.
@@ -115,7 +115,7 @@ enum Command {
     /// decision times. The experiment is a `hint2-experiment` file or the
     /// name of one under specs/*/experiment.json (toy-squares: the paper's
     /// chains 1–8, rich and patrol; calvin-ur5e: the single behaviours and
-    /// the Table-1 specs). The flags override the file's values. With
+    /// the Table-1 specs; ur5e-pour: the five pouring specs). The flags override the file's values. With
     /// --shard I/N it runs one slice of the grid; `hint2 eval merge`
     /// combines the slices (docs/experiments.md).
     Eval(EvalCmd),
@@ -153,7 +153,7 @@ enum Command {
 struct EvalCmd {
     #[command(subcommand)]
     merge: Option<EvalSub>,
-    /// An experiment name (toy-squares, calvin-ur5e) or file.
+    /// An experiment name (toy-squares, calvin-ur5e, ur5e-pour) or file.
     #[arg(required = true)]
     experiment: Option<String>,
     /// The model bundle folder (default: the experiment's).

@@ -20,7 +20,7 @@ fn calvin_bundle() -> PathBuf {
     root().join("models/calvin-ur5e")
 }
 
-fn compile(spec: &str, env: &str) -> (String, Artifact) {
+pub(crate) fn compile(spec: &str, env: &str) -> (String, Artifact) {
     let (code, out, err) = run(
         "hint2c",
         &[
@@ -36,7 +36,7 @@ fn compile(spec: &str, env: &str) -> (String, Artifact) {
 }
 
 /// A fresh scratch folder holding the artifact of `spec` compiled against `env`.
-fn artifact_file(tag: &str, spec: &str, env: &str) -> (PathBuf, PathBuf) {
+pub(crate) fn artifact_file(tag: &str, spec: &str, env: &str) -> (PathBuf, PathBuf) {
     let dir = std::env::temp_dir().join(format!("hint2-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (text, _) = compile(spec, env);
@@ -53,7 +53,15 @@ fn the_committed_bundle_equals_its_pytorch_reference_outputs() {
     assert_eq!((m.state_dim, m.action_dim), (23, 7));
     assert_eq!((m.obs_horizon, m.pred_horizon, m.exec_horizon), (2, 16, 8));
     assert_eq!(m.hi_chunk, 8);
-    let bytes = std::fs::read(root().join("tests/data/calvin-ur5e-io.npz")).unwrap();
+    assert_reference_outputs(&b, "tests/data/calvin-ur5e-io.npz");
+}
+
+/// Every model of `b` gives the outputs PyTorch gave at export
+/// (`scripts/train_calvin.py export`'s `reference-io.npz`, committed as
+/// `npz`), within 1e-5 relative; both world models load on the gradient
+/// engine (the guidance needs ∇ log J and the safety gradient).
+pub(crate) fn assert_reference_outputs(b: &Bundle, npz: &str) {
+    let bytes = std::fs::read(root().join(npz)).unwrap();
     let io: HashMap<String, Tensor> = hint2::npy::read_npz(&bytes).unwrap().into_iter().collect();
     for (which, model) in [("policy", &b.policy), ("hi", &b.hi), ("lo", &b.lo)] {
         let ins: Vec<Tensor> = model
@@ -75,7 +83,6 @@ fn the_committed_bundle_equals_its_pytorch_reference_outputs() {
             "{which}: ONNX Runtime differs from PyTorch by {worst}"
         );
     }
-    // Gradients (∇ log J, safety) need both world models on the gradient engine.
     assert!(b.hi.graph().is_ok(), "{:?}", b.hi.graph().err());
     assert!(b.lo.graph().is_ok(), "{:?}", b.lo.graph().err());
 }

@@ -17,6 +17,7 @@ mod limits;
 mod nn;
 mod parse;
 mod pour;
+mod pour_bundle;
 mod robustness;
 mod roundtrip;
 mod runtime;

@@ -1,0 +1,194 @@
+//! The committed ur5e-pour bundle (`models/ur5e-pour/`, trained and exported
+//! by `scripts/train_calvin.py` from `hint2 collect --env ur5e-pour`
+//! demonstrations): it loads, its ONNX Runtime outputs equal PyTorch's at
+//! export, it takes the five pouring artifacts and refuses calvin-ur5e's;
+//! with the `mujoco` feature, hint2 pours left more often than the base
+//! policy from the same resets, bad run flags are refused before any
+//! episode, and `hint2 eval ur5e-pour` runs its specs.
+
+use std::path::PathBuf;
+
+use hint2::bundle::Bundle;
+
+use crate::calvin_bundle::{artifact_file, assert_reference_outputs, compile};
+use crate::common::{path_str, root, run};
+
+fn pour_bundle() -> PathBuf {
+    root().join("models/ur5e-pour")
+}
+
+const SPECS: [&str; 5] = ["pour-left", "pour-right", "region", "angle", "cyclic"];
+
+#[test]
+fn the_committed_bundle_equals_its_pytorch_reference_outputs() {
+    let b = Bundle::load(&pour_bundle()).unwrap();
+    let m = &b.manifest;
+    assert_eq!(m.env_id, "ur5e-pour");
+    assert_eq!((m.state_dim, m.action_dim), (24, 7));
+    assert_eq!((m.obs_horizon, m.pred_horizon, m.exec_horizon), (2, 16, 8));
+    assert_eq!(m.labels, ["box_grabbed", "pour_left", "pour_right"]);
+    assert_reference_outputs(&b, "tests/data/ur5e-pour-io.npz");
+}
+
+#[test]
+fn the_bundle_takes_the_pouring_artifacts_and_refuses_calvins() {
+    let b = Bundle::load(&pour_bundle()).unwrap();
+    for s in SPECS {
+        let (_, art) = compile(
+            &format!("specs/ur5e-pour/{s}.spec"),
+            "specs/ur5e-pour/env.json",
+        );
+        b.check_artifact(&art)
+            .unwrap_or_else(|e| panic!("{s}: {e}"));
+    }
+    let (_, calvin) = compile("specs/calvin/chained.spec", "specs/calvin/env.json");
+    let e = b.check_artifact(&calvin).unwrap_err().to_string();
+    assert!(
+        e.contains("the artifact is for env `calvin-ur5e`, the bundle for `ur5e-pour`"),
+        "{e}"
+    );
+}
+
+#[cfg(feature = "mujoco")]
+mod rollouts {
+    use super::*;
+    use hint2::artifact::Artifact;
+    use hint2::runtime::episode::{self, Outcome};
+    use hint2::runtime::{ControlOptions, Guide};
+    use hint2::sim::World;
+    use hint2::sim::pour::labels::{Label, label_sequence};
+
+    fn rollouts(art: &Artifact, guide: Guide, seed: u64, n: u64) -> Vec<episode::Episode> {
+        let b = Bundle::load(&pour_bundle()).unwrap();
+        b.check_artifact(art).unwrap();
+        let world = World::new("ur5e-pour").unwrap();
+        let max = hint2::cli::runtime::auto_max_steps(art, world.steps_per_distance());
+        let opts = ControlOptions::new(guide, &b);
+        (seed..seed + n)
+            .map(|s| {
+                let setup = hint2::sim::EpisodeSetup {
+                    seed: s,
+                    max_steps: max,
+                    feasible: &[],
+                    goal: None,
+                };
+                world.run_episode(&b, art, &opts, &setup).unwrap().0
+            })
+            .collect()
+    }
+
+    /// From the same resets, hint2 completes `F pour_left` more often than
+    /// the base policy, and every satisfied episode's states (labels
+    /// recomputed from them alone) contain a pour into the left bowl.
+    #[test]
+    fn hint2_pours_left_more_often_than_the_base_policy() {
+        let (_, art) = compile("specs/ur5e-pour/pour-left.spec", "specs/ur5e-pour/env.json");
+        let guided = rollouts(&art, Guide::Hint2, 700, 4);
+        let base = rollouts(&art, Guide::None, 700, 4);
+        let count = |eps: &[episode::Episode]| {
+            eps.iter()
+                .filter(|e| e.outcome == Outcome::Satisfied)
+                .count()
+        };
+        let (g, n) = (count(&guided), count(&base));
+        assert!(g > n, "hint2 {g}/4 against the base policy's {n}/4");
+        for e in guided.iter().filter(|e| e.outcome == Outcome::Satisfied) {
+            let seq = label_sequence(&e.states);
+            assert!(seq.contains(&Label::PourLeft.bit()), "a left pour");
+        }
+    }
+
+    /// ur5e-pour has no start conditions and no goals: `--feasible` and the
+    /// goal guides are refused before any episode runs (exit 2).
+    #[test]
+    fn pour_run_flags_are_checked_before_any_episode() {
+        let (dir, art) = artifact_file(
+            "pour-flags",
+            "specs/ur5e-pour/pour-left.spec",
+            "specs/ur5e-pour/env.json",
+        );
+        let bundle = path_str(&pour_bundle());
+        let a = path_str(&art);
+        let base = [
+            "run",
+            "--artifact",
+            &a,
+            "--bundle",
+            &bundle,
+            "--episodes",
+            "1",
+        ];
+        let with = |extra: &[&str]| {
+            let mut v: Vec<&str> = base.to_vec();
+            v.extend_from_slice(extra);
+            run("hint2", &v)
+        };
+        let (code, _, err) = with(&["--feasible", "box_grabbed"]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("ur5e-pour resets have no start conditions"),
+            "{err}"
+        );
+        let (code, _, err) = with(&["--guide", "itps", "--goal", "pour_left"]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("not a behaviour of ur5e-pour"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// `hint2 eval ur5e-pour` compiles its specs against the pouring env and
+    /// runs a row per (spec, guide) with the env's step limits (450 steps per
+    /// unit of automaton distance, twice for the recurrence spec).
+    #[test]
+    fn eval_runs_the_pouring_experiment() {
+        let dir = crate::common::tempdir("pour-eval");
+        let p = |f: &str| path_str(&dir.join(f));
+        let (code, _, err) = run(
+            "hint2",
+            &[
+                "eval",
+                "ur5e-pour",
+                "--episodes",
+                "1",
+                "--specs",
+                "pour_left,cyclic",
+                "--guides",
+                "none",
+                "--out",
+                &p("r.json"),
+                "--table",
+                &p("r.md"),
+                "--figure",
+                &p("r.svg"),
+                "--strips",
+                &p("strips"),
+            ],
+        );
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(
+            dir.join("strips/ur5e-pour-pour_left.png").exists(),
+            cfg!(feature = "render"),
+            "{err}"
+        );
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
+        let rows: Vec<(String, u64, u64)> = r["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| {
+                (
+                    x["spec"].as_str().unwrap().to_string(),
+                    x["distance"].as_u64().unwrap(),
+                    x["max_steps"].as_u64().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(
+            rows,
+            [
+                ("pour_left".to_string(), 1, 450),
+                ("cyclic".to_string(), 2, 1800)
+            ]
+        );
+    }
+}
