@@ -4,9 +4,7 @@
 //! behaviour from several seeds (with its labels switching at their
 //! thresholds), bad actions, and `collect` end to end.
 
-use std::path::PathBuf;
-
-use crate::common::{path_str, root, run};
+use crate::common::root;
 use hint2::env::{Env, Feasible};
 use hint2::sim::pour::dataset::{Episode, Segment, episode_json};
 use hint2::sim::pour::labels::{
@@ -14,13 +12,6 @@ use hint2::sim::pour::labels::{
     UNSAFE_RADIUS,
 };
 use hint2::sim::pour::tasks::Behaviour;
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hint2-pour-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("scratch dir");
-    d
-}
 
 fn text(path: &str) -> String {
     std::fs::read_to_string(root().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
@@ -127,6 +118,7 @@ mod sim {
     use std::sync::OnceLock;
 
     use super::*;
+    use crate::common::{path_str, run};
     use hint2::sim::pour::env::{PourEnv, Rng};
     use hint2::sim::pour::expert::{Recorder, Style, random_reachable_init};
     use hint2::sim::pour::labels::{
@@ -260,7 +252,7 @@ mod sim {
 
     #[test]
     fn collect_writes_demonstrations_and_refuses_bad_flags() {
-        let out = scratch("collect");
+        let out = crate::common::tempdir("pour-collect");
         let (code, stdout, stderr) = run(
             "hint2",
             &[

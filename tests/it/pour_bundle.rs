@@ -10,8 +10,8 @@ use std::path::PathBuf;
 
 use hint2::bundle::Bundle;
 
-use crate::calvin_bundle::{artifact_file, assert_reference_outputs, compile};
-use crate::common::{path_str, root, run};
+use crate::calvin_bundle::{assert_reference_outputs, compile};
+use crate::common::root;
 
 fn pour_bundle() -> PathBuf {
     root().join("models/ur5e-pour")
@@ -49,9 +49,27 @@ fn the_bundle_takes_the_pouring_artifacts_and_refuses_calvins() {
     );
 }
 
+/// Shard files carry the actions of the episodes a film strip shows; JSON
+/// must give every f64 back exactly (serde_json's `float_roundtrip`), or a
+/// replay of a contact-rich episode drifts from the recorded one.
+#[test]
+fn shard_actions_read_back_bit_for_bit() {
+    let mut rng = hint2::rng::Rng::new(7);
+    let xs: Vec<f64> = (0..20_000).map(|_| rng.range(-1.0, 1.0)).collect();
+    let back: Vec<f64> = serde_json::from_str(&serde_json::to_string(&xs).unwrap()).unwrap();
+    let off = xs
+        .iter()
+        .zip(&back)
+        .filter(|(a, b)| a.to_bits() != b.to_bits())
+        .count();
+    assert_eq!(off, 0, "{off} of {} values changed", xs.len());
+}
+
 #[cfg(feature = "mujoco")]
 mod rollouts {
     use super::*;
+    use crate::calvin_bundle::artifact_file;
+    use crate::common::{path_str, run};
     use hint2::artifact::Artifact;
     use hint2::runtime::episode::{self, Outcome};
     use hint2::runtime::{ControlOptions, Guide};
@@ -132,6 +150,54 @@ mod rollouts {
         let (code, _, err) = with(&["--guide", "itps", "--goal", "pour_left"]);
         assert_eq!(code, 2, "{err}");
         assert!(err.contains("not a behaviour of ur5e-pour"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The film strips of a sharded run are replayed from the shard files'
+    /// actions after the merge: those must read back bit for bit (a rounding
+    /// in the last digit of one action made the contact-rich replay diverge).
+    #[cfg(feature = "render")]
+    #[test]
+    fn merged_shards_replay_their_film_strips() {
+        let dir = crate::common::tempdir("pour-shard-strips");
+        std::fs::create_dir_all(dir.join("shards")).unwrap();
+        let p = |f: &str| path_str(&dir.join(f));
+        let (code, _, err) = run(
+            "hint2",
+            &[
+                "eval",
+                "ur5e-pour",
+                "--episodes",
+                "1",
+                "--specs",
+                "pour_left",
+                "--guides",
+                "none",
+                "--shard",
+                "1/1",
+                "--shard-dir",
+                &p("shards"),
+            ],
+        );
+        assert_eq!(code, 0, "{err}");
+        let (code, _, err) = run(
+            "hint2",
+            &[
+                "eval",
+                "merge",
+                &p("shards"),
+                "--out",
+                &p("r.json"),
+                "--table",
+                &p("r.md"),
+                "--figure",
+                &p("r.svg"),
+                "--strips",
+                &p("strips"),
+            ],
+        );
+        assert_eq!(code, 0, "{err}");
+        assert!(dir.join("strips/ur5e-pour-pour_left.png").exists(), "{err}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

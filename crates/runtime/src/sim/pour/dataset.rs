@@ -15,7 +15,9 @@ use serde::Serialize;
 
 use super::labels::{DT, LABELS, STATE_DIM};
 use super::tasks::Behaviour;
-use crate::sim::calvin::dataset::{ensure_dir, episode_path, tally_table, write_atomic};
+use crate::sim::calvin::dataset::tally_table;
+#[cfg(feature = "mujoco")]
+use crate::sim::calvin::dataset::{ensure_dir, episode_path, write_atomic};
 
 pub const EPISODE_FORMAT: &str = "hint2-pour-episode";
 pub const SUMMARY_FORMAT: &str = "hint2-pour-dataset";
