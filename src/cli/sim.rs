@@ -89,22 +89,36 @@ pub(crate) fn collect(a: CollectArgs) -> Result<(), Failure> {
             render_every: a.render_every,
             noise: a.noise,
         };
-        let report = collect(&scene, &cfg, |k, _| {
-            if (k + 1) % 10 == 0 {
-                eprintln!("collect: {} / {} episodes", k + 1, a.episodes);
-            }
-        })
-        .map_err(Failure::usage)?;
-        super::out!("{}", report.tally.table());
-        super::outln!(
-            "wrote {} episodes ({} control steps) to {} in {:.1} s",
-            a.episodes,
-            report.steps,
-            a.out.display(),
-            report.seconds
-        );
-        Ok(())
+        let report = collect(&scene, &cfg, progress(a.episodes)).map_err(Failure::usage)?;
+        print_collected(&a, &report.tally.table(), report.steps, report.seconds)
     }
+}
+
+/// `collect`'s progress line every ten episodes.
+#[cfg(feature = "mujoco")]
+fn progress<T>(episodes: usize) -> impl FnMut(usize, &T) {
+    move |k, _| {
+        if (k + 1) % 10 == 0 {
+            eprintln!("collect: {} / {episodes} episodes", k + 1);
+        }
+    }
+}
+
+/// `collect`'s report: the per-behaviour table and what was written.
+#[cfg(feature = "mujoco")]
+fn print_collected(
+    a: &CollectArgs,
+    table: &str,
+    steps: usize,
+    seconds: f64,
+) -> Result<(), Failure> {
+    super::out!("{table}");
+    super::outln!(
+        "wrote {} episodes ({steps} control steps) to {} in {seconds:.1} s",
+        a.episodes,
+        a.out.display(),
+    );
+    Ok(())
 }
 
 /// `hint2 collect --env ur5e-pour`: demonstrations (no frames yet).
@@ -126,21 +140,8 @@ fn collect_pour(a: &CollectArgs) -> Result<(), Failure> {
         behaviours_per_episode: a.behaviours,
         noise: a.noise,
     };
-    let report = collect(&scene, &cfg, |k, _| {
-        if (k + 1) % 10 == 0 {
-            eprintln!("collect: {} / {} episodes", k + 1, a.episodes);
-        }
-    })
-    .map_err(Failure::usage)?;
-    super::out!("{}", report.tally.table());
-    super::outln!(
-        "wrote {} episodes ({} control steps) to {} in {:.1} s",
-        a.episodes,
-        report.steps,
-        a.out.display(),
-        report.seconds
-    );
-    Ok(())
+    let report = collect(&scene, &cfg, progress(a.episodes)).map_err(Failure::usage)?;
+    print_collected(a, &report.tally.table(), report.steps, report.seconds)
 }
 
 pub(crate) fn bench_env(env: &str, steps: usize, seed: u64) -> Result<(), Failure> {
