@@ -7,6 +7,8 @@
 //! policy does not, from the same resets.
 
 use std::collections::HashMap;
+#[cfg(feature = "mujoco")]
+use std::path::Path;
 use std::path::PathBuf;
 
 use hint2::artifact::Artifact;
@@ -177,26 +179,27 @@ fn toy_squares_refuses_the_calvin_reset_and_render_flags() {
 }
 
 #[cfg(feature = "mujoco")]
-mod rollouts {
+pub(crate) mod rollouts {
     use super::*;
     use hint2::runtime::episode::{self, Outcome};
     use hint2::runtime::{ControlOptions, Guide};
     use hint2::sim::World;
     use hint2::sim::calvin::labels::label_sequence;
 
-    /// Episodes from seeds `seed..seed + n` (the same resets for every
-    /// guide), from resets where a behaviour for each of `feasible` can be
-    /// done first.
-    fn rollouts(
+    /// Episodes of the bundle at `bundle` (in the simulator of its env)
+    /// from seeds `seed..seed + n` (the same resets for every guide), from
+    /// resets where a behaviour for each of `feasible` can be done first.
+    pub(crate) fn rollouts(
+        bundle: &Path,
         art: &Artifact,
         guide: Guide,
         seed: u64,
         n: u64,
         feasible: &[&str],
     ) -> Vec<episode::Episode> {
-        let b = Bundle::load(&calvin_bundle()).unwrap();
+        let b = Bundle::load(bundle).unwrap();
         b.check_artifact(art).unwrap();
-        let world = World::new("calvin-ur5e").unwrap();
+        let world = World::new(&b.manifest.env_id).unwrap();
         let feasible: Vec<String> = feasible.iter().map(|s| s.to_string()).collect();
         let max = hint2::cli::runtime::auto_max_steps(art, world.steps_per_distance());
         let opts = ControlOptions::new(guide, &b);
@@ -213,7 +216,8 @@ mod rollouts {
             .collect()
     }
 
-    fn count(eps: &[episode::Episode]) -> usize {
+    /// How many of `eps` satisfied their spec.
+    pub(crate) fn count(eps: &[episode::Episode]) -> usize {
         eps.iter()
             .filter(|e| e.outcome == Outcome::Satisfied)
             .count()
@@ -228,8 +232,9 @@ mod rollouts {
             "specs/calvin/single/drawer_open.spec",
             "specs/calvin/env.json",
         );
-        let guided = rollouts(&art, Guide::Hint2, 500, 4, &["drawer_open"]);
-        let base = rollouts(&art, Guide::None, 500, 4, &["drawer_open"]);
+        let b = calvin_bundle();
+        let guided = rollouts(&b, &art, Guide::Hint2, 500, 4, &["drawer_open"]);
+        let base = rollouts(&b, &art, Guide::None, 500, 4, &["drawer_open"]);
         let (g, n) = (count(&guided), count(&base));
         assert!(g > n, "hint2 {g}/4 against the base policy's {n}/4");
         for e in guided.iter().filter(|e| e.outcome == Outcome::Satisfied) {
@@ -250,21 +255,7 @@ mod rollouts {
             "specs/calvin/single/drawer_open.spec",
             "specs/calvin/env.json",
         );
-        let bundle = path_str(&calvin_bundle());
-        let base = [
-            "run",
-            "--artifact",
-            &path_str(&art),
-            "--bundle",
-            &bundle,
-            "--episodes",
-            "1",
-        ];
-        let with = |extra: &[&str]| {
-            let mut v: Vec<&str> = base.to_vec();
-            v.extend_from_slice(extra);
-            run("hint2", &v)
-        };
+        let with = |extra: &[&str]| run_one_episode(&art, &calvin_bundle(), extra);
         let (code, _, err) = with(&["--feasible", "drawer_opne"]);
         assert_eq!(code, 2, "{err}");
         assert!(
@@ -280,45 +271,40 @@ mod rollouts {
     }
 }
 
-/// `hint2 eval calvin-ur5e` is the same loop as Toy Squares': its specs
-/// compiled in-process against the CALVIN env, each reset where its behaviours
-/// are feasible, a row per (spec, guide).
+/// `hint2 run` of one episode of `art` on `bundle`, with `extra` flags.
 #[cfg(feature = "mujoco")]
-#[test]
-fn eval_runs_the_calvin_experiment() {
-    let dir = crate::common::tempdir("calvin-eval");
-    let p = |f: &str| path_str(&dir.join(f));
-    let (code, out, err) = run(
-        "hint2",
-        &[
-            "eval",
-            "calvin-ur5e",
-            "--episodes",
-            "1",
-            "--specs",
-            "chained,region",
-            "--guides",
-            "none",
-            "--out",
-            &p("r.json"),
-            "--table",
-            &p("r.md"),
-            "--figure",
-            &p("r.svg"),
-            "--strips",
-            &p("strips"),
-        ],
-    );
-    assert_eq!(code, 0, "{err}");
-    // A film strip of episode 0 (here of none alone) where the build renders.
-    assert_eq!(
-        dir.join("strips/calvin-ur5e-chained.png").exists(),
-        cfg!(feature = "render"),
-        "{err}"
-    );
+pub(crate) fn run_one_episode(art: &Path, bundle: &Path, extra: &[&str]) -> (i32, String, String) {
+    let (a, b) = (path_str(art), path_str(bundle));
+    let mut v = vec!["run", "--artifact", &a, "--bundle", &b, "--episodes", "1"];
+    v.extend_from_slice(extra);
+    run("hint2", &v)
+}
+
+/// `hint2 ARGS` (`eval` or `eval merge`) writing its outputs into `dir`:
+/// `r.json`, `r.md`, `r.svg` and the film strips under `strips/`.
+#[cfg(feature = "mujoco")]
+pub(crate) fn eval_into(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let outs: Vec<String> = ["r.json", "r.md", "r.svg", "strips"]
+        .iter()
+        .map(|f| path_str(&dir.join(f)))
+        .collect();
+    let mut v = args.to_vec();
+    for (flag, path) in ["--out", "--table", "--figure", "--strips"]
+        .iter()
+        .zip(&outs)
+    {
+        v.extend_from_slice(&[flag, path]);
+    }
+    run("hint2", &v)
+}
+
+/// Per row of `dir/r.json` (from [`eval_into`]): the spec, its automaton
+/// distance and its step limit.
+#[cfg(feature = "mujoco")]
+pub(crate) fn eval_rows(dir: &Path) -> Vec<(String, u64, u64)> {
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
-    let rows: Vec<(String, u64, u64)> = r["rows"]
+    r["rows"]
         .as_array()
         .unwrap()
         .iter()
@@ -329,9 +315,38 @@ fn eval_runs_the_calvin_experiment() {
                 x["max_steps"].as_u64().unwrap(),
             )
         })
-        .collect();
+        .collect()
+}
+
+/// `hint2 eval calvin-ur5e` is the same loop as Toy Squares': its specs
+/// compiled in-process against the CALVIN env, each reset where its behaviours
+/// are feasible, a row per (spec, guide).
+#[cfg(feature = "mujoco")]
+#[test]
+fn eval_runs_the_calvin_experiment() {
+    let dir = crate::common::tempdir("calvin-eval");
+    let (code, out, err) = eval_into(
+        &dir,
+        &[
+            "eval",
+            "calvin-ur5e",
+            "--episodes",
+            "1",
+            "--specs",
+            "chained,region",
+            "--guides",
+            "none",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    // A film strip of episode 0 (here of none alone) where the build renders.
     assert_eq!(
-        rows,
+        dir.join("strips/calvin-ur5e-chained.png").exists(),
+        cfg!(feature = "render"),
+        "{err}"
+    );
+    assert_eq!(
+        eval_rows(&dir),
         [
             ("chained".to_string(), 4, 1440),
             ("region".to_string(), 1, 360)

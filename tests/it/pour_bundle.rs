@@ -68,32 +68,11 @@ fn shard_actions_read_back_bit_for_bit() {
 #[cfg(feature = "mujoco")]
 mod rollouts {
     use super::*;
-    use crate::calvin_bundle::artifact_file;
-    use crate::common::{path_str, run};
-    use hint2::artifact::Artifact;
-    use hint2::runtime::episode::{self, Outcome};
-    use hint2::runtime::{ControlOptions, Guide};
-    use hint2::sim::World;
+    use crate::calvin_bundle::rollouts::{count, rollouts};
+    use crate::calvin_bundle::{artifact_file, eval_into, eval_rows, run_one_episode};
+    use hint2::runtime::Guide;
+    use hint2::runtime::episode::Outcome;
     use hint2::sim::pour::labels::{Label, label_sequence};
-
-    fn rollouts(art: &Artifact, guide: Guide, seed: u64, n: u64) -> Vec<episode::Episode> {
-        let b = Bundle::load(&pour_bundle()).unwrap();
-        b.check_artifact(art).unwrap();
-        let world = World::new("ur5e-pour").unwrap();
-        let max = hint2::cli::runtime::auto_max_steps(art, world.steps_per_distance());
-        let opts = ControlOptions::new(guide, &b);
-        (seed..seed + n)
-            .map(|s| {
-                let setup = hint2::sim::EpisodeSetup {
-                    seed: s,
-                    max_steps: max,
-                    feasible: &[],
-                    goal: None,
-                };
-                world.run_episode(&b, art, &opts, &setup).unwrap().0
-            })
-            .collect()
-    }
 
     /// From the same resets, hint2 completes `F pour_left` more often than
     /// the base policy, and every satisfied episode's states (labels
@@ -101,13 +80,9 @@ mod rollouts {
     #[test]
     fn hint2_pours_left_more_often_than_the_base_policy() {
         let (_, art) = compile("specs/ur5e-pour/pour-left.spec", "specs/ur5e-pour/env.json");
-        let guided = rollouts(&art, Guide::Hint2, 700, 4);
-        let base = rollouts(&art, Guide::None, 700, 4);
-        let count = |eps: &[episode::Episode]| {
-            eps.iter()
-                .filter(|e| e.outcome == Outcome::Satisfied)
-                .count()
-        };
+        let b = pour_bundle();
+        let guided = rollouts(&b, &art, Guide::Hint2, 700, 4, &[]);
+        let base = rollouts(&b, &art, Guide::None, 700, 4, &[]);
         let (g, n) = (count(&guided), count(&base));
         assert!(g > n, "hint2 {g}/4 against the base policy's {n}/4");
         for e in guided.iter().filter(|e| e.outcome == Outcome::Satisfied) {
@@ -125,22 +100,7 @@ mod rollouts {
             "specs/ur5e-pour/pour-left.spec",
             "specs/ur5e-pour/env.json",
         );
-        let bundle = path_str(&pour_bundle());
-        let a = path_str(&art);
-        let base = [
-            "run",
-            "--artifact",
-            &a,
-            "--bundle",
-            &bundle,
-            "--episodes",
-            "1",
-        ];
-        let with = |extra: &[&str]| {
-            let mut v: Vec<&str> = base.to_vec();
-            v.extend_from_slice(extra);
-            run("hint2", &v)
-        };
+        let with = |extra: &[&str]| run_one_episode(&art, &pour_bundle(), extra);
         let (code, _, err) = with(&["--feasible", "box_grabbed"]);
         assert_eq!(code, 2, "{err}");
         assert!(
@@ -160,9 +120,10 @@ mod rollouts {
     #[test]
     fn merged_shards_replay_their_film_strips() {
         let dir = crate::common::tempdir("pour-shard-strips");
-        std::fs::create_dir_all(dir.join("shards")).unwrap();
-        let p = |f: &str| path_str(&dir.join(f));
-        let (code, _, err) = run(
+        let shards = dir.join("shards");
+        std::fs::create_dir_all(&shards).unwrap();
+        let shards = crate::common::path_str(&shards);
+        let (code, _, err) = crate::common::run(
             "hint2",
             &[
                 "eval",
@@ -176,26 +137,11 @@ mod rollouts {
                 "--shard",
                 "1/1",
                 "--shard-dir",
-                &p("shards"),
+                &shards,
             ],
         );
         assert_eq!(code, 0, "{err}");
-        let (code, _, err) = run(
-            "hint2",
-            &[
-                "eval",
-                "merge",
-                &p("shards"),
-                "--out",
-                &p("r.json"),
-                "--table",
-                &p("r.md"),
-                "--figure",
-                &p("r.svg"),
-                "--strips",
-                &p("strips"),
-            ],
-        );
+        let (code, _, err) = eval_into(&dir, &["eval", "merge", &shards]);
         assert_eq!(code, 0, "{err}");
         assert!(dir.join("strips/ur5e-pour-pour_left.png").exists(), "{err}");
         let _ = std::fs::remove_dir_all(&dir);
@@ -207,9 +153,8 @@ mod rollouts {
     #[test]
     fn eval_runs_the_pouring_experiment() {
         let dir = crate::common::tempdir("pour-eval");
-        let p = |f: &str| path_str(&dir.join(f));
-        let (code, _, err) = run(
-            "hint2",
+        let (code, _, err) = eval_into(
+            &dir,
             &[
                 "eval",
                 "ur5e-pour",
@@ -219,14 +164,6 @@ mod rollouts {
                 "pour_left,cyclic",
                 "--guides",
                 "none",
-                "--out",
-                &p("r.json"),
-                "--table",
-                &p("r.md"),
-                "--figure",
-                &p("r.svg"),
-                "--strips",
-                &p("strips"),
             ],
         );
         assert_eq!(code, 0, "{err}");
@@ -235,22 +172,8 @@ mod rollouts {
             cfg!(feature = "render"),
             "{err}"
         );
-        let r: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("r.json")).unwrap()).unwrap();
-        let rows: Vec<(String, u64, u64)> = r["rows"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| {
-                (
-                    x["spec"].as_str().unwrap().to_string(),
-                    x["distance"].as_u64().unwrap(),
-                    x["max_steps"].as_u64().unwrap(),
-                )
-            })
-            .collect();
         assert_eq!(
-            rows,
+            eval_rows(&dir),
             [
                 ("pour_left".to_string(), 1, 450),
                 ("cyclic".to_string(), 2, 1800)
