@@ -9,7 +9,7 @@
 //!
 //! Cost: linear in the product (states × letters).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::dba::Dba;
 use super::graph::sccs;
@@ -29,7 +29,7 @@ pub fn compare_on_alphabet(
     let l = ours.num_letters();
     let refl: Vec<Letter> = (0..l).map(reference_letter).collect();
     type P = (u32, u32, bool);
-    let mut index: HashMap<P, u32> = HashMap::new();
+    let mut index: HashMap<P, u32> = HashMap::default();
     let start: P = (
         ours.init,
         reference.start.first().copied().unwrap_or(SINK),
@@ -152,7 +152,7 @@ pub fn compare(ours: &Dba, reference: &Hoa) -> Option<Counterexample> {
     let ref_l: Vec<Letter> = letters.iter().map(|&l| proj(l, &reference.aps)).collect();
     // Product states: (our state, reference state or SINK, reference edge acc).
     type P = (u32, u32, bool);
-    let mut index: HashMap<P, u32> = HashMap::new();
+    let mut index: HashMap<P, u32> = HashMap::default();
     let mut states: Vec<P> = Vec::new();
     let mut adj: Vec<Vec<(u32, usize)>> = Vec::new();
     let start: P = (

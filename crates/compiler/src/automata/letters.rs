@@ -14,9 +14,31 @@ pub type Letter = u64;
 pub const MAX_APS: usize = 16;
 
 /// A set of letters of an alphabet with `len` letters.
-#[derive(Clone, PartialEq, Eq, Hash, Debug)]
+///
+/// Equality, order and hashing go by machine words (bitvec hashes bit by
+/// bit), so a set of 2^16 letters hashes as 1,024 words.
+#[derive(Clone, PartialEq, Eq, Debug)]
 pub struct LetterSet {
     bits: BitVec<u64, Lsb0>,
+}
+
+impl std::hash::Hash for LetterSet {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.bits.len().hash(state);
+        self.words().hash(state);
+    }
+}
+
+impl Ord for LetterSet {
+    fn cmp(&self, o: &LetterSet) -> std::cmp::Ordering {
+        (self.bits.len(), self.words()).cmp(&(o.bits.len(), o.words()))
+    }
+}
+
+impl PartialOrd for LetterSet {
+    fn partial_cmp(&self, o: &LetterSet) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
 }
 
 impl LetterSet {
@@ -27,9 +49,9 @@ impl LetterSet {
     }
 
     pub fn full(len: usize) -> LetterSet {
-        LetterSet {
-            bits: bitvec![u64, Lsb0; 1; len],
-        }
+        let mut bits = bitvec![u64, Lsb0; 0; len];
+        bits.fill(true);
+        LetterSet { bits }
     }
 
     /// The letters of `len` where `pred` holds.
@@ -52,6 +74,25 @@ impl LetterSet {
         let mut s = LetterSet::empty(len);
         s.insert(letter);
         s
+    }
+
+    /// The set as machine words (bit `l % 64` of word `l / 64` is letter
+    /// `l`). Invariant: the bits past the alphabet are zero (every
+    /// constructor and operation keeps them so; `dead_bits_stay_zero`).
+    pub fn words(&self) -> &[u64] {
+        self.bits.as_raw_slice()
+    }
+
+    /// Sets the letters of `words` (as [`Self::words`] gives them).
+    pub fn or_words(&mut self, words: &[u64]) {
+        let len = self.bits.len();
+        for (w, o) in self.bits.as_raw_mut_slice().iter_mut().zip(words) {
+            *w |= o;
+        }
+        if len % 64 != 0 {
+            let last = self.bits.as_raw_mut_slice().len() - 1;
+            self.bits.as_raw_mut_slice()[last] &= (1u64 << (len % 64)) - 1;
+        }
     }
 
     pub fn len_alphabet(&self) -> usize {
@@ -144,5 +185,21 @@ mod tests {
         assert_eq!(a.minus(&b).iter().collect::<Vec<_>>(), vec![1, 5]);
         assert!(LetterSet::full(8).is_full());
         assert!(!a.intersects(&LetterSet::literal(8, 0, false)));
+    }
+
+    #[test]
+    fn dead_bits_stay_zero() {
+        // 8 letters in one 64-bit word: the 56 bits above must stay zero, or
+        // equal sets would hash and compare differently.
+        let full = LetterSet::full(8);
+        assert_eq!(full.words(), &[0xff]);
+        let a = LetterSet::literal(8, 0, true);
+        assert_eq!(a.words(), &[0xaa]);
+        assert_eq!(full.minus(&a).words(), &[0x55]);
+        let mut e = LetterSet::empty(8);
+        e.or_words(&[u64::MAX]);
+        assert_eq!(e, full);
+        assert_eq!(e.words(), full.words());
+        assert_eq!(full.minus(&a).or(&a).words(), &[0xff]);
     }
 }

@@ -19,7 +19,7 @@
 //! Env-relative (Definition 1): δ(δ(q, σ), σ) = δ(q, σ) for every reachable q and
 //! letter σ of the (restricted) alphabet. Cost: O(|Q| · |Σ|).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::dba::Dba;
 use super::graph::sccs;
@@ -220,7 +220,7 @@ pub fn classic_explicit(d: &Dba) -> Result<(), StutterWitness> {
     }
     // Product states: (closure state (q, last letter), DBA state).
     type P = (u32, u32, u32);
-    let mut index: HashMap<P, u32> = HashMap::new();
+    let mut index: HashMap<P, u32> = HashMap::default();
     let mut states: Vec<P> = vec![(d.init, NO_LETTER, d.init)];
     index.insert(states[0], 0);
     // Edges: (destination, letter index, closure edge accepting).

@@ -376,9 +376,9 @@ fn check_size(dba: &Dba, limit: usize) -> Result<(), Error> {
 /// all rejecting), so a product cycle is accepting iff it visits an accepting
 /// state of `w` and covers every acceptance set of `tgba`.
 fn intersection_is_empty(w: &Dba, tgba: &Tgba) -> bool {
-    use std::collections::HashMap;
+    use rustc_hash::FxHashMap as HashMap;
     let l = w.num_letters();
-    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut index: HashMap<(u32, u32), u32> = HashMap::default();
     let mut pairs: Vec<(u32, u32)> = Vec::new();
     let mut adj: Vec<Vec<(u32, u64)>> = Vec::new();
     let mut queue: Vec<u32> = Vec::new();

@@ -10,7 +10,7 @@
 //!
 //! Cost: O(rounds · |Q| · |Σ|) with hashing; rounds ≤ |Q|.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::Dba;
 
@@ -25,7 +25,8 @@ pub fn refine(initial: &[u32], letters: usize, succ: impl Fn(usize, usize) -> u3
         c.len()
     };
     loop {
-        let mut ids: HashMap<Vec<u32>, u32> = HashMap::with_capacity(n);
+        let mut ids: HashMap<Vec<u32>, u32> =
+            HashMap::with_capacity_and_hasher(n, Default::default());
         let mut next = vec![0u32; n];
         for q in 0..n {
             let mut sig = Vec::with_capacity(letters + 1);

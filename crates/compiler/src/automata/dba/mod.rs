@@ -19,7 +19,7 @@ pub mod minimize;
 pub mod product;
 pub mod wdba;
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::letters::{Letter, LetterSet};
 
@@ -51,7 +51,7 @@ impl Dba {
     /// a class. O(|Q| · |Σ|).
     pub fn letter_quotient(&self) -> Dba {
         let (n, l) = (self.num_states(), self.num_letters());
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = rustc_hash::FxHashSet::default();
         let mut reps = Vec::new();
         for i in 0..l {
             let column: Vec<u32> = (0..n).map(|q| self.succ(q as u32, i)).collect();
@@ -123,7 +123,7 @@ impl Dba {
             q = self.step(q, l)?;
         }
         // Iterate the cycle until the state at its start repeats.
-        let mut seen: HashMap<u32, usize> = HashMap::new();
+        let mut seen: HashMap<u32, usize> = HashMap::default();
         let mut visits: Vec<bool> = Vec::new();
         let mut round = 0usize;
         loop {
@@ -351,7 +351,7 @@ impl Dtba {
                 _ => (d, false),
             }
         };
-        let mut index: HashMap<(u32, bool), u32> = HashMap::new();
+        let mut index: HashMap<(u32, bool), u32> = HashMap::default();
         let mut pairs: Vec<(u32, bool)> = Vec::new();
         let mut intern = |p: (u32, bool), pairs: &mut Vec<(u32, bool)>| -> u32 {
             *index.entry(p).or_insert_with(|| {

@@ -7,7 +7,7 @@
 //! reachable product, which is built only up to `max_states` states: past that
 //! the construction stops at once with [`TooLarge`].
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::{Dba, Dtba};
 use crate::automata::TooLarge;
@@ -40,7 +40,7 @@ fn intern<K: Copy + Eq + std::hash::Hash>(
 pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarge> {
     assert_eq!(a.letters, b.letters, "same alphabet");
     let l = a.num_letters();
-    let mut index: HashMap<(u32, u32, u8), u32> = HashMap::new();
+    let mut index: HashMap<(u32, u32, u8), u32> = HashMap::default();
     let mut states: Vec<(u32, u32, u8)> = vec![(a.init, b.init, 0)];
     index.insert((a.init, b.init, 0), 0);
     let mut next = Vec::new();
@@ -74,7 +74,7 @@ pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarg
 pub fn union(a: &Dba, b: &Dba, max_states: usize) -> Result<Dba, TooLarge> {
     assert_eq!(a.letters, b.letters, "same alphabet");
     let l = a.num_letters();
-    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut index: HashMap<(u32, u32), u32> = HashMap::default();
     let mut states: Vec<(u32, u32)> = vec![(a.init, b.init)];
     index.insert((a.init, b.init), 0);
     let mut next = Vec::new();

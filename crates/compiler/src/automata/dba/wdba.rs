@@ -22,7 +22,7 @@
 //! Cost: the powerset is exponential in the TGBA in the worst case, bounded by
 //! `max_states`; the rest is linear in D × TGBA.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::minimize::minimize;
 use super::{Dba, Dtba};
@@ -37,31 +37,33 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
     let l = tgba.num_letters();
     let letters: Vec<Letter> = (0..l as Letter).collect();
     // 1. Powerset.
-    let mut index: HashMap<Vec<u32>, u32> = HashMap::new();
+    let mut index: HashMap<Vec<u32>, u32> = HashMap::default();
     let mut sets: Vec<Vec<u32>> = Vec::new();
     let mut start = tgba.init.clone();
     start.sort_unstable();
     index.insert(start.clone(), 0);
     sets.push(start);
     let mut next: Vec<u32> = Vec::new();
+    // Per D-state, its letters grouped by D-successor, in the order of each
+    // group's first letter (for the product in step 2).
+    let mut classes: Vec<Vec<(u32, LetterSet)>> = Vec::new();
     let mut head = 0;
-    let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); l];
     while head < sets.len() {
-        for b in buckets.iter_mut() {
-            b.clear();
-        }
-        for &s in &sets[head] {
-            for e in &tgba.edges[s as usize] {
-                for a in e.letters.iter() {
-                    buckets[a as usize].push(e.dst);
-                }
-            }
-        }
+        let atoms = atoms_symbolic(tgba, &sets[head], l)
+            .unwrap_or_else(|| atoms_explicit(tgba, &sets[head], l));
         head += 1;
-        for b in buckets.iter_mut() {
-            b.sort_unstable();
-            b.dedup();
-            let id = match index.get(b.as_slice()) {
+        // Discover successors in letter order, as a letter-by-letter
+        // construction would (the numbering of D-states depends on it).
+        let mut atoms: Vec<(Letter, LetterSet, Vec<u32>)> = atoms
+            .into_iter()
+            .filter_map(|(a, d)| a.first().map(|f| (f, a, d)))
+            .collect();
+        atoms.sort_unstable_by_key(|x| x.0);
+        let row = next.len();
+        next.resize(row + l, 0);
+        let mut cs: Vec<(u32, LetterSet)> = Vec::new();
+        for (_, a, d) in atoms {
+            let id = match index.get(d.as_slice()) {
                 Some(&id) => id,
                 None => {
                     if sets.len() >= max_states {
@@ -70,13 +72,20 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
                         });
                     }
                     let id = sets.len() as u32;
-                    index.insert(b.clone(), id);
-                    sets.push(b.clone());
+                    index.insert(d.clone(), id);
+                    sets.push(d);
                     id
                 }
             };
-            next.push(id);
+            for i in a.iter() {
+                next[row + i as usize] = id;
+            }
+            match cs.iter_mut().find(|(x, _)| *x == id) {
+                Some((_, set)) => set.or_assign(&a),
+                None => cs.push((id, a)),
+            }
         }
+        classes.push(cs);
     }
     let n = sets.len();
     // 2. Accepting SCCs of D, through the product TGBA × D.
@@ -99,27 +108,6 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
             .expect("t in its D-state");
         offset[d as usize] + pos as u32
     };
-    // Per D-state, its letters grouped by D-successor.
-    // (`slot[dn]`: the position of dn's class in this D-state's list, valid
-    // while `stamp[dn] == d`; no search per letter.)
-    let mut slot = vec![0usize; n];
-    let mut stamp = vec![usize::MAX; n];
-    let classes: Vec<Vec<(u32, LetterSet)>> = (0..n)
-        .map(|d| {
-            let mut cs: Vec<(u32, LetterSet)> = Vec::new();
-            for i in 0..l {
-                let dn = next[d * l + i];
-                if stamp[dn as usize] == d {
-                    cs[slot[dn as usize]].1.insert(i as Letter);
-                } else {
-                    stamp[dn as usize] = d;
-                    slot[dn as usize] = cs.len();
-                    cs.push((dn, LetterSet::single(l, i as Letter)));
-                }
-            }
-            cs
-        })
-        .collect();
     let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.len()];
     for (p, &(t, d)) in pairs.iter().enumerate() {
         for e in &tgba.edges[t as usize] {
@@ -214,6 +202,104 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
         accepting,
     };
     Ok(minimize(&raw))
+}
+
+// The atoms of a D-state (a set of TGBA states): its letters grouped by
+// their set of successors (sorted, deduplicated; the empty set included).
+// Two ways to compute them, with the same result.
+
+/// The atoms, symbolically: refine the full alphabet by each edge's letters, merging atoms
+/// whose successors agree. O(edges · atoms) letter-set operations, so it
+/// gives up (`None`) once that exceeds the letter-by-letter cost, as it does
+/// when the D-state has many successors (`F a0 & … & F a7`).
+fn atoms_symbolic(tgba: &Tgba, set: &[u32], l: usize) -> Option<Vec<(LetterSet, Vec<u32>)>> {
+    let words = l.div_ceil(64);
+    let budget: usize = l + set
+        .iter()
+        .flat_map(|&s| &tgba.edges[s as usize])
+        .map(|e| e.letters.count())
+        .sum::<usize>();
+    let mut spent = 0usize;
+    let mut atoms: Vec<(LetterSet, Vec<u32>)> = vec![(LetterSet::full(l), Vec::new())];
+    for &s in set {
+        for e in &tgba.edges[s as usize] {
+            spent += atoms.len() * words;
+            if spent > budget {
+                return None;
+            }
+            let mut split: Vec<(LetterSet, Vec<u32>)> = Vec::new();
+            for (a, dsts) in atoms.iter_mut() {
+                if !a.intersects(&e.letters) {
+                    continue;
+                }
+                if a.is_subset(&e.letters) {
+                    dsts.push(e.dst);
+                    continue;
+                }
+                let inside = a.and(&e.letters);
+                *a = a.minus(&e.letters);
+                let mut d = dsts.clone();
+                d.push(e.dst);
+                split.push((inside, d));
+            }
+            atoms.extend(split);
+            // Atoms that reached the same successors (in the same order, as
+            // every atom sees the edges in one order) are one atom.
+            let mut at: HashMap<Vec<u32>, usize> = HashMap::default();
+            let mut merged: Vec<(LetterSet, Vec<u32>)> = Vec::with_capacity(atoms.len());
+            for (a, d) in atoms {
+                match at.get(&d) {
+                    Some(&i) => merged[i].0.or_assign(&a),
+                    None => {
+                        at.insert(d.clone(), merged.len());
+                        merged.push((a, d));
+                    }
+                }
+            }
+            atoms = merged;
+        }
+    }
+    let mut out: HashMap<Vec<u32>, usize> = HashMap::default();
+    let mut res: Vec<(LetterSet, Vec<u32>)> = Vec::with_capacity(atoms.len());
+    for (a, mut d) in atoms {
+        d.sort_unstable();
+        d.dedup();
+        match out.get(&d) {
+            Some(&i) => res[i].0.or_assign(&a),
+            None => {
+                out.insert(d.clone(), res.len());
+                res.push((a, d));
+            }
+        }
+    }
+    Some(res)
+}
+
+/// The atoms letter by letter: the successors of each letter, then letters grouped by
+/// them. O(Σ |letters of an edge| + |Σ|) hash operations.
+fn atoms_explicit(tgba: &Tgba, set: &[u32], l: usize) -> Vec<(LetterSet, Vec<u32>)> {
+    let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); l];
+    for &s in set {
+        for e in &tgba.edges[s as usize] {
+            for a in e.letters.iter() {
+                buckets[a as usize].push(e.dst);
+            }
+        }
+    }
+    let mut at: HashMap<Vec<u32>, usize> = HashMap::default();
+    let mut res: Vec<(LetterSet, Vec<u32>)> = Vec::new();
+    for (i, mut b) in buckets.into_iter().enumerate() {
+        b.sort_unstable();
+        b.dedup();
+        match at.get(&b) {
+            Some(&j) => res[j].0.insert(i as Letter),
+            None => {
+                at.insert(b.clone(), res.len());
+                res.push((LetterSet::single(l, i as Letter), b));
+            }
+        }
+    }
+    res
 }
 
 /// A complete deterministic TGBA as a [`Dtba`] after degeneralization, for the

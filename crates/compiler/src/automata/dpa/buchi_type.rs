@@ -62,7 +62,7 @@ pub fn to_dtba(dpa: &Dpa) -> Result<Dtba, Witness> {
     let mut on_rejecting = vec![false; t_count];
     for &c in colors.iter().filter(|c| *c % 2 == 0) {
         let sub = inner(&|t| dpa.color[t] >= c);
-        let mut has_c = std::collections::HashSet::new();
+        let mut has_c = rustc_hash::FxHashSet::default();
         for t in 0..t_count {
             if let Some(s) = sub[t]
                 && dpa.color[t] == c

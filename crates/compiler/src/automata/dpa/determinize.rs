@@ -31,7 +31,7 @@
 //! Cost: at most n^O(n) macrostates for n NBA states (Piterman's bound),
 //! bounded by `max_states`.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::Dpa;
 use crate::automata::letters::Letter;
@@ -61,7 +61,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
         place: start,
         parent: Vec::new(),
     };
-    let mut index: HashMap<Macro, u32> = HashMap::new();
+    let mut index: HashMap<Macro, u32> = HashMap::default();
     let mut states: Vec<Macro> = Vec::new();
     index.insert(start.clone(), 0);
     states.push(start);
@@ -133,7 +133,7 @@ fn step(tba: &Tgba, sccs: &Sccs, m: &Macro, a: Letter, no_event: u32) -> (Macro,
     let old = m.parent.len() as u32;
     let mut parent = m.parent.clone();
     // 1. Branch and step. `placed[q] = brace`.
-    let mut placed: HashMap<u32, u32> = HashMap::new();
+    let mut placed: HashMap<u32, u32> = HashMap::default();
     let mut put = |q: u32, b: u32, parent: &[u32]| match placed.get(&q) {
         Some(&cur) if !wins(parent, b, cur) => {}
         _ => {

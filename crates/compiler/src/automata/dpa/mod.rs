@@ -13,7 +13,7 @@
 pub mod buchi_type;
 pub mod determinize;
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::letters::Letter;
 
@@ -57,7 +57,7 @@ impl Dpa {
         let mut class: Vec<u32> = vec![0; n];
         let mut count = 1usize;
         loop {
-            let mut ids: HashMap<Vec<u32>, u32> = HashMap::new();
+            let mut ids: HashMap<Vec<u32>, u32> = HashMap::default();
             let mut next_class = vec![0u32; n];
             for q in 0..n {
                 if !reach[q] {
@@ -112,7 +112,7 @@ impl Dpa {
         for &a in prefix {
             q = self.next[q * l + idx(a)] as usize;
         }
-        let mut seen: HashMap<usize, usize> = HashMap::new();
+        let mut seen: HashMap<usize, usize> = HashMap::default();
         let mut mins: Vec<u32> = Vec::new();
         loop {
             if let Some(&r) = seen.get(&q) {

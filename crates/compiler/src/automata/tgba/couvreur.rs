@@ -29,7 +29,7 @@
 //!
 //! Cost: exponential in the formula in the worst case, bounded by `max_states`.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::{Edge, Tgba};
 use crate::automata::TooLarge;
@@ -59,8 +59,8 @@ pub fn translate(
             .map(|(i, &a)| (a, i as u32))
             .collect(),
         n: 1 << aps.len(),
-        memo: HashMap::new(),
-        promise_of: HashMap::new(),
+        memo: HashMap::default(),
+        promise_of: HashMap::default(),
     };
     fm.build(arena, f, max_states)
 }
@@ -85,8 +85,8 @@ fn tidy(ts: Vec<Term>) -> Vec<Term> {
     // united), found through a map rather than a search: a conjunction of
     // k eventualities expands to 2^k terms.
     let mut merged: Vec<Term> = Vec::with_capacity(ts.len());
-    let mut at: std::collections::HashMap<(Vec<Formula>, u64), usize> =
-        std::collections::HashMap::new();
+    let mut at: rustc_hash::FxHashMap<(Vec<Formula>, u64), usize> =
+        rustc_hash::FxHashMap::default();
     for t in ts {
         if t.letters.is_empty() {
             continue;
@@ -105,8 +105,8 @@ fn tidy(ts: Vec<Term>) -> Vec<Term> {
     // promises and more letters subsumes it; only terms of one successor
     // are compared.
     let keep: Vec<bool> = {
-        let mut by_next: std::collections::HashMap<&[Formula], Vec<usize>> =
-            std::collections::HashMap::new();
+        let mut by_next: rustc_hash::FxHashMap<&[Formula], Vec<usize>> =
+            rustc_hash::FxHashMap::default();
         for (i, t) in merged.iter().enumerate() {
             by_next.entry(t.next.as_slice()).or_default().push(i);
         }
@@ -263,13 +263,13 @@ impl Fm {
     }
 
     fn build(&mut self, a: &mut Arena, f: Formula, max_states: usize) -> Result<Tgba, TooLarge> {
-        let mut index: HashMap<Formula, u32> = HashMap::new();
+        let mut index: HashMap<Formula, u32> = HashMap::default();
         let mut states: Vec<Formula> = Vec::new();
         let init = simplify(a, f);
         index.insert(init, 0);
         states.push(init);
         let mut raw: Vec<Vec<(LetterSet, u32, u64)>> = Vec::new();
-        let mut next_memo: HashMap<Vec<Formula>, Formula> = HashMap::new();
+        let mut next_memo: HashMap<Vec<Formula>, Formula> = HashMap::default();
         let mut head = 0;
         while head < states.len() {
             let s = states[head];

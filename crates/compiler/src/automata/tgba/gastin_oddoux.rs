@@ -22,7 +22,7 @@
 //! Cost: exponential in the number of temporal subformulas in the worst case;
 //! bounded by `max_states`.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::{Edge, Tgba};
 use crate::automata::letters::LetterSet;
@@ -51,8 +51,8 @@ pub fn translate(
             .map(|(i, &a)| (a, i as u32))
             .collect(),
         n: 1 << aps.len(),
-        delta: HashMap::new(),
-        conj: HashMap::new(),
+        delta: HashMap::default(),
+        conj: HashMap::default(),
     };
     go.build(f, max_states)
 }
@@ -242,7 +242,7 @@ impl Go<'_> {
     }
 
     fn build(&mut self, f: Formula, max_states: usize) -> Result<Tgba, TooLarge> {
-        let mut index: HashMap<Conj, u32> = HashMap::new();
+        let mut index: HashMap<Conj, u32> = HashMap::default();
         let mut states: Vec<Conj> = Vec::new();
         let mut queue: Vec<u32> = Vec::new();
         let mut init = Vec::new();

@@ -18,10 +18,13 @@ pub mod couvreur;
 pub mod gastin_oddoux;
 pub mod simulation;
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::graph::{reachable, sccs};
 use super::letters::{Letter, LetterSet};
+
+/// An edge as a hash key: its letters (as words), destination and marks.
+type EdgeKey<'a> = (&'a [u64], u32, u64);
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Edge {
@@ -243,18 +246,20 @@ impl Tgba {
     pub fn merge_identical_states(&mut self) {
         loop {
             let n = self.num_states();
-            let mut sig_to: HashMap<Vec<(Vec<u64>, u32, u64)>, u32> = HashMap::new();
             let mut repr = vec![0u32; n];
-            for s in 0..n {
-                let mut sig: Vec<(Vec<u64>, u32, u64)> = self.edges[s]
-                    .iter()
-                    .map(|e| {
-                        let dst = if e.dst as usize == s { u32::MAX } else { e.dst };
-                        (e.letters.iter().collect(), dst, e.marks)
-                    })
-                    .collect();
-                sig.sort();
-                repr[s] = *sig_to.entry(sig).or_insert(s as u32);
+            {
+                let mut sig_to: HashMap<Vec<EdgeKey>, u32> = HashMap::default();
+                for (s, r) in repr.iter_mut().enumerate() {
+                    let mut sig: Vec<EdgeKey> = self.edges[s]
+                        .iter()
+                        .map(|e| {
+                            let dst = if e.dst as usize == s { u32::MAX } else { e.dst };
+                            (e.letters.words(), dst, e.marks)
+                        })
+                        .collect();
+                    sig.sort_unstable();
+                    *r = *sig_to.entry(sig).or_insert(s as u32);
+                }
             }
             if repr.iter().enumerate().all(|(s, &r)| r as usize == s) {
                 return;
@@ -305,7 +310,7 @@ impl Tgba {
             }
             return t;
         }
-        let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut index: HashMap<(u32, u32), u32> = HashMap::default();
         let mut queue: Vec<(u32, u32)> = Vec::new();
         let mut out = Tgba {
             num_aps: self.num_aps,
@@ -435,7 +440,7 @@ impl Tgba {
         let l = self.num_letters();
         let k = self.num_sets;
         let (comp, _, acc) = self.accepting_sccs();
-        let mut index: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut index: HashMap<(u32, u32), u32> = HashMap::default();
         let mut states: Vec<(u32, u32)> = Vec::new();
         const SINK: u32 = u32::MAX;
         let mut intern = |p: (u32, u32), states: &mut Vec<(u32, u32)>| -> u32 {

@@ -18,7 +18,10 @@ use super::{Edge, Tgba};
 use crate::automata::letters::LetterSet;
 
 /// Larger automata are left alone (the quadratic relation would cost too much).
-pub const MAX_STATES: usize = 250;
+/// At 250 (the old bound) `F a0 & … & F a7`'s 256-state tableau was left
+/// nondeterministic, and its powerset took 0.6 s; reduced, 50 ms. The
+/// 1,024-state tableau of `F a0 & … & F a9` takes 2 s here.
+pub const MAX_STATES: usize = 5000;
 
 impl Tgba {
     /// `sim[p * n + q]` is true iff q simulates p: the greatest fixpoint, by
@@ -32,17 +35,11 @@ impl Tgba {
             .iter()
             .map(|es| {
                 es.iter()
-                    .map(|e| {
-                        let mut w = vec![0u64; words];
-                        for a in e.letters.iter() {
-                            w[a as usize / 64] |= 1 << (a % 64);
-                        }
-                        (w, e.dst as usize, e.marks)
-                    })
+                    .map(|e| (e.letters.words().to_vec(), e.dst as usize, e.marks))
                     .collect()
             })
             .collect();
-        let mut cover = vec![0u64; words];
+        let mut rest = vec![0u64; words];
         // A pair needs rechecking only if, in the last round, some successor of
         // p lost a pair as the simulated side and some successor of q lost one
         // as the simulating side.
@@ -64,14 +61,23 @@ impl Tgba {
                     if p == q || !sim[p * n + q] || !succs[q].iter().any(|&d| lost_right[d]) {
                         continue;
                     }
+                    // Each edge of p: the letters no matching edge of q has
+                    // read yet (`rest`), until none are left.
                     let ok = edges[p].iter().all(|(el, ed, em)| {
-                        cover.iter_mut().for_each(|c| *c = 0);
+                        rest.copy_from_slice(el);
                         for (fl, fd, fm) in &edges[q] {
                             if em & fm == *em && sim[ed * n + fd] {
-                                cover.iter_mut().zip(fl).for_each(|(c, f)| *c |= f);
+                                let mut left = 0u64;
+                                for (r, f) in rest.iter_mut().zip(fl) {
+                                    *r &= !f;
+                                    left |= *r;
+                                }
+                                if left == 0 {
+                                    return true;
+                                }
                             }
                         }
-                        el.iter().zip(&cover).all(|(e, c)| e & !c == 0)
+                        rest.iter().all(|&r| r == 0)
                     });
                     if !ok {
                         sim[p * n + q] = false;
@@ -206,8 +212,8 @@ impl Tgba {
         let mut class = vec![0u32; n];
         let mut count = 1usize;
         loop {
-            let mut ids: std::collections::HashMap<Vec<(u32, u64, Vec<u64>)>, u32> =
-                std::collections::HashMap::new();
+            let mut ids: rustc_hash::FxHashMap<Vec<(u32, u64, LetterSet)>, u32> =
+                rustc_hash::FxHashMap::default();
             let mut next = vec![0u32; n];
             for q in 0..n {
                 let mut groups: Vec<(u32, u64, LetterSet)> = Vec::new();
@@ -221,12 +227,9 @@ impl Tgba {
                         None => groups.push((c, e.marks, e.letters.clone())),
                     }
                 }
-                let mut sig: Vec<(u32, u64, Vec<u64>)> = groups
-                    .into_iter()
-                    .map(|(c, m, l)| (c, m, l.iter().collect()))
-                    .collect();
-                sig.sort();
-                sig.insert(0, (class[q], 0, Vec::new()));
+                let mut sig: Vec<(u32, u64, LetterSet)> = groups;
+                sig.sort_unstable_by_key(|g| (g.0, g.1));
+                sig.insert(0, (class[q], 0, LetterSet::empty(0)));
                 let k = ids.len() as u32;
                 next[q] = *ids.entry(sig).or_insert(k);
             }
