@@ -69,7 +69,15 @@ fn main() {
         let f = random(&mut a, &mut r, &aps, 5);
         let ids = a.aps_of(f);
         let t0 = Instant::now();
-        let res = translate(&mut a, f, &ids, TranslateOptions { max_states: 20000 });
+        let res = translate(
+            &mut a,
+            f,
+            &ids,
+            TranslateOptions {
+                max_states: 20000,
+                ..Default::default()
+            },
+        );
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         if res.is_err() {
             errs += 1;

@@ -59,7 +59,13 @@ pub fn translate(data: &[u8]) {
     if r.atoms.len() > 4 {
         return;
     }
-    let Ok(t) = crate::compile::automaton(&mut r, TranslateOptions { max_states: 500 }) else {
+    let Ok(t) = crate::compile::automaton(
+        &mut r,
+        TranslateOptions {
+            max_states: 500,
+            ..Default::default()
+        },
+    ) else {
         return;
     };
     let k = r.atoms.len();

@@ -37,7 +37,10 @@ fn options(gamma: f64, strict: bool, max_states: usize) -> PyResult<CompileOptio
         )));
     }
     Ok(CompileOptions {
-        translate: TranslateOptions { max_states },
+        translate: TranslateOptions {
+            max_states,
+            ..Default::default()
+        },
         guidance: GuidanceOptions { gamma, strict },
     })
 }

@@ -286,6 +286,7 @@ fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
     let opts = compile::CompileOptions {
         translate: TranslateOptions {
             max_states: a.max_states,
+            ..Default::default()
         },
         guidance: compile::guidance::GuidanceOptions {
             gamma: a.gamma,
@@ -318,6 +319,7 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     }
     let opts = TranslateOptions {
         max_states: a.max_states,
+        ..Default::default()
     };
     if a.dump {
         let (mut resolved, _) =
@@ -672,6 +674,7 @@ fn bench(a: BenchArgs) -> Result<(), Failure> {
     let mut reader = csv::Reader::from_reader(text.as_bytes());
     let opts = TranslateOptions {
         max_states: a.max_states,
+        ..Default::default()
     };
     let mut writer = csv::Writer::from_writer(Vec::new());
     let (mut ours, mut spot, mut le, mut compared) = (Vec::new(), Vec::new(), 0usize, 0usize);

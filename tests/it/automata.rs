@@ -134,3 +134,55 @@ fn classic_stutter_invariance_matches_spot() {
         failures.join("\n")
     );
 }
+
+/// A conjunction of independent parts is translated part by part (Spot's
+/// `ltl-split`): the same language, class and size as the general route,
+/// which builds the whole formula's tableau; and the split is taken only
+/// when its conditions hold.
+#[test]
+fn split_conjunctions_match_the_general_route() {
+    use hint2::automata::translate::Route;
+    // (formula, split expected)
+    let cases = [
+        ("G F a & G F b", true),
+        ("G F a & G F b & G F c & G F d", true),
+        ("G F a & G b", true),
+        ("G F a & F b", true),
+        ("G F (a & X b) & G F c & G (d -> X e)", true),
+        ("G F a & F G b", false), // a persistence part: refused, with a witness
+        ("G F a & G F (a & b)", false), // shared proposition
+        ("F a & F b", false),     // no recurrence part: an obligation
+        ("G F a & false", false),
+    ];
+    for (f, split) in cases {
+        let run = |split: bool| {
+            let mut r = compile::front(f, None).expect("parses");
+            let aps = r.arena.aps_of(r.formula);
+            let opts = TranslateOptions {
+                split,
+                ..Default::default()
+            };
+            translate(&mut r.arena, r.formula, &aps, opts).expect("translates")
+        };
+        let (a, b) = (run(true), run(false));
+        assert_eq!(a.semantic_class, b.semantic_class, "{f}: class");
+        if split {
+            assert_eq!(a.route, Route::Composition, "{f}: not split");
+        } else {
+            assert_eq!(a.route, b.route, "{f}: split, though it should not be");
+        }
+        match (&a.result, &b.result) {
+            (Ok(x), Ok(y)) => {
+                assert!(equiv::same_language(x, y), "{f}: languages differ");
+                assert!(
+                    x.num_states() <= y.num_states(),
+                    "{f}: {} states split, {} not",
+                    x.num_states(),
+                    y.num_states()
+                );
+            }
+            (Err(_), Err(_)) => {}
+            _ => panic!("{f}: one route refuses, the other does not"),
+        }
+    }
+}

@@ -167,9 +167,16 @@ fn huge_env_files_are_refused_without_quadratic_work() {
 #[test]
 fn max_states_names_the_stage_that_reached_it() {
     let dir = tempdir("limits-states");
-    let (code, err) = compile(&dir, "G F a & G F b & G F c", &["--max-states", "4"]);
+    // Five states (n + 1 levels): the product of the split conjunction stops
+    // at the fifth.
+    let (code, err) = compile(
+        &dir,
+        "G F a & G F b & G F c & G F d",
+        &["--max-states", "4"],
+    );
     assert_eq!(code, 1);
     assert!(err.contains("more than 4 states (reached 5)"), "{err}");
+    assert!(err.contains("DBA product"), "{err}");
 }
 
 #[test]

@@ -20,7 +20,7 @@
 use super::TooLarge;
 use super::dba::minimize::minimize;
 use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba};
-use super::dba::{Dba, product};
+use super::dba::{Dba, Dtba, product};
 use super::dpa::buchi_type::{self, Witness};
 use super::dpa::determinize::determinize;
 use super::graph::sccs;
@@ -35,6 +35,9 @@ use crate::ltl::{Ap, Arena, Class, Formula, Node};
 pub struct TranslateOptions {
     /// Largest number of states of any automaton built along the way.
     pub max_states: usize,
+    /// Translate a conjunction of independent parts part by part (on by
+    /// default; off only to check that route against the general one).
+    pub split: bool,
 }
 
 pub const DEFAULT_MAX_STATES: usize = 20_000;
@@ -47,6 +50,7 @@ impl Default for TranslateOptions {
     fn default() -> TranslateOptions {
         TranslateOptions {
             max_states: DEFAULT_MAX_STATES,
+            split: true,
         }
     }
 }
@@ -86,7 +90,8 @@ pub struct Translation {
     pub route: Route,
     /// The DBA, or why none exists.
     pub result: Result<Dba, Witness>,
-    /// Sizes of the intermediate automata.
+    /// Sizes of the intermediate automata (for a split conjunction, the sum
+    /// of its operands' tableaux).
     pub tgba_states: usize,
     pub dpa_states: Option<usize>,
 }
@@ -143,6 +148,11 @@ pub fn translate(
     };
     let flags = arena.flags(f);
     let g = normalize(arena, f);
+    if opts.split
+        && let Some(t) = split_conjunction(arena, g, aps, opts)?
+    {
+        return Ok(t);
+    }
     let mut tgba =
         couvreur::translate(arena, g, aps, limit).map_err(|e| too_large("TGBA")(e.states))?;
     tgba.reduce();
@@ -337,28 +347,110 @@ fn compose(
     for p in parts {
         let t = translate(arena, p, aps, opts)?;
         let Ok(d) = t.result else { return Ok(None) };
-        let too_large = |e: TooLarge| Error::TooLarge {
-            stage: "DBA product",
-            states: e.states,
-            limit: opts.max_states,
-        };
         acc = Some(match acc {
             None => d,
-            Some(x) if is_and => {
-                let p = product::intersection(&x, &d, opts.max_states).map_err(too_large)?;
-                // State-based: at most twice the product's states.
-                let sb = p.to_state_based(x.aps.clone());
-                if sb.num_states() > opts.max_states {
-                    return Err(too_large(TooLarge {
-                        states: sb.num_states(),
-                    }));
-                }
-                minimize(&sb)
+            Some(x) if is_and => intersect(&x, &d, opts)?,
+            Some(x) => {
+                minimize(&product::union(&x, &d, opts.max_states).map_err(product_too_large(opts))?)
             }
-            Some(x) => minimize(&product::union(&x, &d, opts.max_states).map_err(too_large)?),
         });
     }
     Ok(acc)
+}
+
+fn product_too_large(opts: TranslateOptions) -> impl Fn(TooLarge) -> Error {
+    move |e: TooLarge| Error::TooLarge {
+        stage: "DBA product",
+        states: e.states,
+        limit: opts.max_states,
+    }
+}
+
+/// L(x) ∩ L(d) as a minimized state-based DBA.
+fn intersect(x: &Dba, d: &Dba, opts: TranslateOptions) -> Result<Dba, Error> {
+    let too_large = product_too_large(opts);
+    let p = product::intersection(x, d, opts.max_states).map_err(&too_large)?;
+    // State-based: at most twice the product's states.
+    let sb = p.to_state_based(x.aps.clone());
+    if sb.num_states() > opts.max_states {
+        return Err(too_large(TooLarge {
+            states: sb.num_states(),
+        }));
+    }
+    Ok(minimize(&sb))
+}
+
+/// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
+/// the operands of a top-level `&` have pairwise disjoint propositions, each
+/// is a safety, guarantee, obligation or recurrence property and one is a
+/// recurrence property, the DBA is the product of the operands' DBAs, and
+/// the whole formula's tableau (the product of the operands' tableaux:
+/// 2^n edges for `G F a0 & … & G F a(n−1)`) is never built.
+///
+/// The class is R: with disjoint propositions, fixing a lasso word of the
+/// other operands (each is satisfiable: an empty or universal one has class
+/// B, and then this route is not taken) turns a DWDBA of the conjunction
+/// into one of the recurrence operand, so the conjunction is no obligation.
+/// Operands of class B, P or T send the formula down the general route
+/// (which finds the refusal's witness).
+fn split_conjunction(
+    arena: &mut Arena,
+    g: Formula,
+    aps: &[Ap],
+    opts: TranslateOptions,
+) -> Result<Option<Translation>, Error> {
+    let Node::And(ch) = arena.node(g).clone() else {
+        return Ok(None);
+    };
+    let mut owner: std::collections::HashSet<Ap> = std::collections::HashSet::new();
+    for &c in ch.iter() {
+        if !arena.aps_of(c).into_iter().all(|a| owner.insert(a)) {
+            return Ok(None);
+        }
+    }
+    // Each operand over its own propositions (2^|its APs| letters, not 2^|aps|).
+    let mut dbas = Vec::with_capacity(ch.len());
+    let mut positions: Vec<Vec<u32>> = Vec::with_capacity(ch.len());
+    let mut recurrence = false;
+    let mut tgba_states = 0;
+    for &c in ch.iter() {
+        let mine = arena.aps_of(c);
+        let (own, pos): (Vec<Ap>, Vec<u32>) = aps
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| mine.contains(a))
+            .map(|(i, &a)| (a, i as u32))
+            .unzip();
+        positions.push(pos);
+        let t = translate(arena, c, &own, opts)?;
+        match t.semantic_class {
+            Class::Recurrence => recurrence = true,
+            Class::Safety | Class::Guarantee | Class::Obligation => {}
+            _ => return Ok(None),
+        }
+        let Ok(d) = t.result else { return Ok(None) };
+        tgba_states += t.tgba_states;
+        dbas.push(d);
+    }
+    if !recurrence {
+        return Ok(None);
+    }
+    let dtbas: Vec<Dtba> = dbas
+        .iter()
+        .map(|d| Dtba::from_state_based(d).minimize())
+        .collect();
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    let p = product::intersection_all(&dtbas, &positions, names, opts.max_states)
+        .map_err(product_too_large(opts))?;
+    let dba = super::dba::merge::reduce(&minimize(&p));
+    check_size(&dba, opts.max_states)?;
+    Ok(Some(Translation {
+        semantic_class: Class::Recurrence,
+        route: Route::Composition,
+        result: Ok(dba),
+        tgba_states,
+        dpa_states: None,
+    }))
 }
 
 fn check_size(dba: &Dba, limit: usize) -> Result<(), Error> {

@@ -25,16 +25,26 @@ use crate::automata::graph::{reachable, sccs};
 fn language_equivalence(d: &Dba) -> Vec<bool> {
     let n = d.num_states();
     let l = d.num_letters();
-    let succ = |v: u32| -> Vec<u32> {
-        let (p, q) = (v as usize / n, v as usize % n);
-        let mut out: Vec<u32> = (0..l)
-            .map(|i| (d.succ(p as u32, i) as usize * n + d.succ(q as u32, i) as usize) as u32)
-            .collect();
-        // Many letters lead to the same pair: one edge each.
-        out.sort_unstable();
-        out.dedup();
-        out
-    };
+    // The pairs' successors, once each (many letters lead to the same pair:
+    // one edge each, found with a stamp per pair instead of a sort).
+    let mut stamp = vec![u32::MAX; n * n];
+    let adj: Vec<Vec<u32>> = (0..(n * n) as u32)
+        .map(|v| {
+            let (p, q) = (v as usize / n, v as usize % n);
+            let (rp, rq) = (&d.next[p * l..(p + 1) * l], &d.next[q * l..(q + 1) * l]);
+            let mut out = Vec::new();
+            for (&a, &b) in rp.iter().zip(rq) {
+                let w = a as usize * n + b as usize;
+                if stamp[w] != v {
+                    stamp[w] = v;
+                    out.push(w as u32);
+                }
+            }
+            out.sort_unstable();
+            out
+        })
+        .collect();
+    let succ = |v: u32| -> &[u32] { &adj[v as usize] };
     let mut bad = vec![false; n * n];
     for left in [true, false] {
         // Cycles avoiding the other side's accepting states.
@@ -57,7 +67,8 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
                 Vec::new()
             } else {
                 succ(v)
-                    .into_iter()
+                    .iter()
+                    .copied()
                     .filter(|&w| !other(w as usize))
                     .collect()
             }
@@ -77,7 +88,7 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
     // Inequivalent: can reach a bad pair. Reverse reachability from the bad ones.
     let mut rev: Vec<Vec<u32>> = vec![Vec::new(); n * n];
     for v in 0..(n * n) as u32 {
-        for w in succ(v) {
+        for &w in succ(v) {
             rev[w as usize].push(v);
         }
     }
@@ -117,6 +128,11 @@ pub fn reduce(dba: &Dba) -> Dba {
         let check_cost = n * n * d.num_letters();
         let mut better: Option<Dba> = None;
         work += n * n * d.num_letters();
+        if work + check_cost > WORK_LIMIT {
+            // Not one candidate could be checked: the answer is `d`, so the
+            // equivalence pass is not worth running either.
+            return d;
+        }
         let eq = language_equivalence(&d);
         'search: for p in 0..n {
             for q in 0..n {

@@ -268,6 +268,66 @@ impl Dtba {
         self.next.len() / self.letters.len().max(1)
     }
 
+    /// The transition-based form of a state-based DBA: an edge accepts iff
+    /// it enters an accepting state (a run visits accepting states infinitely
+    /// often iff it takes such edges infinitely often).
+    pub fn from_state_based(d: &Dba) -> Dtba {
+        Dtba {
+            letters: d.letters.clone(),
+            init: d.init,
+            next: d.next.clone(),
+            acc: d.next.iter().map(|&q| d.accepting[q as usize]).collect(),
+        }
+    }
+
+    /// Merges states that agree, letter by letter, on the acceptance of their
+    /// edges and on the class of their successors (Moore's refinement, as
+    /// [`minimize::minimize`] does for state-based DBAs; the same language).
+    /// Unreachable states are dropped; `self` must be complete. O(rounds ·
+    /// |Q| · |Σ|).
+    pub fn minimize(&self) -> Dtba {
+        let l = self.letters.len();
+        let n = self.num_states();
+        let reach = super::graph::reachable(n, std::iter::once(self.init), |q| {
+            self.next[q as usize * l..(q as usize + 1) * l].to_vec()
+        });
+        let mut class = vec![0u32; n];
+        let mut count = 1;
+        loop {
+            let mut ids: HashMap<Vec<u32>, u32> = HashMap::default();
+            let mut nc = vec![0u32; n];
+            for q in (0..n).filter(|&q| reach[q]) {
+                let mut sig = Vec::with_capacity(l + 1);
+                sig.push(class[q]);
+                sig.extend((0..l).map(|i| {
+                    class[self.next[q * l + i] as usize] << 1 | u32::from(self.acc[q * l + i])
+                }));
+                let k = ids.len() as u32;
+                nc[q] = *ids.entry(sig).or_insert(k);
+            }
+            class = nc;
+            if ids.len() == count {
+                break;
+            }
+            count = ids.len();
+        }
+        let mut next = vec![0u32; count * l];
+        let mut acc = vec![false; count * l];
+        for q in (0..n).filter(|&q| reach[q]) {
+            let c = class[q] as usize;
+            for i in 0..l {
+                next[c * l + i] = class[self.next[q * l + i] as usize];
+                acc[c * l + i] = self.acc[q * l + i];
+            }
+        }
+        Dtba {
+            letters: self.letters.clone(),
+            init: class[self.init as usize],
+            next,
+            acc,
+        }
+    }
+
     /// The state-based equivalent: states (q, b) where b says the edge entering q
     /// was accepting; (q, true) is accepting. A state whose entering edges from
     /// inside its SCC are all accepting (or all not) is not split: one copy, with

@@ -3,6 +3,12 @@
 //! when either is), and `X`-shifting. Used to build the DBA of a conjunction,
 //! disjunction or `X φ` from the DBAs of its parts.
 //!
+//! [`intersection_all`] is the n-ary intersection of transition-based DBAs:
+//! the generalized Büchi product (one acceptance set per operand),
+//! degeneralized to state-based acceptance by a level counter that skips
+//! every set an edge carries (Babiak et al., SPIN 2013), so that `G F a0 & … & G F a(n−1)`, whose
+//! operands have one state each, has n levels instead of 2^n pairs.
+//!
 //! Both inputs must be complete, over the same letters. Cost: linear in the
 //! reachable product, which is built only up to `max_states` states: past that
 //! the construction stops at once with [`TooLarge`].
@@ -67,6 +73,96 @@ pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarg
         init: 0,
         next,
         acc,
+    })
+}
+
+/// The intersection of complete DTBAs over the same letters (see the module
+/// docs), as a state-based DBA: states (tuple of the operands' states, level
+/// j ∈ 0..=m), j the number of operands, in order, whose acceptance was seen
+/// since the last accepting state; level m is accepting. An edge takes the
+/// operands' edges and advances j (from 0 again after m) past every operand
+/// whose edge accepts. Built up to `max_states` states.
+///
+/// Each operand reads its own propositions: `parts[k]` is over the
+/// propositions `positions[k]` (indices into `aps`; its letter bit j is
+/// proposition `positions[k][j]`), and the product over all of `aps`.
+pub fn intersection_all(
+    parts: &[Dtba],
+    positions: &[Vec<u32>],
+    aps: Vec<String>,
+    max_states: usize,
+) -> Result<Dba, TooLarge> {
+    let m = parts.len();
+    assert!(
+        m > 0 && positions.len() == m,
+        "one proposition list per operand"
+    );
+    let l = 1usize << aps.len();
+    let letters: Vec<u64> = (0..l as u64).collect();
+    // proj[k][σ]: the index of σ's restriction in operand k's alphabet.
+    let proj: Vec<Vec<u32>> = positions
+        .iter()
+        .zip(parts)
+        .map(|(pos, p)| {
+            assert_eq!(p.letters.len(), 1 << pos.len(), "operand alphabet");
+            (0..l as u64)
+                .map(|s| {
+                    pos.iter()
+                        .enumerate()
+                        .map(|(j, &b)| ((s >> b & 1) as u32) << j)
+                        .sum()
+                })
+                .collect()
+        })
+        .collect();
+    let mut index: HashMap<(Vec<u32>, u32), u32> = HashMap::default();
+    let start = (parts.iter().map(|p| p.init).collect::<Vec<u32>>(), 0u32);
+    let mut states: Vec<(Vec<u32>, u32)> = vec![start.clone()];
+    index.insert(start, 0);
+    let mut next = Vec::new();
+    let mut head = 0;
+    let mut key = (vec![0u32; m], 0u32);
+    while head < states.len() {
+        let (from, level) = states[head].clone();
+        head += 1;
+        let base = if level as usize == m {
+            0
+        } else {
+            level as usize
+        };
+        for i in 0..l {
+            let mut j = base;
+            for (k, p) in parts.iter().enumerate() {
+                let e = from[k] as usize * p.letters.len() + proj[k][i] as usize;
+                key.0[k] = p.next[e];
+                if k == j && p.acc[e] {
+                    j += 1;
+                }
+            }
+            key.1 = j as u32;
+            let id = match index.get(&key) {
+                Some(&id) => id,
+                None => {
+                    if states.len() >= max_states {
+                        return Err(TooLarge {
+                            states: states.len() + 1,
+                        });
+                    }
+                    let id = states.len() as u32;
+                    states.push(key.clone());
+                    index.insert(key.clone(), id);
+                    id
+                }
+            };
+            next.push(id);
+        }
+    }
+    Ok(Dba {
+        aps,
+        letters,
+        init: 0,
+        next,
+        accepting: states.iter().map(|(_, j)| *j as usize == m).collect(),
     })
 }
 
