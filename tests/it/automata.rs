@@ -137,22 +137,29 @@ fn classic_stutter_invariance_matches_spot() {
 
 /// A conjunction of independent parts is translated part by part (Spot's
 /// `ltl-split`): the same language, class and size as the general route,
-/// which builds the whole formula's tableau; and the split is taken only
-/// when its conditions hold.
+/// which builds the whole formula's tableau; for obligations the very same
+/// automaton (the minimal WDBA is unique); and the split is taken only when
+/// its conditions hold.
 #[test]
 fn split_conjunctions_match_the_general_route() {
     use hint2::automata::translate::Route;
-    // (formula, split expected)
+    // (formula, route of the split, or None where no split is expected)
     let cases = [
-        ("G F a & G F b", true),
-        ("G F a & G F b & G F c & G F d", true),
-        ("G F a & G b", true),
-        ("G F a & F b", true),
-        ("G F (a & X b) & G F c & G (d -> X e)", true),
-        ("G F a & F G b", false), // a persistence part: refused, with a witness
-        ("G F a & G F (a & b)", false), // shared proposition
-        ("F a & F b", false),     // no recurrence part: an obligation
-        ("G F a & false", false),
+        ("G F a & G F b", Some(Route::Composition)),
+        ("G F a & G F b & G F c & G F d", Some(Route::Composition)),
+        ("G F a & G b", Some(Route::Composition)),
+        ("G F a & F b", Some(Route::Composition)),
+        (
+            "G F (a & X b) & G F c & G (d -> X e)",
+            Some(Route::Composition),
+        ),
+        ("F a & F b", Some(Route::Wdba)),
+        ("F a & F b & F c & F d & F e", Some(Route::Wdba)),
+        ("F a & G b", Some(Route::Wdba)),
+        ("G (a -> X b) & F (c & X d) & (e U f)", Some(Route::Wdba)),
+        ("G F a & F G b", None), // a persistence part: refused, with a witness
+        ("G F a & G F (a & b)", None), // shared proposition
+        ("G F a & false", None),
     ];
     for (f, split) in cases {
         let run = |split: bool| {
@@ -166,10 +173,9 @@ fn split_conjunctions_match_the_general_route() {
         };
         let (a, b) = (run(true), run(false));
         assert_eq!(a.semantic_class, b.semantic_class, "{f}: class");
-        if split {
-            assert_eq!(a.route, Route::Composition, "{f}: not split");
-        } else {
-            assert_eq!(a.route, b.route, "{f}: split, though it should not be");
+        match split {
+            Some(route) => assert_eq!(a.route, route, "{f}: route"),
+            None => assert_eq!(a.route, b.route, "{f}: split, though it should not be"),
         }
         match (&a.result, &b.result) {
             (Ok(x), Ok(y)) => {
@@ -180,6 +186,9 @@ fn split_conjunctions_match_the_general_route() {
                     x.num_states(),
                     y.num_states()
                 );
+                if a.route == Route::Wdba {
+                    assert_eq!(x, y, "{f}: minimal WDBAs differ");
+                }
             }
             (Err(_), Err(_)) => {}
             _ => panic!("{f}: one route refuses, the other does not"),

@@ -19,7 +19,7 @@
 
 use super::TooLarge;
 use super::dba::minimize::minimize;
-use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba};
+use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba, minimal_wdba_of_weak};
 use super::dba::{Dba, Dtba, product};
 use super::dpa::buchi_type::{self, Witness};
 use super::dpa::determinize::determinize;
@@ -380,14 +380,21 @@ fn intersect(x: &Dba, d: &Dba, opts: TranslateOptions) -> Result<Dba, Error> {
     Ok(minimize(&sb))
 }
 
+/// Largest table (states × letters) of a weak product built by
+/// [`split_conjunction`] (2^26 entries, 256 MiB); past it the general route
+/// runs, whose tableau bound refuses early.
+const MAX_WEAK_PRODUCT_TABLE: usize = 1 << 26;
+
 /// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
-/// the operands of a top-level `&` have pairwise disjoint propositions, each
-/// is a safety, guarantee, obligation or recurrence property and one is a
-/// recurrence property, the DBA is the product of the operands' DBAs, and
-/// the whole formula's tableau (the product of the operands' tableaux:
-/// 2^n edges for `G F a0 & … & G F a(n−1)`) is never built.
+/// the operands of a top-level `&` have pairwise disjoint propositions and
+/// each is a safety, guarantee, obligation or recurrence property, each is
+/// translated over its own propositions and the DBA is the product of the
+/// operands' DBAs; the whole formula's tableau (the product of the operands'
+/// tableaux: 2^n edges for `G F a0 & … & G F a(n−1)`) is never built. With a
+/// recurrence operand, the n-ary generalized product; with obligations only,
+/// the minimal WDBA of their weak product.
 ///
-/// The class is R: with disjoint propositions, fixing a lasso word of the
+/// With a recurrence operand the class is R: with disjoint propositions, fixing a lasso word of the
 /// other operands (each is satisfiable: an empty or universal one has class
 /// B, and then this route is not taken) turns a DWDBA of the conjunction
 /// into one of the recurrence operand, so the conjunction is no obligation.
@@ -432,14 +439,34 @@ fn split_conjunction(
         tgba_states += t.tgba_states;
         dbas.push(d);
     }
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
     if !recurrence {
-        return Ok(None);
+        // Obligations: the weak product of the operands' minimal WDBAs, and
+        // its minimal WDBA (unique: the general route's answer). Only when
+        // the product's table surely fits: its states are at most the
+        // product of the operands' states.
+        let bound = dbas
+            .iter()
+            .try_fold(1usize << aps.len(), |b, d| b.checked_mul(d.num_states()));
+        if bound.is_none_or(|b| b > MAX_WEAK_PRODUCT_TABLE) {
+            return Ok(None);
+        }
+        let p = product::intersection_weak(&dbas, &positions, names, opts.max_states)
+            .map_err(product_too_large(opts))?;
+        let w = minimal_wdba_of_weak(&p);
+        check_size(&w, opts.max_states)?;
+        return Ok(Some(Translation {
+            semantic_class: weak_class(&w),
+            route: Route::Wdba,
+            result: Ok(w),
+            tgba_states,
+            dpa_states: None,
+        }));
     }
     let dtbas: Vec<Dtba> = dbas
         .iter()
         .map(|d| Dtba::from_state_based(d).minimize())
         .collect();
-    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
     let p = product::intersection_all(&dtbas, &positions, names, opts.max_states)
         .map_err(product_too_large(opts))?;
     let dba = super::dba::merge::reduce(&minimize(&p));

@@ -85,11 +85,15 @@ impl Dba {
     pub fn edges_by_successor(&self, q: usize) -> Vec<(u32, Vec<usize>)> {
         let l = self.num_letters();
         let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
+        let mut slot: HashMap<u32, usize> = HashMap::default();
         for i in 0..l {
             let d = self.next[q * l + i];
-            match groups.iter_mut().find(|(x, _)| *x == d) {
-                Some((_, v)) => v.push(i),
-                None => groups.push((d, vec![i])),
+            match slot.get(&d) {
+                Some(&g) => groups[g].1.push(i),
+                None => {
+                    slot.insert(d, groups.len());
+                    groups.push((d, vec![i]));
+                }
             }
         }
         groups

@@ -99,22 +99,10 @@ pub fn intersection_all(
     );
     let l = 1usize << aps.len();
     let letters: Vec<u64> = (0..l as u64).collect();
-    // proj[k][σ]: the index of σ's restriction in operand k's alphabet.
-    let proj: Vec<Vec<u32>> = positions
-        .iter()
-        .zip(parts)
-        .map(|(pos, p)| {
-            assert_eq!(p.letters.len(), 1 << pos.len(), "operand alphabet");
-            (0..l as u64)
-                .map(|s| {
-                    pos.iter()
-                        .enumerate()
-                        .map(|(j, &b)| ((s >> b & 1) as u32) << j)
-                        .sum()
-                })
-                .collect()
-        })
-        .collect();
+    for (pos, p) in positions.iter().zip(parts) {
+        assert_eq!(p.letters.len(), 1 << pos.len(), "operand alphabet");
+    }
+    let proj = projections(positions, l);
     let mut index: HashMap<(Vec<u32>, u32), u32> = HashMap::default();
     let start = (parts.iter().map(|p| p.init).collect::<Vec<u32>>(), 0u32);
     let mut states: Vec<(Vec<u32>, u32)> = vec![start.clone()];
@@ -163,6 +151,106 @@ pub fn intersection_all(
         init: 0,
         next,
         accepting: states.iter().map(|(_, j)| *j as usize == m).collect(),
+    })
+}
+
+/// `proj[k][σ]`: the index of letter σ's restriction to the propositions
+/// `positions[k]`, for σ in `0..l`.
+fn projections(positions: &[Vec<u32>], l: usize) -> Vec<Vec<u32>> {
+    positions
+        .iter()
+        .map(|pos| {
+            (0..l as u64)
+                .map(|s| {
+                    pos.iter()
+                        .enumerate()
+                        .map(|(j, &b)| ((s >> b & 1) as u32) << j)
+                        .sum()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The intersection of complete *weak* DBAs, operand k over the propositions
+/// `positions[k]` (as in [`intersection_all`]): states are tuples, accepting
+/// when every component is. A product SCC lies in one SCC of each operand,
+/// so the product is weak too. Built up to `max_states` states. The product
+/// of the operands' sizes must be at most 2^32 (tuples are indexed densely).
+pub fn intersection_weak(
+    parts: &[Dba],
+    positions: &[Vec<u32>],
+    aps: Vec<String>,
+    max_states: usize,
+) -> Result<Dba, TooLarge> {
+    let m = parts.len();
+    assert!(
+        m > 0 && positions.len() == m,
+        "one proposition list per operand"
+    );
+    let l = 1usize << aps.len();
+    for (pos, p) in positions.iter().zip(parts) {
+        assert_eq!(p.num_letters(), 1 << pos.len(), "operand alphabet");
+    }
+    let proj = projections(positions, l);
+    // A tuple as one number (mixed radix), and the ids in a dense table: the
+    // caller bounds the product of the operands' sizes.
+    let radix: Vec<u64> = parts
+        .iter()
+        .scan(1u64, |r, p| {
+            let here = *r;
+            *r = r.saturating_mul(p.num_states() as u64);
+            Some(here)
+        })
+        .collect();
+    let space = radix[m - 1].saturating_mul(parts[m - 1].num_states() as u64);
+    assert!(space <= 1 << 32, "the product's tuples fit a dense table");
+    let mut index = vec![u32::MAX; space as usize];
+    let code = |t: &[u32]| -> usize {
+        t.iter()
+            .zip(&radix)
+            .map(|(&q, &r)| q as u64 * r)
+            .sum::<u64>() as usize
+    };
+    let start: Vec<u32> = parts.iter().map(|p| p.init).collect();
+    index[code(&start)] = 0;
+    let mut states: Vec<Vec<u32>> = vec![start];
+    let mut next = Vec::new();
+    let mut head = 0;
+    let mut key = vec![0u32; m];
+    while head < states.len() {
+        let from = states[head].clone();
+        head += 1;
+        for i in 0..l {
+            for (k, p) in parts.iter().enumerate() {
+                key[k] = p.succ(from[k], proj[k][i] as usize);
+            }
+            let c = code(&key);
+            let id = if index[c] != u32::MAX {
+                index[c]
+            } else {
+                if states.len() >= max_states {
+                    return Err(TooLarge {
+                        states: states.len() + 1,
+                    });
+                }
+                let id = states.len() as u32;
+                states.push(key.clone());
+                index[c] = id;
+                id
+            };
+            next.push(id);
+        }
+    }
+    Ok(Dba {
+        aps,
+        letters: (0..l as u64).collect(),
+        init: 0,
+        next,
+        accepting: states
+            .iter()
+            .map(|t| t.iter().zip(parts).all(|(&q, p)| p.accepting[q as usize]))
+            .collect(),
     })
 }
 

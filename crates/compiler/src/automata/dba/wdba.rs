@@ -139,6 +139,66 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
             dacc[dcomp[d as usize] as usize] = true;
         }
     }
+    Ok(coloured_minimum(
+        &next,
+        l,
+        Sccs {
+            init: 0,
+            comp: dcomp,
+            comps: dcomps,
+        },
+        &dacc,
+        aps,
+        letters,
+    ))
+}
+
+/// The initial state and the SCCs (successors first) of an automaton.
+struct Sccs {
+    init: u32,
+    comp: Vec<u32>,
+    comps: Vec<Vec<u32>>,
+}
+
+/// The minimal WDBA of a complete *weak* DBA (every SCC's states all
+/// accepting or all rejecting), such as the product of two weak DBAs with
+/// both accepting: steps 3 and 4 of the module docs, an SCC being accepting
+/// iff its states are. O(|Q| · |Σ|) and the minimization.
+pub fn minimal_wdba_of_weak(d: &Dba) -> Dba {
+    let (n, l) = (d.num_states(), d.num_letters());
+    let (comp, comps) = sccs(n, |q| d.next[q as usize * l..(q as usize + 1) * l].to_vec());
+    let dacc: Vec<bool> = comps.iter().map(|c| d.accepting[c[0] as usize]).collect();
+    coloured_minimum(
+        &d.next,
+        l,
+        Sccs {
+            init: d.init,
+            comp,
+            comps,
+        },
+        &dacc,
+        d.aps.clone(),
+        d.letters.clone(),
+    )
+}
+
+/// Steps 3 and 4: Löding's coloring of a complete deterministic automaton
+/// (`next`, `l` letters) whose accepting SCCs are `dacc`, then Moore
+/// minimization.
+fn coloured_minimum(
+    next: &[u32],
+    l: usize,
+    g: Sccs,
+    dacc: &[bool],
+    aps: Vec<String>,
+    letters: Vec<Letter>,
+) -> Dba {
+    let Sccs {
+        init: init0,
+        comp: dcomp,
+        comps: dcomps,
+    } = g;
+    let n = dcomp.len();
     // 3. Löding's coloring (dcomps is successors first).
     let k = 2 * (dcomps.len() as u32 + 1);
     let mut color = vec![0u32; dcomps.len()];
@@ -193,7 +253,11 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
     }
     table.extend(std::iter::repeat_n(sink, l));
     accepting.push(false);
-    let init = if useful[dcomp[0] as usize] { 0 } else { sink };
+    let init = if useful[dcomp[init0 as usize] as usize] {
+        init0
+    } else {
+        sink
+    };
     let raw = Dba {
         aps,
         letters,
@@ -201,7 +265,7 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
         next: table,
         accepting,
     };
-    Ok(minimize(&raw))
+    minimize(&raw)
 }
 
 // The atoms of a D-state (a set of TGBA states): its letters grouped by
