@@ -380,10 +380,11 @@ fn intersect(x: &Dba, d: &Dba, opts: TranslateOptions) -> Result<Dba, Error> {
     Ok(minimize(&sb))
 }
 
-/// Largest table (states × letters) of a weak product built by
-/// [`split_conjunction`] (2^26 entries, 256 MiB); past it the general route
-/// runs, whose tableau bound refuses early.
-const MAX_WEAK_PRODUCT_TABLE: usize = 1 << 26;
+/// Largest product built by [`split_conjunction`], as the bound on its
+/// table: letters × the product of the operands' sizes (× (operands + 1)
+/// levels for recurrence; 2^27 entries, 512 MiB at most). Past it the general route runs, whose tableau
+/// bound refuses early.
+const MAX_PRODUCT_TABLE: usize = 1 << 27;
 
 /// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
 /// the operands of a top-level `&` have pairwise disjoint propositions and
@@ -440,17 +441,19 @@ fn split_conjunction(
         dbas.push(d);
     }
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    // The products index their states densely: bound the table.
+    let fits = |levels: usize, sizes: Vec<usize>| {
+        sizes
+            .into_iter()
+            .try_fold((1usize << aps.len()) * levels, |b, n| b.checked_mul(n))
+            .is_some_and(|b| b <= MAX_PRODUCT_TABLE)
+    };
     if !recurrence {
-        // Obligations: the weak product of the operands' minimal WDBAs, and
-        // its minimal WDBA (unique: the general route's answer). Only when
-        // the product's table surely fits: its states are at most the
-        // product of the operands' states.
-        let bound = dbas
-            .iter()
-            .try_fold(1usize << aps.len(), |b, d| b.checked_mul(d.num_states()));
-        if bound.is_none_or(|b| b > MAX_WEAK_PRODUCT_TABLE) {
+        if !fits(1, dbas.iter().map(Dba::num_states).collect()) {
             return Ok(None);
         }
+        // Obligations: the weak product of the operands' minimal WDBAs, and
+        // its minimal WDBA (unique: the general route's answer).
         let p = product::intersection_weak(&dbas, &positions, names, opts.max_states)
             .map_err(product_too_large(opts))?;
         let w = minimal_wdba_of_weak(&p);
@@ -467,6 +470,12 @@ fn split_conjunction(
         .iter()
         .map(|d| Dtba::from_state_based(d).minimize())
         .collect();
+    if !fits(
+        dtbas.len() + 1,
+        dtbas.iter().map(Dtba::num_states).collect(),
+    ) {
+        return Ok(None);
+    }
     let p = product::intersection_all(&dtbas, &positions, names, opts.max_states)
         .map_err(product_too_large(opts))?;
     let dba = super::dba::merge::reduce(&minimize(&p));

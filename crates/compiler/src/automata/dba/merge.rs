@@ -98,7 +98,10 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
 }
 
 /// Upper bound on the product transitions explored, over all candidates.
-pub const WORK_LIMIT: usize = 20_000_000;
+/// At 20 M (before) no bench formula came out smaller than at 4 M, and the
+/// search cost up to ~100 ms a formula (`G F a0 & … & G F a9`, whose states
+/// are all equivalent and none mergeable).
+pub const WORK_LIMIT: usize = 4_000_000;
 
 fn merged(d: &Dba, p: usize, q: usize, acc: bool) -> Dba {
     let mut out = d.clone();

@@ -103,10 +103,20 @@ pub fn intersection_all(
         assert_eq!(p.letters.len(), 1 << pos.len(), "operand alphabet");
     }
     let proj = projections(positions, l);
-    let mut index: HashMap<(Vec<u32>, u32), u32> = HashMap::default();
+    // States (tuple, level) as one number (mixed radix), the ids in a dense
+    // table: the caller bounds the product of the operands' sizes.
+    let radix = radices(parts.iter().map(|p| p.num_states()));
+    let tuples = radix[m - 1].saturating_mul(parts[m - 1].num_states() as u64);
+    let space = tuples.saturating_mul(m as u64 + 1);
+    assert!(space <= 1 << 32, "the product's states fit a dense table");
+    let mut index = vec![u32::MAX; space as usize];
+    let code = |t: &[u32], j: u32| -> usize {
+        let c: u64 = t.iter().zip(&radix).map(|(&q, &r)| q as u64 * r).sum();
+        (c * (m as u64 + 1) + j as u64) as usize
+    };
     let start = (parts.iter().map(|p| p.init).collect::<Vec<u32>>(), 0u32);
-    let mut states: Vec<(Vec<u32>, u32)> = vec![start.clone()];
-    index.insert(start, 0);
+    index[code(&start.0, 0)] = 0;
+    let mut states: Vec<(Vec<u32>, u32)> = vec![start];
     let mut next = Vec::new();
     let mut head = 0;
     let mut key = (vec![0u32; m], 0u32);
@@ -128,19 +138,19 @@ pub fn intersection_all(
                 }
             }
             key.1 = j as u32;
-            let id = match index.get(&key) {
-                Some(&id) => id,
-                None => {
-                    if states.len() >= max_states {
-                        return Err(TooLarge {
-                            states: states.len() + 1,
-                        });
-                    }
-                    let id = states.len() as u32;
-                    states.push(key.clone());
-                    index.insert(key.clone(), id);
-                    id
+            let c = code(&key.0, key.1);
+            let id = if index[c] != u32::MAX {
+                index[c]
+            } else {
+                if states.len() >= max_states {
+                    return Err(TooLarge {
+                        states: states.len() + 1,
+                    });
                 }
+                let id = states.len() as u32;
+                states.push(key.clone());
+                index[c] = id;
+                id
             };
             next.push(id);
         }
@@ -152,6 +162,18 @@ pub fn intersection_all(
         next,
         accepting: states.iter().map(|(_, j)| *j as usize == m).collect(),
     })
+}
+
+/// The place values of a mixed-radix number whose digit k ranges over
+/// `sizes[k]` (saturating).
+fn radices(sizes: impl Iterator<Item = usize>) -> Vec<u64> {
+    sizes
+        .scan(1u64, |r, n| {
+            let here = *r;
+            *r = r.saturating_mul(n as u64);
+            Some(here)
+        })
+        .collect()
 }
 
 /// `proj[k][σ]`: the index of letter σ's restriction to the propositions
@@ -195,14 +217,7 @@ pub fn intersection_weak(
     let proj = projections(positions, l);
     // A tuple as one number (mixed radix), and the ids in a dense table: the
     // caller bounds the product of the operands' sizes.
-    let radix: Vec<u64> = parts
-        .iter()
-        .scan(1u64, |r, p| {
-            let here = *r;
-            *r = r.saturating_mul(p.num_states() as u64);
-            Some(here)
-        })
-        .collect();
+    let radix = radices(parts.iter().map(|p| p.num_states()));
     let space = radix[m - 1].saturating_mul(parts[m - 1].num_states() as u64);
     assert!(space <= 1 << 32, "the product's tuples fit a dense table");
     let mut index = vec![u32::MAX; space as usize];
