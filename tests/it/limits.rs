@@ -179,6 +179,29 @@ fn max_states_names_the_stage_that_reached_it() {
     assert!(err.contains("DBA product"), "{err}");
 }
 
+/// `F a0 & … & F a15`: 2^16 states. The split conjunction's product stops at
+/// the state limit; where its table would not fit (the default limit), the
+/// general route's tableau stops at the edges of its first state, which
+/// --max-states bounds too, before 2^16 terms are built.
+#[test]
+fn max_states_bounds_the_edges_of_a_tableau_state() {
+    let dir = tempdir("limits-edges");
+    let f: Vec<String> = (0..16).map(|i| format!("F a{i}")).collect();
+    let f = f.join(" & ");
+    let (code, err) = compile(&dir, &f, &["--max-states", "1000"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("DBA product would have more than 1000 states"),
+        "{err}"
+    );
+    let (code, err) = compile(&dir, &f, &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("a state of the TGBA would have more than 20000 edges"),
+        "{err}"
+    );
+}
+
 #[test]
 fn a_flood_of_diagnostics_is_counted_not_drawn() {
     // 200 unused definitions: 200 warnings, 50 drawn.

@@ -106,6 +106,11 @@ pub enum Error {
         states: usize,
         limit: usize,
     },
+    /// One state of the tableau would have more than `limit` edges.
+    TooManyEdges {
+        edges: usize,
+        limit: usize,
+    },
 }
 
 impl std::fmt::Display for Error {
@@ -122,6 +127,10 @@ impl std::fmt::Display for Error {
             } => write!(
                 f,
                 "the {stage} would have more than {limit} states (reached {states}); raise --max-states or simplify the spec"
+            ),
+            Error::TooManyEdges { edges, limit } => write!(
+                f,
+                "a state of the TGBA would have more than {limit} edges (reached {edges}); --max-states bounds them too: raise it or simplify the spec"
             ),
         }
     }
@@ -153,8 +162,11 @@ pub fn translate(
     {
         return Ok(t);
     }
-    let mut tgba =
-        couvreur::translate(arena, g, aps, limit).map_err(|e| too_large("TGBA")(e.states))?;
+    let tableau_limit = |e: couvreur::Limit| match e {
+        couvreur::Limit::States(states) => too_large("TGBA")(states),
+        couvreur::Limit::Edges(edges) => Error::TooManyEdges { edges, limit },
+    };
+    let mut tgba = couvreur::translate(arena, g, aps, limit).map_err(tableau_limit)?;
     tgba.reduce();
     tgba.simulation_reduce();
     let tgba_states = tgba.num_states();
@@ -164,8 +176,7 @@ pub fn translate(
         let sound = flags.obligation || {
             let nf = arena.not(f);
             let ng = normalize(arena, nf);
-            let mut neg = couvreur::translate(arena, ng, aps, limit)
-                .map_err(|e| too_large("TGBA")(e.states))?;
+            let mut neg = couvreur::translate(arena, ng, aps, limit).map_err(tableau_limit)?;
             neg.reduce();
             intersection_is_empty(&w, &neg)
         };
@@ -441,12 +452,17 @@ fn split_conjunction(
         dbas.push(d);
     }
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
-    // The products index their states densely: bound the table.
+    // The products index their states densely (one slot per tuple and level)
+    // and stop at `max_states` rows of 2^|aps| letters: bound both.
     let fits = |levels: usize, sizes: Vec<usize>| {
-        sizes
-            .into_iter()
-            .try_fold((1usize << aps.len()) * levels, |b, n| b.checked_mul(n))
-            .is_some_and(|b| b <= MAX_PRODUCT_TABLE)
+        let Some(slots) = sizes.into_iter().try_fold(levels, |b, n| b.checked_mul(n)) else {
+            return false;
+        };
+        let rows = slots.min(opts.max_states.saturating_add(1));
+        slots <= MAX_PRODUCT_TABLE
+            && rows
+                .checked_mul(1usize << aps.len())
+                .is_some_and(|t| t <= MAX_PRODUCT_TABLE)
     };
     if !recurrence {
         if !fits(1, dbas.iter().map(Dba::num_states).collect()) {

@@ -40,7 +40,7 @@ pub fn automaton(r: &mut Resolved, opts: TranslateOptions) -> Result<Translation
             translate::Error::TooManyAps { .. } => {
                 "split the spec, or group propositions into fewer labels"
             }
-            translate::Error::TooLarge { .. } => {
+            translate::Error::TooLarge { .. } | translate::Error::TooManyEdges { .. } => {
                 "raise --max-states, or use fewer nested temporal operators"
             }
         };

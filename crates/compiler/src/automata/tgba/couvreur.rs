@@ -45,13 +45,29 @@ struct Term {
     promises: u64,
 }
 
+/// Why a tableau was not built: it would have more than `max_states` states
+/// (`States`, with the count reached), or one of its states more than
+/// `max_states` edges (`Edges`: `F a0 & … & F a15` expands to 2^16 terms
+/// before any successor is counted).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Limit {
+    States(usize),
+    Edges(usize),
+}
+
+impl From<TooLarge> for Limit {
+    fn from(e: TooLarge) -> Limit {
+        Limit::States(e.states)
+    }
+}
+
 /// Builds the TGBA of the NNF formula `f`, letter bit `i` = `aps[i]`.
 pub fn translate(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
     max_states: usize,
-) -> Result<Tgba, TooLarge> {
+) -> Result<Tgba, Limit> {
     let mut fm = Fm {
         bit: aps
             .iter()
@@ -61,6 +77,7 @@ pub fn translate(
         n: 1 << aps.len(),
         memo: HashMap::default(),
         promise_of: HashMap::default(),
+        max_terms: max_states,
     };
     fm.build(arena, f, max_states)
 }
@@ -71,6 +88,8 @@ struct Fm {
     memo: HashMap<Formula, Vec<Term>>,
     /// Promised formula → acceptance set.
     promise_of: HashMap<Formula, u32>,
+    /// Most terms (edges) of one expansion.
+    max_terms: usize,
 }
 
 fn union_sorted(a: &[Formula], b: &[Formula]) -> Vec<Formula> {
@@ -131,12 +150,17 @@ fn tidy(ts: Vec<Term>) -> Vec<Term> {
         .collect()
 }
 
-fn product(a: &[Term], b: &[Term]) -> Vec<Term> {
-    let mut out = Vec::with_capacity(a.len() * b.len());
+/// The conjunction of two expansions; more than `max_terms` terms (before
+/// merging) stop it.
+fn product(a: &[Term], b: &[Term], max_terms: usize) -> Result<Vec<Term>, Limit> {
+    let mut out = Vec::with_capacity((a.len() * b.len()).min(max_terms));
     for x in a {
         for y in b {
             let letters = x.letters.and(&y.letters);
             if !letters.is_empty() {
+                if out.len() >= max_terms {
+                    return Err(Limit::Edges(out.len() + 1));
+                }
                 out.push(Term {
                     letters,
                     next: union_sorted(&x.next, &y.next),
@@ -145,7 +169,7 @@ fn product(a: &[Term], b: &[Term]) -> Vec<Term> {
             }
         }
     }
-    tidy(out)
+    Ok(tidy(out))
 }
 
 impl Fm {
@@ -167,10 +191,11 @@ impl Fm {
         }]
     }
 
-    fn expand(&mut self, a: &mut Arena, f: Formula) -> Vec<Term> {
+    fn expand(&mut self, a: &mut Arena, f: Formula) -> Result<Vec<Term>, Limit> {
         if let Some(t) = self.memo.get(&f) {
-            return t.clone();
+            return Ok(t.clone());
         }
+        let m = self.max_terms;
         let out = match a.node(f).clone() {
             Node::True => vec![Term {
                 letters: self.full(),
@@ -198,8 +223,8 @@ impl Fm {
                     promises: 0,
                 }];
                 for c in ch.iter() {
-                    let e = self.expand(a, *c);
-                    acc = product(&acc, &e);
+                    let e = self.expand(a, *c)?;
+                    acc = product(&acc, &e, m)?;
                     if acc.is_empty() {
                         break;
                     }
@@ -209,7 +234,7 @@ impl Fm {
             Node::Or(ch) => {
                 let mut acc = Vec::new();
                 for c in ch.iter() {
-                    acc.extend(self.expand(a, *c));
+                    acc.extend(self.expand(a, *c)?);
                 }
                 tidy(acc)
             }
@@ -220,49 +245,49 @@ impl Fm {
             }],
             Node::Until(x, b) => {
                 let p = self.promise(b);
-                let mut out = self.expand(a, b);
-                let ex = self.expand(a, x);
-                out.extend(product(&ex, &self.stay(f, p)));
+                let mut out = self.expand(a, b)?;
+                let ex = self.expand(a, x)?;
+                out.extend(product(&ex, &self.stay(f, p), m)?);
                 tidy(out)
             }
             Node::Finally(b) => {
                 let p = self.promise(b);
-                let mut out = self.expand(a, b);
+                let mut out = self.expand(a, b)?;
                 out.extend(self.stay(f, p));
                 tidy(out)
             }
             Node::WeakUntil(x, b) => {
-                let mut out = self.expand(a, b);
-                let ex = self.expand(a, x);
-                out.extend(product(&ex, &self.stay(f, 0)));
+                let mut out = self.expand(a, b)?;
+                let ex = self.expand(a, x)?;
+                out.extend(product(&ex, &self.stay(f, 0), m)?);
                 tidy(out)
             }
             Node::Release(x, b) => {
-                let eb = self.expand(a, b);
-                let mut alt = self.expand(a, x);
+                let eb = self.expand(a, b)?;
+                let mut alt = self.expand(a, x)?;
                 alt.extend(self.stay(f, 0));
-                product(&eb, &tidy(alt))
+                product(&eb, &tidy(alt), m)?
             }
             Node::Globally(b) => {
-                let eb = self.expand(a, b);
-                product(&eb, &self.stay(f, 0))
+                let eb = self.expand(a, b)?;
+                product(&eb, &self.stay(f, 0), m)?
             }
             Node::StrongRelease(x, b) => {
                 let p = self.promise(x);
-                let eb = self.expand(a, b);
-                let mut alt = self.expand(a, x);
+                let eb = self.expand(a, b)?;
+                let mut alt = self.expand(a, x)?;
                 alt.extend(self.stay(f, p));
-                product(&eb, &tidy(alt))
+                product(&eb, &tidy(alt), m)?
             }
             Node::Xor(..) | Node::Equiv(..) | Node::Implies(..) => {
                 panic!("translate needs a formula in negation normal form")
             }
         };
         self.memo.insert(f, out.clone());
-        out
+        Ok(out)
     }
 
-    fn build(&mut self, a: &mut Arena, f: Formula, max_states: usize) -> Result<Tgba, TooLarge> {
+    fn build(&mut self, a: &mut Arena, f: Formula, max_states: usize) -> Result<Tgba, Limit> {
         let mut index: HashMap<Formula, u32> = HashMap::default();
         let mut states: Vec<Formula> = Vec::new();
         let init = simplify(a, f);
@@ -274,7 +299,7 @@ impl Fm {
         while head < states.len() {
             let s = states[head];
             head += 1;
-            let terms = self.expand(a, s);
+            let terms = self.expand(a, s)?;
             let mut es = Vec::with_capacity(terms.len());
             for t in terms {
                 let nf = match next_memo.get(&t.next) {
@@ -293,9 +318,7 @@ impl Fm {
                     Some(&id) => id,
                     None => {
                         if states.len() >= max_states {
-                            return Err(TooLarge {
-                                states: states.len() + 1,
-                            });
+                            return Err(Limit::States(states.len() + 1));
                         }
                         let id = states.len() as u32;
                         index.insert(nf, id);
@@ -309,9 +332,7 @@ impl Fm {
         }
         let num_sets = self.promise_of.len().min(64) as u32;
         if self.promise_of.len() > 64 {
-            return Err(TooLarge {
-                states: states.len(),
-            });
+            return Err(Limit::States(states.len()));
         }
         let all = if num_sets == 64 {
             u64::MAX
