@@ -110,37 +110,42 @@ pub fn intersection_all(
     let space = tuples.saturating_mul(m as u64 + 1);
     assert!(space <= 1 << 32, "the product's states fit a dense table");
     let mut index = vec![u32::MAX; space as usize];
-    let code = |t: &[u32], j: u32| -> usize {
-        let c: u64 = t.iter().zip(&radix).map(|(&q, &r)| q as u64 * r).sum();
-        (c * (m as u64 + 1) + j as u64) as usize
-    };
-    let start = (parts.iter().map(|p| p.init).collect::<Vec<u32>>(), 0u32);
-    index[code(&start.0, 0)] = 0;
-    let mut states: Vec<(Vec<u32>, u32)> = vec![start];
-    let mut next = Vec::new();
+    let sizes: Vec<u64> = parts.iter().map(|p| p.num_states() as u64).collect();
+    // A state is (tuple code, level); its slot in `index` is code · (m + 1) + level.
+    let start: u64 = parts
+        .iter()
+        .zip(&radix)
+        .map(|(p, &r)| p.init as u64 * r)
+        .sum();
+    index[start as usize * (m + 1)] = 0;
+    let mut states: Vec<(u64, u32)> = vec![(start, 0)];
+    let mut next = Vec::with_capacity(l);
     let mut head = 0;
-    let mut key = (vec![0u32; m], 0u32);
+    // One row at a time, operand by operand over all letters (each operand's
+    // projection and table read in order).
+    let mut codes = vec![0u64; l];
+    let mut levels = vec![0u32; l];
     while head < states.len() {
-        let (from, level) = states[head].clone();
+        let (from, level) = states[head];
         head += 1;
-        let base = if level as usize == m {
-            0
-        } else {
-            level as usize
-        };
-        for i in 0..l {
-            let mut j = base;
-            for (k, p) in parts.iter().enumerate() {
-                let e = from[k] as usize * p.letters.len() + proj[k][i] as usize;
-                key.0[k] = p.next[e];
-                if k == j && p.acc[e] {
-                    j += 1;
+        let base = if level as usize == m { 0 } else { level };
+        codes.fill(0);
+        levels.fill(base);
+        for (k, p) in parts.iter().enumerate() {
+            let q = (from / radix[k] % sizes[k]) as usize;
+            let row = q * p.letters.len();
+            for ((c, j), &x) in codes.iter_mut().zip(levels.iter_mut()).zip(&proj[k]) {
+                let e = row + x as usize;
+                *c += p.next[e] as u64 * radix[k];
+                if *j as usize == k && p.acc[e] {
+                    *j += 1;
                 }
             }
-            key.1 = j as u32;
-            let c = code(&key.0, key.1);
-            let id = if index[c] != u32::MAX {
-                index[c]
+        }
+        for (&c, &j) in codes.iter().zip(&levels) {
+            let slot = c as usize * (m + 1) + j as usize;
+            let id = if index[slot] != u32::MAX {
+                index[slot]
             } else {
                 if states.len() >= max_states {
                     return Err(TooLarge {
@@ -148,8 +153,8 @@ pub fn intersection_all(
                     });
                 }
                 let id = states.len() as u32;
-                states.push(key.clone());
-                index[c] = id;
+                states.push((c, j));
+                index[slot] = id;
                 id
             };
             next.push(id);
@@ -160,7 +165,7 @@ pub fn intersection_all(
         letters,
         init: 0,
         next,
-        accepting: states.iter().map(|(_, j)| *j as usize == m).collect(),
+        accepting: states.iter().map(|&(_, j)| j as usize == m).collect(),
     })
 }
 
