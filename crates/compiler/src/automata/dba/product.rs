@@ -85,7 +85,9 @@ pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarg
 ///
 /// Each operand reads its own propositions: `parts[k]` is over the
 /// propositions `positions[k]` (indices into `aps`; its letter bit j is
-/// proposition `positions[k][j]`), and the product over all of `aps`.
+/// proposition `positions[k][j]`), and the product over all of `aps`. The
+/// product of the operands' sizes times m + 1 must be at most 2^32 (states
+/// are indexed densely).
 pub fn intersection_all(
     parts: &[Dtba],
     positions: &[Vec<u32>],
@@ -93,57 +95,147 @@ pub fn intersection_all(
     max_states: usize,
 ) -> Result<Dba, TooLarge> {
     let m = parts.len();
+    let operands: Vec<Operand> = parts
+        .iter()
+        .map(|p| Operand {
+            init: p.init,
+            next: &p.next,
+            letters: p.letters.len(),
+            acc: Some(&p.acc),
+        })
+        .collect();
+    let (next, states) = product_rows(&operands, positions, aps.len(), max_states)?;
+    Ok(Dba {
+        letters: (0..1u64 << aps.len()).collect(),
+        aps,
+        init: 0,
+        next,
+        accepting: states.iter().map(|&(_, j)| j as usize == m).collect(),
+    })
+}
+
+/// The intersection of complete *weak* DBAs, operand k over the propositions
+/// `positions[k]` (as in [`intersection_all`]): states are tuples, accepting
+/// when every component is. A product SCC lies in one SCC of each operand,
+/// so the product is weak too. Built up to `max_states` states. The product
+/// of the operands' sizes must be at most 2^32 (tuples are indexed densely).
+pub fn intersection_weak(
+    parts: &[Dba],
+    positions: &[Vec<u32>],
+    aps: Vec<String>,
+    max_states: usize,
+) -> Result<Dba, TooLarge> {
+    let operands: Vec<Operand> = parts
+        .iter()
+        .map(|p| Operand {
+            init: p.init,
+            next: &p.next,
+            letters: p.num_letters(),
+            acc: None,
+        })
+        .collect();
+    let (next, states) = product_rows(&operands, positions, aps.len(), max_states)?;
+    let radix = radices(parts.iter().map(Dba::num_states));
+    Ok(Dba {
+        letters: (0..1u64 << aps.len()).collect(),
+        aps,
+        init: 0,
+        next,
+        accepting: states
+            .iter()
+            .map(|&(c, _)| {
+                parts
+                    .iter()
+                    .zip(&radix)
+                    .all(|(p, &r)| p.accepting[(c / r % p.num_states() as u64) as usize])
+            })
+            .collect(),
+    })
+}
+
+/// The table of a product and its states, (tuple code, level) each.
+type Rows = (Vec<u32>, Vec<(u64, u32)>);
+
+/// One operand of [`product_rows`]: a complete deterministic table over
+/// `letters` letters and, for the generalized product, its accepting edges.
+struct Operand<'a> {
+    init: u32,
+    next: &'a [u32],
+    letters: usize,
+    acc: Option<&'a [bool]>,
+}
+
+/// The reachable product of `parts` over the 2^`k` letters of all
+/// propositions (operand i reads `positions[i]`): states (mixed-radix code
+/// of the tuple, level), numbered breadth-first, and the table. With
+/// accepting edges the level counts the operands, in order, whose edges
+/// accepted since level m (see [`intersection_all`]); without, it stays 0.
+/// Rows are computed operand by operand over all letters, the ids found in
+/// a dense index. Stops at `max_states` states.
+fn product_rows(
+    parts: &[Operand],
+    positions: &[Vec<u32>],
+    k: usize,
+    max_states: usize,
+) -> Result<Rows, TooLarge> {
+    let m = parts.len();
     assert!(
         m > 0 && positions.len() == m,
         "one proposition list per operand"
     );
-    let l = 1usize << aps.len();
-    let letters: Vec<u64> = (0..l as u64).collect();
+    let l = 1usize << k;
     for (pos, p) in positions.iter().zip(parts) {
-        assert_eq!(p.letters.len(), 1 << pos.len(), "operand alphabet");
+        assert_eq!(p.letters, 1 << pos.len(), "operand alphabet");
     }
     let proj = projections(positions, l);
-    // States (tuple, level) as one number (mixed radix), the ids in a dense
-    // table: the caller bounds the product of the operands' sizes.
-    let radix = radices(parts.iter().map(|p| p.num_states()));
-    let tuples = radix[m - 1].saturating_mul(parts[m - 1].num_states() as u64);
-    let space = tuples.saturating_mul(m as u64 + 1);
+    let sizes: Vec<u64> = parts
+        .iter()
+        .map(|p| (p.next.len() / p.letters) as u64)
+        .collect();
+    let radix = radices(sizes.iter().map(|&n| n as usize));
+    let levels = if parts.iter().all(|p| p.acc.is_some()) {
+        m + 1
+    } else {
+        1
+    };
+    let tuples = radix[m - 1].saturating_mul(sizes[m - 1]);
+    let space = tuples.saturating_mul(levels as u64);
     assert!(space <= 1 << 32, "the product's states fit a dense table");
     let mut index = vec![u32::MAX; space as usize];
-    let sizes: Vec<u64> = parts.iter().map(|p| p.num_states() as u64).collect();
-    // A state is (tuple code, level); its slot in `index` is code · (m + 1) + level.
+    // A state is (tuple code, level); its slot in `index` is code · levels + level.
     let start: u64 = parts
         .iter()
         .zip(&radix)
         .map(|(p, &r)| p.init as u64 * r)
         .sum();
-    index[start as usize * (m + 1)] = 0;
+    index[start as usize * levels] = 0;
     let mut states: Vec<(u64, u32)> = vec![(start, 0)];
     let mut next = Vec::with_capacity(l);
     let mut head = 0;
-    // One row at a time, operand by operand over all letters (each operand's
-    // projection and table read in order).
     let mut codes = vec![0u64; l];
-    let mut levels = vec![0u32; l];
+    let mut level = vec![0u32; l];
     while head < states.len() {
-        let (from, level) = states[head];
+        let (from, lv) = states[head];
         head += 1;
-        let base = if level as usize == m { 0 } else { level };
+        let base = if lv as usize == m { 0 } else { lv };
         codes.fill(0);
-        levels.fill(base);
-        for (k, p) in parts.iter().enumerate() {
-            let q = (from / radix[k] % sizes[k]) as usize;
-            let row = q * p.letters.len();
-            for ((c, j), &x) in codes.iter_mut().zip(levels.iter_mut()).zip(&proj[k]) {
+        level.fill(base);
+        for (i, p) in parts.iter().enumerate() {
+            let q = (from / radix[i] % sizes[i]) as usize;
+            let row = q * p.letters;
+            for ((c, j), &x) in codes.iter_mut().zip(level.iter_mut()).zip(&proj[i]) {
                 let e = row + x as usize;
-                *c += p.next[e] as u64 * radix[k];
-                if *j as usize == k && p.acc[e] {
+                *c += p.next[e] as u64 * radix[i];
+                if let Some(acc) = p.acc
+                    && *j as usize == i
+                    && acc[e]
+                {
                     *j += 1;
                 }
             }
         }
-        for (&c, &j) in codes.iter().zip(&levels) {
-            let slot = c as usize * (m + 1) + j as usize;
+        for (&c, &j) in codes.iter().zip(&level) {
+            let slot = c as usize * levels + j as usize;
             let id = if index[slot] != u32::MAX {
                 index[slot]
             } else {
@@ -160,13 +252,7 @@ pub fn intersection_all(
             next.push(id);
         }
     }
-    Ok(Dba {
-        aps,
-        letters,
-        init: 0,
-        next,
-        accepting: states.iter().map(|&(_, j)| j as usize == m).collect(),
-    })
+    Ok((next, states))
 }
 
 /// The place values of a mixed-radix number whose digit k ranges over
@@ -197,81 +283,6 @@ fn projections(positions: &[Vec<u32>], l: usize) -> Vec<Vec<u32>> {
                 .collect()
         })
         .collect()
-}
-
-/// The intersection of complete *weak* DBAs, operand k over the propositions
-/// `positions[k]` (as in [`intersection_all`]): states are tuples, accepting
-/// when every component is. A product SCC lies in one SCC of each operand,
-/// so the product is weak too. Built up to `max_states` states. The product
-/// of the operands' sizes must be at most 2^32 (tuples are indexed densely).
-pub fn intersection_weak(
-    parts: &[Dba],
-    positions: &[Vec<u32>],
-    aps: Vec<String>,
-    max_states: usize,
-) -> Result<Dba, TooLarge> {
-    let m = parts.len();
-    assert!(
-        m > 0 && positions.len() == m,
-        "one proposition list per operand"
-    );
-    let l = 1usize << aps.len();
-    for (pos, p) in positions.iter().zip(parts) {
-        assert_eq!(p.num_letters(), 1 << pos.len(), "operand alphabet");
-    }
-    let proj = projections(positions, l);
-    // A tuple as one number (mixed radix), and the ids in a dense table: the
-    // caller bounds the product of the operands' sizes.
-    let radix = radices(parts.iter().map(|p| p.num_states()));
-    let space = radix[m - 1].saturating_mul(parts[m - 1].num_states() as u64);
-    assert!(space <= 1 << 32, "the product's tuples fit a dense table");
-    let mut index = vec![u32::MAX; space as usize];
-    let code = |t: &[u32]| -> usize {
-        t.iter()
-            .zip(&radix)
-            .map(|(&q, &r)| q as u64 * r)
-            .sum::<u64>() as usize
-    };
-    let start: Vec<u32> = parts.iter().map(|p| p.init).collect();
-    index[code(&start)] = 0;
-    let mut states: Vec<Vec<u32>> = vec![start];
-    let mut next = Vec::new();
-    let mut head = 0;
-    let mut key = vec![0u32; m];
-    while head < states.len() {
-        let from = states[head].clone();
-        head += 1;
-        for i in 0..l {
-            for (k, p) in parts.iter().enumerate() {
-                key[k] = p.succ(from[k], proj[k][i] as usize);
-            }
-            let c = code(&key);
-            let id = if index[c] != u32::MAX {
-                index[c]
-            } else {
-                if states.len() >= max_states {
-                    return Err(TooLarge {
-                        states: states.len() + 1,
-                    });
-                }
-                let id = states.len() as u32;
-                states.push(key.clone());
-                index[c] = id;
-                id
-            };
-            next.push(id);
-        }
-    }
-    Ok(Dba {
-        aps,
-        letters: (0..l as u64).collect(),
-        init: 0,
-        next,
-        accepting: states
-            .iter()
-            .map(|t| t.iter().zip(parts).all(|(&q, p)| p.accepting[q as usize]))
-            .collect(),
-    })
 }
 
 /// L(a) ∪ L(b): the product, accepting where either is.
