@@ -31,55 +31,41 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
     let n = d.num_states();
     let l = d.num_letters();
     // The pairs' successors, once each (many letters lead to the same pair:
-    // one edge each, found with a stamp per pair instead of a sort).
-    let mut stamp = vec![u32::MAX; n * n];
-    let adj: Vec<Vec<u32>> = (0..(n * n) as u32)
-        .map(|v| {
-            let (p, q) = (v as usize / n, v as usize % n);
-            let (rp, rq) = (&d.next[p * l..(p + 1) * l], &d.next[q * l..(q + 1) * l]);
-            let mut out = Vec::new();
-            for (&a, &b) in rp.iter().zip(rq) {
-                let w = a as usize * n + b as usize;
-                if stamp[w] != v {
-                    stamp[w] = v;
-                    out.push(w as u32);
-                }
+    // one edge each, found with a stamp per pair instead of a sort), as one
+    // flat list: pair v's are succs[off[v]..off[v + 1]].
+    let nn = n * n;
+    let mut stamp = vec![u32::MAX; nn];
+    let mut off: Vec<usize> = Vec::with_capacity(nn + 1);
+    let mut succs: Vec<u32> = Vec::new();
+    off.push(0);
+    for v in 0..nn as u32 {
+        let (p, q) = (v as usize / n, v as usize % n);
+        let (rp, rq) = (&d.next[p * l..(p + 1) * l], &d.next[q * l..(q + 1) * l]);
+        let from = succs.len();
+        for (&a, &b) in rp.iter().zip(rq) {
+            let w = a as usize * n + b as usize;
+            if stamp[w] != v {
+                stamp[w] = v;
+                succs.push(w as u32);
             }
-            out.sort_unstable();
-            out
-        })
-        .collect();
-    let succ = |v: u32| -> &[u32] { &adj[v as usize] };
-    let mut bad = vec![false; n * n];
+        }
+        succs[from..].sort_unstable();
+        off.push(succs.len());
+    }
+    let succ = |v: u32| -> &[u32] { &succs[off[v as usize]..off[v as usize + 1]] };
+    let mut bad = vec![false; nn];
     for left in [true, false] {
         // Cycles avoiding the other side's accepting states.
-        let other = |v: usize| {
-            if left {
-                d.accepting[v % n]
-            } else {
-                d.accepting[v / n]
-            }
-        };
-        let own = |v: usize| {
-            if left {
-                d.accepting[v / n]
-            } else {
-                d.accepting[v % n]
-            }
-        };
-        let (_, comps) = sccs(n * n, |v| {
-            if other(v as usize) {
-                Vec::new()
-            } else {
-                succ(v)
-                    .iter()
-                    .copied()
-                    .filter(|&w| !other(w as usize))
-                    .collect()
-            }
+        let other: Vec<bool> = (0..nn)
+            .map(|v| d.accepting[if left { v % n } else { v / n }])
+            .collect();
+        let own = |v: usize| d.accepting[if left { v / n } else { v % n }];
+        let (_, comps) = sccs(nn, |v| {
+            let out: &[u32] = if other[v as usize] { &[] } else { succ(v) };
+            out.iter().copied().filter(|&w| !other[w as usize])
         });
         for c in comps {
-            if other(c[0] as usize) {
+            if other[c[0] as usize] {
                 continue;
             }
             let nontrivial = c.len() > 1 || succ(c[0]).contains(&c[0]);
@@ -90,15 +76,27 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
             }
         }
     }
-    // Inequivalent: can reach a bad pair. Reverse reachability from the bad ones.
-    let mut rev: Vec<Vec<u32>> = vec![Vec::new(); n * n];
-    for v in 0..(n * n) as u32 {
-        for &w in succ(v) {
-            rev[w as usize].push(v);
+    // Inequivalent: can reach a bad pair. Reverse reachability from the bad
+    // ones, over the reversed flat list.
+    let mut roff = vec![0usize; nn + 1];
+    for &w in &succs {
+        roff[w as usize + 1] += 1;
+    }
+    for k in 1..roff.len() {
+        roff[k] += roff[k - 1];
+    }
+    let mut rev = vec![0u32; succs.len()];
+    let mut fill = roff.clone();
+    for v in 0..nn {
+        for &w in &succs[off[v]..off[v + 1]] {
+            rev[fill[w as usize]] = v as u32;
+            fill[w as usize] += 1;
         }
     }
-    let starts: Vec<u32> = (0..(n * n) as u32).filter(|&v| bad[v as usize]).collect();
-    let inequivalent = reachable(n * n, starts, |v| rev[v as usize].clone());
+    let starts: Vec<u32> = (0..nn as u32).filter(|&v| bad[v as usize]).collect();
+    let inequivalent = reachable(nn, starts, |v| {
+        rev[roff[v as usize]..roff[v as usize + 1]].iter().copied()
+    });
     inequivalent.into_iter().map(|b| !b).collect()
 }
 
