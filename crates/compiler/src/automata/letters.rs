@@ -83,18 +83,6 @@ impl LetterSet {
         self.bits.as_raw_slice()
     }
 
-    /// Sets the letters of `words` (as [`Self::words`] gives them).
-    pub fn or_words(&mut self, words: &[u64]) {
-        let len = self.bits.len();
-        for (w, o) in self.bits.as_raw_mut_slice().iter_mut().zip(words) {
-            *w |= o;
-        }
-        if len % 64 != 0 {
-            let last = self.bits.as_raw_mut_slice().len() - 1;
-            self.bits.as_raw_mut_slice()[last] &= (1u64 << (len % 64)) - 1;
-        }
-    }
-
     pub fn len_alphabet(&self) -> usize {
         self.bits.len()
     }
@@ -196,10 +184,6 @@ mod tests {
         let a = LetterSet::literal(8, 0, true);
         assert_eq!(a.words(), &[0xaa]);
         assert_eq!(full.minus(&a).words(), &[0x55]);
-        let mut e = LetterSet::empty(8);
-        e.or_words(&[u64::MAX]);
-        assert_eq!(e, full);
-        assert_eq!(e.words(), full.words());
         assert_eq!(full.minus(&a).or(&a).words(), &[0xff]);
     }
 }

@@ -421,19 +421,17 @@ fn split_conjunction(
     let Node::And(ch) = arena.node(g).clone() else {
         return Ok(None);
     };
+    let mine: Vec<Vec<Ap>> = ch.iter().map(|&c| arena.aps_of(c)).collect();
     let mut owner: std::collections::HashSet<Ap> = std::collections::HashSet::new();
-    for &c in ch.iter() {
-        if !arena.aps_of(c).into_iter().all(|a| owner.insert(a)) {
-            return Ok(None);
-        }
+    if !mine.iter().flatten().all(|&a| owner.insert(a)) {
+        return Ok(None);
     }
     // Each operand over its own propositions (2^|its APs| letters, not 2^|aps|).
     let mut dbas = Vec::with_capacity(ch.len());
     let mut positions: Vec<Vec<u32>> = Vec::with_capacity(ch.len());
     let mut recurrence = false;
     let mut tgba_states = 0;
-    for &c in ch.iter() {
-        let mine = arena.aps_of(c);
+    for (&c, mine) in ch.iter().zip(&mine) {
         let (own, pos): (Vec<Ap>, Vec<u32>) = aps
             .iter()
             .enumerate()

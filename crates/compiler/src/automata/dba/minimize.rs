@@ -16,6 +16,17 @@ use super::Dba;
 
 /// The classes of the coarsest stable partition refining `initial`.
 pub fn refine(initial: &[u32], letters: usize, succ: impl Fn(usize, usize) -> u32) -> Vec<u32> {
+    refine_tagged(initial, letters, |q, i| (succ(q, i), false))
+}
+
+/// [`refine`] where each edge also carries a tag that equivalent states must
+/// agree on, letter by letter (the acceptance of a transition-based DBA's
+/// edges): `step(q, i)` is the successor of q on letter i and its tag.
+pub fn refine_tagged(
+    initial: &[u32],
+    letters: usize,
+    step: impl Fn(usize, usize) -> (u32, bool),
+) -> Vec<u32> {
     let n = initial.len();
     let mut class: Vec<u32> = initial.to_vec();
     let mut count = {
@@ -31,7 +42,10 @@ pub fn refine(initial: &[u32], letters: usize, succ: impl Fn(usize, usize) -> u3
         for q in 0..n {
             let mut sig = Vec::with_capacity(letters + 1);
             sig.push(class[q]);
-            sig.extend((0..letters).map(|i| class[succ(q, i) as usize]));
+            sig.extend((0..letters).map(|i| {
+                let (d, tag) = step(q, i);
+                class[d as usize] << 1 | u32::from(tag)
+            }));
             let k = ids.len() as u32;
             next[q] = *ids.entry(sig).or_insert(k);
         }

@@ -295,38 +295,30 @@ impl Dtba {
         let reach = super::graph::reachable(n, std::iter::once(self.init), |q| {
             self.next[q as usize * l..(q as usize + 1) * l].to_vec()
         });
-        let mut class = vec![0u32; n];
-        let mut count = 1;
-        loop {
-            let mut ids: HashMap<Vec<u32>, u32> = HashMap::default();
-            let mut nc = vec![0u32; n];
-            for q in (0..n).filter(|&q| reach[q]) {
-                let mut sig = Vec::with_capacity(l + 1);
-                sig.push(class[q]);
-                sig.extend((0..l).map(|i| {
-                    class[self.next[q * l + i] as usize] << 1 | u32::from(self.acc[q * l + i])
-                }));
-                let k = ids.len() as u32;
-                nc[q] = *ids.entry(sig).or_insert(k);
+        let class = minimize::refine_tagged(&vec![0; n], l, |q, i| {
+            (self.next[q * l + i], self.acc[q * l + i])
+        });
+        // The reachable states' classes, numbered by first appearance.
+        let mut id = vec![u32::MAX; n];
+        let mut count = 0usize;
+        for q in (0..n).filter(|&q| reach[q]) {
+            if id[class[q] as usize] == u32::MAX {
+                id[class[q] as usize] = count as u32;
+                count += 1;
             }
-            class = nc;
-            if ids.len() == count {
-                break;
-            }
-            count = ids.len();
         }
         let mut next = vec![0u32; count * l];
         let mut acc = vec![false; count * l];
         for q in (0..n).filter(|&q| reach[q]) {
-            let c = class[q] as usize;
+            let c = id[class[q] as usize] as usize;
             for i in 0..l {
-                next[c * l + i] = class[self.next[q * l + i] as usize];
+                next[c * l + i] = id[class[self.next[q * l + i] as usize] as usize];
                 acc[c * l + i] = self.acc[q * l + i];
             }
         }
         Dtba {
             letters: self.letters.clone(),
-            init: class[self.init as usize],
+            init: id[class[self.init as usize] as usize],
             next,
             acc,
         }

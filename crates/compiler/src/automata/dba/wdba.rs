@@ -80,10 +80,8 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
             for i in a.iter() {
                 next[row + i as usize] = id;
             }
-            match cs.iter_mut().find(|(x, _)| *x == id) {
-                Some((_, set)) => set.or_assign(&a),
-                None => cs.push((id, a)),
-            }
+            // The atoms have distinct successor sets, hence distinct ids.
+            cs.push((id, a));
         }
         classes.push(cs);
     }

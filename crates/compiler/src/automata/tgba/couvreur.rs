@@ -32,7 +32,6 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::{Edge, Tgba};
-use crate::automata::TooLarge;
 use crate::automata::letters::LetterSet;
 use crate::ltl::normalize::{simplify, simplify_state};
 use crate::ltl::{Ap, Arena, Formula, Node};
@@ -55,12 +54,6 @@ pub enum Limit {
     Edges(usize),
 }
 
-impl From<TooLarge> for Limit {
-    fn from(e: TooLarge) -> Limit {
-        Limit::States(e.states)
-    }
-}
-
 /// Builds the TGBA of the NNF formula `f`, letter bit `i` = `aps[i]`.
 pub fn translate(
     arena: &mut Arena,
@@ -77,9 +70,9 @@ pub fn translate(
         n: 1 << aps.len(),
         memo: HashMap::default(),
         promise_of: HashMap::default(),
-        max_terms: max_states,
+        max_states,
     };
-    fm.build(arena, f, max_states)
+    fm.build(arena, f)
 }
 
 struct Fm {
@@ -88,8 +81,8 @@ struct Fm {
     memo: HashMap<Formula, Vec<Term>>,
     /// Promised formula → acceptance set.
     promise_of: HashMap<Formula, u32>,
-    /// Most terms (edges) of one expansion.
-    max_terms: usize,
+    /// Most states of the tableau, and most terms (edges) of one expansion.
+    max_states: usize,
 }
 
 fn union_sorted(a: &[Formula], b: &[Formula]) -> Vec<Formula> {
@@ -195,7 +188,7 @@ impl Fm {
         if let Some(t) = self.memo.get(&f) {
             return Ok(t.clone());
         }
-        let m = self.max_terms;
+        let m = self.max_states;
         let out = match a.node(f).clone() {
             Node::True => vec![Term {
                 letters: self.full(),
@@ -287,7 +280,8 @@ impl Fm {
         Ok(out)
     }
 
-    fn build(&mut self, a: &mut Arena, f: Formula, max_states: usize) -> Result<Tgba, Limit> {
+    fn build(&mut self, a: &mut Arena, f: Formula) -> Result<Tgba, Limit> {
+        let max_states = self.max_states;
         let mut index: HashMap<Formula, u32> = HashMap::default();
         let mut states: Vec<Formula> = Vec::new();
         let init = simplify(a, f);
