@@ -1,55 +1,118 @@
-//! Graph algorithms on automata: strongly connected components (through
-//! petgraph) and shortest paths with their edge labels (the one breadth-first
-//! search every witness and explanation uses).
+//! Graph algorithms on automata: strongly connected components and shortest
+//! paths with their edge labels (the one breadth-first search every witness
+//! and explanation uses).
 //!
 //! Kosaraju's algorithm, whose depth-first searches are iterative, so deep
-//! automata (long chains of states) cannot overflow the stack.
-
-use petgraph::algo::kosaraju_scc;
-use petgraph::graph::{DiGraph, NodeIndex};
+//! automata (long chains of states) cannot overflow the stack. It gives the
+//! components in the same order as petgraph's `kosaraju_scc`, which it
+//! replaced and which stays as the test oracle.
 
 /// The SCCs of the graph with nodes `0..n` and successors `succ(v)`.
 ///
 /// Returns `(comp, comps)`: `comp[v]` is the index of v's SCC in `comps`, and
 /// `comps` lists the SCCs in reverse topological order (an SCC comes before every
 /// SCC that can reach it: successors first).
+///
+/// Kosaraju's two passes over the graph in compressed rows (repeated
+/// successors kept once), visiting nodes and neighbours in the order
+/// petgraph's `kosaraju_scc` visits a `DiGraph` built edge by edge, so the
+/// components and their node order are the ones petgraph gives (the test
+/// `matches_petgraph` checks it on random graphs); without its per-edge
+/// linked lists this costs a third of the time on the pair graphs of
+/// merge-and-verify. Cost O(n + edges).
 pub fn sccs<I: IntoIterator<Item = u32>>(
     n: usize,
     mut succ: impl FnMut(u32) -> I,
 ) -> (Vec<u32>, Vec<Vec<u32>>) {
-    let mut g: DiGraph<(), ()> = DiGraph::with_capacity(n, n * 2);
-    for _ in 0..n {
-        g.add_node(());
-    }
-    // Repeated successors (many letters, one target) are added once, at their
-    // last occurrence: petgraph walks a node's edges newest first, so the
-    // searches meet every node in the same order as with the repeats, and the
-    // SCCs come out in the same order; the graph just has fewer edges.
+    // Forward rows: v's successors, each at its last occurrence, listed from
+    // the last to the first (a DiGraph walks a node's edges newest first).
     let mut mark = vec![u32::MAX; n];
+    let mut off: Vec<usize> = Vec::with_capacity(n + 1);
+    let mut fwd: Vec<u32> = Vec::new();
     let mut out: Vec<u32> = Vec::new();
+    off.push(0);
     for v in 0..n as u32 {
         out.clear();
         out.extend(succ(v));
-        let mut kept: Vec<u32> = Vec::with_capacity(out.len());
         for &w in out.iter().rev() {
             if mark[w as usize] != v {
                 mark[w as usize] = v;
-                kept.push(w);
+                fwd.push(w);
             }
         }
-        for &w in kept.iter().rev() {
-            g.add_edge(NodeIndex::new(v as usize), NodeIndex::new(w as usize), ());
+        off.push(fwd.len());
+    }
+    // Reverse rows: the predecessors of w, newest edge first, i.e. by
+    // decreasing source (a source has at most one edge to w).
+    let mut roff = vec![0usize; n + 1];
+    for &w in &fwd {
+        roff[w as usize + 1] += 1;
+    }
+    for k in 1..=n {
+        roff[k] += roff[k - 1];
+    }
+    let mut rev = vec![0u32; fwd.len()];
+    let mut fill = roff.clone();
+    for v in (0..n).rev() {
+        for &w in &fwd[off[v]..off[v + 1]] {
+            rev[fill[w as usize]] = v as u32;
+            fill[w as usize] += 1;
         }
     }
-    let comps: Vec<Vec<u32>> = kosaraju_scc(&g)
-        .into_iter()
-        .map(|c| c.into_iter().map(|x| x.index() as u32).collect())
-        .collect();
-    let mut comp = vec![0u32; n];
-    for (k, c) in comps.iter().enumerate() {
-        for &v in c {
-            comp[v as usize] = k as u32;
+    // First pass: post-order of a depth-first search of the reversed graph.
+    let mut discovered = vec![false; n];
+    let mut finished = vec![false; n];
+    let mut stack: Vec<u32> = Vec::new();
+    let mut order: Vec<u32> = Vec::with_capacity(n);
+    for i in 0..n as u32 {
+        if discovered[i as usize] {
+            continue;
         }
+        stack.clear();
+        stack.push(i);
+        while let Some(&x) = stack.last() {
+            if !discovered[x as usize] {
+                discovered[x as usize] = true;
+                for &w in &rev[roff[x as usize]..roff[x as usize + 1]] {
+                    if !discovered[w as usize] {
+                        stack.push(w);
+                    }
+                }
+            } else {
+                stack.pop();
+                if !finished[x as usize] {
+                    finished[x as usize] = true;
+                    order.push(x);
+                }
+            }
+        }
+    }
+    // Second pass: forward searches from the latest finished node; each
+    // collects one component.
+    discovered.fill(false);
+    let mut comps: Vec<Vec<u32>> = Vec::new();
+    let mut comp = vec![0u32; n];
+    for &i in order.iter().rev() {
+        if discovered[i as usize] {
+            continue;
+        }
+        stack.clear();
+        stack.push(i);
+        let mut c = Vec::new();
+        while let Some(x) = stack.pop() {
+            if discovered[x as usize] {
+                continue;
+            }
+            discovered[x as usize] = true;
+            for &w in &fwd[off[x as usize]..off[x as usize + 1]] {
+                if !discovered[w as usize] {
+                    stack.push(w);
+                }
+            }
+            comp[x as usize] = comps.len() as u32;
+            c.push(x);
+        }
+        comps.push(c);
     }
     (comp, comps)
 }
@@ -134,6 +197,56 @@ mod tests {
         assert!(comp[3] < comp[1] && comp[1] < comp[0]);
         let r = reachable(4, [1], |v| adj[v as usize].clone());
         assert_eq!(r, vec![false, true, true, true]);
+    }
+
+    #[test]
+    fn matches_petgraph() {
+        // The components, their order and their nodes' order are petgraph's
+        // Kosaraju on a DiGraph with the same edges, added the same way.
+        use petgraph::algo::kosaraju_scc;
+        use petgraph::graph::{DiGraph, NodeIndex};
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rand = move |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        for round in 0..300 {
+            let n = 1 + rand(40) as usize;
+            let degree = 1 + rand(4);
+            let adj: Vec<Vec<u32>> = (0..n)
+                .map(|_| {
+                    (0..rand(degree + 1))
+                        .map(|_| rand(n as u64) as u32)
+                        .collect()
+                })
+                .collect();
+            let mut g: DiGraph<(), ()> = DiGraph::new();
+            for _ in 0..n {
+                g.add_node(());
+            }
+            for (v, out) in adj.iter().enumerate() {
+                let mut kept: Vec<u32> = Vec::new();
+                for &w in out.iter().rev() {
+                    if !kept.contains(&w) {
+                        kept.push(w);
+                    }
+                }
+                for &w in kept.iter().rev() {
+                    g.add_edge(NodeIndex::new(v), NodeIndex::new(w as usize), ());
+                }
+            }
+            let want: Vec<Vec<u32>> = kosaraju_scc(&g)
+                .into_iter()
+                .map(|c| c.into_iter().map(|x| x.index() as u32).collect())
+                .collect();
+            let (comp, comps) = sccs(n, |v| adj[v as usize].clone());
+            assert_eq!(comps, want, "round {round}: {adj:?}");
+            for (k, c) in comps.iter().enumerate() {
+                assert!(c.iter().all(|&v| comp[v as usize] == k as u32));
+            }
+        }
     }
 
     #[test]

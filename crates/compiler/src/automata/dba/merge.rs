@@ -31,8 +31,9 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
     let n = d.num_states();
     let l = d.num_letters();
     // The pairs' successors, once each (many letters lead to the same pair:
-    // one edge each, found with a stamp per pair instead of a sort), as one
-    // flat list: pair v's are succs[off[v]..off[v + 1]].
+    // one edge each, found with a stamp per pair), in the order first met (the
+    // answer depends on the components' node sets only), as one flat list:
+    // pair v's are succs[off[v]..off[v + 1]].
     let nn = n * n;
     let mut stamp = vec![u32::MAX; nn];
     let mut off: Vec<usize> = Vec::with_capacity(nn + 1);
@@ -41,7 +42,6 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
     for v in 0..nn as u32 {
         let (p, q) = (v as usize / n, v as usize % n);
         let (rp, rq) = (&d.next[p * l..(p + 1) * l], &d.next[q * l..(q + 1) * l]);
-        let from = succs.len();
         for (&a, &b) in rp.iter().zip(rq) {
             let w = a as usize * n + b as usize;
             if stamp[w] != v {
@@ -49,30 +49,29 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
                 succs.push(w as u32);
             }
         }
-        succs[from..].sort_unstable();
         off.push(succs.len());
     }
     let succ = |v: u32| -> &[u32] { &succs[off[v as usize]..off[v as usize + 1]] };
+    // Bad for the left side: a cycle that avoids the right side's accepting
+    // states and visits the left side's. Swapping the sides, (p, q) ↦ (q, p),
+    // maps the pair graph onto itself, so the right side's bad pairs are the
+    // left side's swapped: one SCC pass, not two.
     let mut bad = vec![false; nn];
-    for left in [true, false] {
-        // Cycles avoiding the other side's accepting states.
-        let other: Vec<bool> = (0..nn)
-            .map(|v| d.accepting[if left { v % n } else { v / n }])
-            .collect();
-        let own = |v: usize| d.accepting[if left { v / n } else { v % n }];
-        let (_, comps) = sccs(nn, |v| {
-            let out: &[u32] = if other[v as usize] { &[] } else { succ(v) };
-            out.iter().copied().filter(|&w| !other[w as usize])
-        });
-        for c in comps {
-            if other[c[0] as usize] {
-                continue;
-            }
-            let nontrivial = c.len() > 1 || succ(c[0]).contains(&c[0]);
-            if nontrivial && c.iter().any(|&v| own(v as usize)) {
-                for &v in &c {
-                    bad[v as usize] = true;
-                }
+    let other = |v: usize| d.accepting[v % n];
+    let (_, comps) = sccs(nn, |v| {
+        let out: &[u32] = if other(v as usize) { &[] } else { succ(v) };
+        out.iter().copied().filter(|&w| !other(w as usize))
+    });
+    for c in comps {
+        if other(c[0] as usize) {
+            continue;
+        }
+        let nontrivial = c.len() > 1 || succ(c[0]).contains(&c[0]);
+        if nontrivial && c.iter().any(|&v| d.accepting[v as usize / n]) {
+            for &v in &c {
+                let (p, q) = (v as usize / n, v as usize % n);
+                bad[v as usize] = true;
+                bad[q * n + p] = true;
             }
         }
     }
@@ -106,6 +105,9 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
 /// are all equivalent and none mergeable).
 pub const WORK_LIMIT: usize = 4_000_000;
 
+/// State q merged into p with acceptance `acc`, not yet minimized (q is
+/// unreachable; the language is the minimized candidate's, so lassos can
+/// refute it as it is).
 fn merged(d: &Dba, p: usize, q: usize, acc: bool) -> Dba {
     let mut out = d.clone();
     for x in out.next.iter_mut() {
@@ -117,8 +119,7 @@ fn merged(d: &Dba, p: usize, q: usize, acc: bool) -> Dba {
         out.init = p as u32;
     }
     out.accepting[p] = acc;
-    // q is now unreachable; minimize trims it.
-    minimize(&out)
+    out
 }
 
 /// Short lasso words over `d`'s letters (a fixed pseudo-random sample), to
@@ -148,10 +149,12 @@ fn sample_lassos(d: &Dba) -> Vec<(Vec<u64>, Vec<u64>)> {
 /// How many lassos [`sample_lassos`] draws.
 const LASSOS: usize = 64;
 
-fn refuted(c: &Dba, d: &Dba, lassos: &[(Vec<u64>, Vec<u64>)]) -> bool {
+/// Does `c` disagree with the current automaton's `answers` on a lasso?
+fn refuted(c: &Dba, lassos: &[(Vec<u64>, Vec<u64>)], answers: &[Option<bool>]) -> bool {
     lassos
         .iter()
-        .any(|(p, q)| c.accepts_lasso(p, q) != d.accepts_lasso(p, q))
+        .zip(answers)
+        .any(|((p, q), &a)| c.accepts_lasso(p, q) != a)
 }
 
 /// The smallest DBA found by verified merges and acceptance flips.
@@ -174,6 +177,8 @@ pub fn reduce(dba: &Dba) -> Dba {
         }
         let eq = language_equivalence(&d);
         let lassos = sample_lassos(&d);
+        let answers: Vec<Option<bool>> =
+            lassos.iter().map(|(p, q)| d.accepts_lasso(p, q)).collect();
         'search: for p in 0..n {
             for q in 0..n {
                 if p == q || !eq[p * n + q] {
@@ -181,15 +186,18 @@ pub fn reduce(dba: &Dba) -> Dba {
                 }
                 let options = [d.accepting[p], d.accepting[q], !d.accepting[p]];
                 for acc in options {
-                    let c = merged(&d, p, q, acc);
-                    if c.num_states() >= n {
-                        continue;
-                    }
+                    // Minimized, the merge has at most n - 1 states (q is
+                    // unreachable), so every merge is a candidate.
+                    let raw = merged(&d, p, q, acc);
                     work += check_cost;
                     if work > WORK_LIMIT {
                         return d;
                     }
-                    if !refuted(&c, &d, &lassos) && same_language(&c, &d) {
+                    if refuted(&raw, &lassos, &answers) {
+                        continue;
+                    }
+                    let c = minimize(&raw);
+                    if same_language(&c, &d) {
                         better = Some(c);
                         break 'search;
                     }
@@ -208,7 +216,7 @@ pub fn reduce(dba: &Dba) -> Dba {
                 if work > WORK_LIMIT {
                     return d;
                 }
-                if !refuted(&c, &d, &lassos) && same_language(&c, &d) {
+                if !refuted(&c, &lassos, &answers) && same_language(&c, &d) {
                     better = Some(c);
                     break;
                 }

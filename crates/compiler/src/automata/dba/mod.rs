@@ -126,15 +126,28 @@ impl Dba {
         for &l in prefix {
             q = self.step(q, l)?;
         }
-        // Iterate the cycle until the state at its start repeats.
+        // Iterate the cycle until the state at its start repeats: `starts`
+        // lists the states at each round's start (searched linearly while
+        // short, through a map once long).
+        let mut starts: Vec<u32> = Vec::new();
         let mut seen: HashMap<u32, usize> = HashMap::default();
         let mut visits: Vec<bool> = Vec::new();
         let mut round = 0usize;
         loop {
-            if let Some(&r) = seen.get(&q) {
+            let again = if starts.len() <= 32 {
+                starts.iter().position(|&s| s == q)
+            } else {
+                seen.get(&q).copied()
+            };
+            if let Some(r) = again {
                 return Some(visits[r..].iter().any(|&b| b));
             }
-            seen.insert(q, round);
+            starts.push(q);
+            if starts.len() == 33 {
+                seen.extend(starts.iter().enumerate().map(|(i, &s)| (s, i)));
+            } else if starts.len() > 33 {
+                seen.insert(q, round);
+            }
             let mut acc = false;
             for &l in cycle {
                 q = self.step(q, l)?;

@@ -67,13 +67,38 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     states.push(start);
     let (comp, _, accepting) = tba.accepting_sccs();
     let sccs = Sccs { comp, accepting };
+    let classes = letter_classes(tba);
     let mut next = Vec::new();
     let mut color = Vec::new();
     let mut head = 0;
+    // The letters of one macrostate, grouped by the edges they enable at each
+    // of its states; `done[g]` is group g's successor, computed at its first
+    // letter (so states are numbered as if every letter were stepped).
+    let mut group = vec![0u32; l];
+    let mut refine: HashMap<(u32, u32), u32> = HashMap::default();
+    let mut done: Vec<Option<(u32, u32)>> = Vec::new();
     while head < states.len() {
         let m = states[head].clone();
         head += 1;
+        group.fill(0);
+        let mut groups = 1u32;
+        for &(q, _) in &m.place {
+            refine.clear();
+            let cls = &classes[q as usize];
+            for (a, g) in group.iter_mut().enumerate() {
+                let n = refine.len() as u32;
+                *g = *refine.entry((*g, cls[a])).or_insert(n);
+            }
+            groups = refine.len() as u32;
+        }
+        done.clear();
+        done.resize(groups as usize, None);
         for a in 0..l as Letter {
+            if let Some((id, c)) = done[group[a as usize] as usize] {
+                next.push(id);
+                color.push(c);
+                continue;
+            }
             let (succ, c) = step(tba, &sccs, &m, a, no_event);
             let id = match index.get(&succ) {
                 Some(&id) => id,
@@ -89,6 +114,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
                     id
                 }
             };
+            done[group[a as usize] as usize] = Some((id, c));
             next.push(id);
             color.push(c);
         }
@@ -101,26 +127,68 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     })
 }
 
-/// The chain of braces from the top down to `b` (empty for TOP).
-fn chain(parent: &[u32], mut b: u32) -> Vec<u32> {
-    let mut c = Vec::new();
-    while b != TOP {
-        c.push(b);
-        b = parent[b as usize];
-    }
-    c.reverse();
-    c
+/// `classes[q][a]`: letter a's class at state q, letters with the same
+/// enabled edges sharing one. [`step`] reads a letter only through the edges
+/// it enables at each placed state, so letters whose classes agree at every
+/// state of a macrostate have the same successor and color there.
+fn letter_classes(tba: &Tgba) -> Vec<Vec<u32>> {
+    let l = tba.num_letters();
+    let mut ids: HashMap<Vec<u32>, u32> = HashMap::default();
+    let mut enabled: Vec<u32> = Vec::new();
+    (0..tba.num_states())
+        .map(|q| {
+            ids.clear();
+            (0..l as Letter)
+                .map(|a| {
+                    enabled.clear();
+                    enabled.extend(
+                        tba.edges[q]
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, e)| e.letters.contains(a))
+                            .map(|(i, _)| i as u32),
+                    );
+                    let n = ids.len() as u32;
+                    *ids.entry(enabled.clone()).or_insert(n)
+                })
+                .collect()
+        })
+        .collect()
 }
 
-/// Does placement at brace `a` win over placement at brace `b`?
-fn wins(parent: &[u32], a: u32, b: u32) -> bool {
-    let (ca, cb) = (chain(parent, a), chain(parent, b));
-    for (x, y) in ca.iter().zip(&cb) {
-        if x != y {
-            return x < y;
-        }
+/// How many braces lead from the top down to `b` (0 for TOP).
+fn depth(parent: &[u32], mut b: u32) -> usize {
+    let mut d = 0;
+    while b != TOP {
+        d += 1;
+        b = parent[b as usize];
     }
-    ca.len() > cb.len()
+    d
+}
+
+/// Does placement at brace `a` win over placement at brace `b`? Comparing
+/// their chains of braces from the top: at the first difference the older
+/// (smaller) brace wins; if one chain extends the other, the longer wins.
+/// Walked up from both ends, without building the chains.
+fn wins(parent: &[u32], a: u32, b: u32) -> bool {
+    let (da, db) = (depth(parent, a), depth(parent, b));
+    let (mut x, mut y) = (a, b);
+    for _ in db..da {
+        x = parent[x as usize];
+    }
+    for _ in da..db {
+        y = parent[y as usize];
+    }
+    if x == y {
+        return da > db;
+    }
+    // Same depth, different braces: climb to the children of the common
+    // ancestor (the first difference of the chains).
+    while parent[x as usize] != parent[y as usize] {
+        x = parent[x as usize];
+        y = parent[y as usize];
+    }
+    x < y
 }
 
 /// SCC information of the input automaton.
