@@ -3,13 +3,20 @@
 (the before/after table of docs/results.md, "Compile time against the number
 of propositions").
 
-Usage: scripts/bench_compare.py OLD_HINT2C NEW_HINT2C [--reps 3] [--timeout 30]
+Usage: scripts/bench_compare.py OLD_HINT2C NEW_HINT2C [--reps 3] [--timeout 30] [--bench]
 
 Times `compile SPEC --env specs/calvin/env.json` for every CALVIN spec, the
 calvin-chain family with the env, and `inspect -f F --hoa` for the chain, GF
 and F conjunction families (the formulas of `hint2c bench --family`), and
 prints a Markdown table: before, after, speed-up.
+
+With --bench, instead: `inspect -f F --hoa` for every bench formula
+(tests/data/bench/results.csv), old then new per formula; prints the median
+over formulas of each binary beside Spot's `wall_ms`, the formulas whose HOA
+differ between the two, and the slowest formulas relative to Spot.
 """
+import csv
+import statistics
 import argparse
 import glob
 import os
@@ -52,7 +59,10 @@ def main():
     ap.add_argument("new")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--timeout", type=float, default=30.0)
+    ap.add_argument("--bench", action="store_true", help="the bench formulas instead of the families")
     a = ap.parse_args()
+    if a.bench:
+        return bench(a)
     rows = [(os.path.relpath(s, ROOT), ["compile", os.path.relpath(s, ROOT), "--env", ENV])
             for s in sorted(glob.glob(os.path.join(ROOT, "specs/calvin/*.spec")))]
     for name, sizes in [("calvin-chain", [8, 12, 16]), ("chain", [8, 10, 12, 16]), ("gf-and", [8, 10, 12]), ("f-and", [7, 8, 9])]:
@@ -67,6 +77,25 @@ def main():
         old, new = timed(a.old, args, reps, a.timeout), timed(a.new, args, reps, a.timeout)
         ratio = f"{old / new:.1f}×" if old and new else ""
         print(f"| {label} | {show(old)} | {show(new)} | {ratio} |")
+
+
+def bench(a):
+    with open(os.path.join(ROOT, "tests/data/bench/results.csv")) as f:
+        rows = list(csv.DictReader(f))
+    out = []
+    for r in rows:
+        args = ["inspect", "-f", r["formula"], "--hoa"]
+        hoa = [subprocess.run([exe] + args, cwd=ROOT, capture_output=True, timeout=a.timeout).stdout
+               for exe in (a.old, a.new)]
+        old, new = timed(a.old, args, a.reps, a.timeout), timed(a.new, args, a.reps, a.timeout)
+        out.append((r["index"], old, new, float(r["wall_ms"]), hoa[0] == hoa[1]))
+    med = lambda k: statistics.median(x[k] for x in out)
+    print(f"{len(out)} formulas, whole process, median of {a.reps} per formula, then over formulas:")
+    print(f"old {med(1):.2f} ms, new {med(2):.2f} ms, Spot (wall_ms) {med(3):.2f} ms")
+    print("HOA differs on:", [x[0] for x in out if not x[4]] or "none")
+    print("| # | old ms | new ms | Spot ms | new / Spot |\n|---:|---:|---:|---:|---:|")
+    for x in sorted(out, key=lambda x: -x[2] / x[3])[:8]:
+        print(f"| {x[0]} | {x[1]:.1f} | {x[2]:.1f} | {x[3]:.1f} | {x[2] / x[3]:.2f} |")
 
 
 if __name__ == "__main__":

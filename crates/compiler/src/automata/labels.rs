@@ -132,8 +132,10 @@ fn write_cube(c: Cube, k: usize, lit: &dyn Fn(usize, bool) -> String, and: &str)
     parts.join(and)
 }
 
-/// HOA label syntax over AP indices: `t`, `f`, `0&!1`, `0 | !1&2`.
+/// HOA label syntax over AP indices: `t`, `f`, `0&!1`, `0 | !1&2`. Written
+/// into one string (an automaton with 2^n states prints 3^n labels).
 pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
+    use std::fmt::Write as _;
     let cubes = cover(set, k);
     if cubes.is_empty() {
         return "f".into();
@@ -141,24 +143,32 @@ pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
     if cubes.len() == 1 && cubes[0].care == 0 {
         return "t".into();
     }
-    let lit = |i: usize, pos: bool| if pos { i.to_string() } else { format!("!{i}") };
-    let terms: Vec<String> = cubes.iter().map(|&c| write_cube(c, k, &lit, "&")).collect();
-    if terms.len() == 1 {
-        terms[0].clone()
-    } else {
-        terms
-            .iter()
-            .zip(&cubes)
-            .map(|(t, c)| {
-                if c.care.count_ones() > 1 {
-                    format!("({t})")
-                } else {
-                    t.clone()
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(" | ")
+    let mut out = String::new();
+    let several = cubes.len() > 1;
+    for (j, c) in cubes.iter().enumerate() {
+        if j > 0 {
+            out.push_str(" | ");
+        }
+        let paren = several && c.care.count_ones() > 1;
+        if paren {
+            out.push('(');
+        }
+        let mut first = true;
+        for i in (0..k).filter(|&i| c.care >> i & 1 == 1) {
+            if !first {
+                out.push('&');
+            }
+            first = false;
+            if c.value >> i & 1 == 0 {
+                out.push('!');
+            }
+            let _ = write!(out, "{i}");
+        }
+        if paren {
+            out.push(')');
+        }
     }
+    out
 }
 
 /// A readable label over names: `true`, `false`, `a & !b`, `a | !b & c`.

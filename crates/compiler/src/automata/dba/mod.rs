@@ -86,15 +86,29 @@ impl Dba {
         let l = self.num_letters();
         let mut groups: Vec<(u32, Vec<usize>)> = Vec::new();
         let mut slot: HashMap<u32, usize> = HashMap::default();
+        // Neighbouring letters mostly share a successor: the last group is
+        // tried before the map.
+        let mut last: Option<(u32, usize)> = None;
         for i in 0..l {
             let d = self.next[q * l + i];
-            match slot.get(&d) {
-                Some(&g) => groups[g].1.push(i),
+            if let Some((ld, g)) = last
+                && ld == d
+            {
+                groups[g].1.push(i);
+                continue;
+            }
+            let g = match slot.get(&d) {
+                Some(&g) => {
+                    groups[g].1.push(i);
+                    g
+                }
                 None => {
                     slot.insert(d, groups.len());
                     groups.push((d, vec![i]));
+                    groups.len() - 1
                 }
-            }
+            };
+            last = Some((d, g));
         }
         groups
     }
