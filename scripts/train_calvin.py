@@ -17,6 +17,13 @@ Run by hand (never by the test suite); the venv has PyTorch 2.15 (CPU) and diffu
     $PY scripts/train_calvin.py scheduler-ref --out tests/data/diffusers-schedulers.npz
     $PY scripts/train_calvin.py sizes --out target/calvin/sizes   # untrained policies to time
 
+Variants of f_hi beside a bundle's policy and f_lo (docs/calvin.md, docs/ur5e-pour.md):
+
+    $PY scripts/train_calvin.py hi --work W --segments 1 --tau 30   # targets discounted by exp(-Δt/30)
+    $PY scripts/train_calvin.py export --work W --out E --hi-only models/calvin-ur5e
+    target/release/hint2 bundle new --env specs/calvin/env.json --policy models/calvin-ur5e/policy.onnx \
+        --hi E/hi.onnx --lo models/calvin-ur5e/lo.onnx --stats E/stats.json --out B
+
 The models (written for this project from the published descriptions; the building blocks are
 scripts/export_fixtures.py's):
 
@@ -127,17 +134,20 @@ def label_vec(bits):
 
 
 def next_sets(labels, n):
-    """For each index t: the next n distinct label sets after the one at t (-1 when none)."""
+    """For each index t: the next n distinct label sets after the one at t (-1 when none),
+    and the steps from t to where each begins (0 when none)."""
     change = np.flatnonzero(np.diff(labels) != 0) + 1
     starts = np.concatenate([[0], change])
     sets = labels[starts]
     seg = np.searchsorted(starts, np.arange(len(labels)), side="right") - 1
     out = np.full((len(labels), n), -1, np.int64)
+    dt = np.zeros((len(labels), n), np.int64)
     for j in range(n):
         k = seg + 1 + j
         ok = k < len(sets)
         out[ok, j] = sets[k[ok]]
-    return out
+        dt[ok, j] = starts[k[ok]] - np.arange(len(labels))[ok]
+    return out, dt
 
 
 def cmd_data(args):
@@ -219,10 +229,13 @@ class Split:
         return np.stack([self.state[prev], self.state[rows]], axis=1)
 
     def hi_targets(self, n):
+        """The next n label sets of every row, and the steps until each begins."""
         out = np.full((len(self.t), n), -1, np.int64)
+        dt = np.zeros((len(self.t), n), np.int64)
         for s, T, lab in self.episodes:
-            out[s: s + T] = next_sets(lab, n)[:T]
-        return out
+            sets, steps = next_sets(lab, n)
+            out[s: s + T], dt[s: s + T] = sets[:T], steps[:T]
+        return out, dt
 
 
 def load_norm(work):
@@ -343,15 +356,21 @@ def lo_metrics(model, ho, norm):
 # ---------------------------------------------------------------- hi
 
 
-def hi_batch(split, rows, targets):
+def hi_batch(split, rows, targets, tau=None):
+    """Inputs and BCE targets of f_hi. With `tau`, a label's target is discounted by
+    exp(-Δt / tau), Δt the steps until its set begins: the model then scores how soon
+    the next set comes as well as which (the time-aware variant)."""
+    sets, dt = targets
     w = split.window(rows, C)
     state = torch.from_numpy(split.state[rows])
     label = torch.from_numpy(label_vec(split.label_bits[rows]))
     actions = torch.from_numpy(split.action[w])
-    tg = targets[rows]
+    tg = sets[rows]
     mask = torch.from_numpy((tg >= 0).astype(np.float32))
-    y = torch.from_numpy(label_vec(np.maximum(tg, 0).reshape(-1)).reshape(len(rows), -1, L))
-    return state, label, actions, y, mask, tg
+    y = label_vec(np.maximum(tg, 0).reshape(-1)).reshape(len(rows), -1, L)
+    if tau:
+        y = y * np.exp(-dt[rows] / tau).astype(np.float32)[:, :, None]
+    return state, label, actions, torch.from_numpy(y), mask, tg
 
 
 def cmd_hi(args):
@@ -359,12 +378,13 @@ def cmd_hi(args):
     norm = load_norm(args.work)
     tr, ho = Split(args.work, "train", norm), Split(args.work, "held", norm)
     results = {}
-    for n in (1, 2):
+    choices = (args.segments,) if args.segments else (1, 2)
+    for n in choices:
         torch.manual_seed(0)
         model = HiModel(n, **HI_WIDTHS)
         opt = torch.optim.AdamW(model.parameters(), lr=1e-3, weight_decay=1e-6)
         tg_tr, tg_ho = tr.hi_targets(n), ho.hi_targets(n)
-        rows_tr = np.flatnonzero(tg_tr[:, 0] >= 0)
+        rows_tr = np.flatnonzero(tg_tr[0][:, 0] >= 0)
         bs = 512
         spe = len(rows_tr) // bs
         total = args.epochs * spe
@@ -375,7 +395,7 @@ def cmd_hi(args):
             perm = rng.permutation(rows_tr)
             run = 0.0
             for b in range(spe):
-                st, lb, ac, y, m, _ = hi_batch(tr, perm[b * bs:(b + 1) * bs], tg_tr)
+                st, lb, ac, y, m, _ = hi_batch(tr, perm[b * bs:(b + 1) * bs], tg_tr, args.tau)
                 cosine_lr(opt, 1e-3, step, total, 200)
                 bce = F.binary_cross_entropy_with_logits(model(st, lb, ac), y, reduction="none")
                 loss = (bce.mean(-1) * m).sum() / m.sum()
@@ -384,23 +404,24 @@ def cmd_hi(args):
                 opt.step()
                 run += loss.item()
                 step += 1
-            met = hi_metrics(model, ho, tg_ho)
+            met = hi_metrics(model, ho, tg_ho, args.tau)
             log(args.work, f"hi{n}", {"n": n, "epoch": epoch + 1, "train_bce": run / spe,
                                       "seconds": round(time.time() - t0, 1), **met})
         torch.save(model.state_dict(), Path(args.work) / f"hi{n}.pt")
         results[n] = met
-    best = max((1, 2), key=lambda n: (results[n]["next_label_accuracy"], -n))
+    best = max(choices, key=lambda n: (results[n]["next_label_accuracy"], -n))
     (Path(args.work) / "hi.json").write_text(json.dumps(
-        {"chosen_n": best, "held_out": {str(k): v for k, v in results.items()}}, indent=1) + "\n")
-    print(f"hi: N = 1 accuracy {results[1]['next_label_accuracy']:.4f}, "
-          f"N = 2 {results[2]['next_label_accuracy']:.4f}; keeping N = {best}")
+        {"chosen_n": best, "tau": args.tau, "forced": bool(args.segments),
+         "held_out": {str(k): v for k, v in results.items()}}, indent=1) + "\n")
+    print("hi: " + ", ".join(f"N = {n} accuracy {results[n]['next_label_accuracy']:.4f}"
+                             for n in choices) + f"; keeping N = {best}")
 
 
 @torch.no_grad()
-def hi_metrics(model, ho, tg):
+def hi_metrics(model, ho, tg, tau=None):
     model.eval()
-    rows = np.flatnonzero(tg[:, 0] >= 0)
-    st, lb, ac, y, m, t = hi_batch(ho, rows, tg)
+    rows = np.flatnonzero(tg[0][:, 0] >= 0)
+    st, lb, ac, y, m, t = hi_batch(ho, rows, tg, tau)
     logits = model(st, lb, ac)
     bce = F.binary_cross_entropy_with_logits(logits, y, reduction="none").mean(-1)
     first_true = np.log2(np.maximum(t[:, 0], 1)).astype(np.int64)
@@ -535,13 +556,15 @@ def cmd_export(args):
     data = json.loads((work / "data.json").read_text())
     hi_info = json.loads((work / "hi.json").read_text())
     n = hi_info["chosen_n"]
-    policy = make_policy()
-    ck = torch.load(work / "policy.pt")
-    policy.load_state_dict(ck["ema"])
+    base = json.loads((Path(args.hi_only) / "manifest.json").read_text()) if args.hi_only else None
+    if base is None:
+        policy = make_policy()
+        ck = torch.load(work / "policy.pt")
+        policy.load_state_dict(ck["ema"])
+        lo = LoModel()
+        lo.load_state_dict(torch.load(work / "lo.pt"))
     hi = HiModel(n, **HI_WIDTHS)
     hi.load_state_dict(torch.load(work / f"hi{n}.pt"))
-    lo = LoModel()
-    lo.load_state_dict(torch.load(work / "lo.pt"))
     g = torch.Generator().manual_seed(7)
     B = 3
     feeds = {
@@ -556,7 +579,8 @@ def cmd_export(args):
     }
     outs = {"policy": "noise", "hi": "logits", "lo": "delta"}
     ref = {}
-    for name, model in (("policy", policy), ("hi", hi), ("lo", lo)):
+    models = (("hi", hi),) if base else (("policy", policy), ("hi", hi), ("lo", lo))
+    for name, model in models:
         path = out / f"{name}.onnx"
         names = list(feeds[name])
         export(model, tuple(feeds[name][k] for k in names), names, [outs[name]], path)
@@ -574,6 +598,26 @@ def cmd_export(args):
             ref[f"{name}.input.{k}"] = v
         ref[f"{name}.output.{outs[name]}"] = y
     np.savez(out / "reference-io.npz", **ref)
+    hi_training = {"widths": HI_WIDTHS, "segments": n, "params": sum(p.numel() for p in hi.parameters()),
+                   "chosen_by": "train_calvin.py hi --segments" if hi_info.get("forced")
+                   else "held-out accuracy of the first next label",
+                   **({"target": f"the next label sets, each label discounted by exp(-steps until "
+                                 f"its set begins / {hi_info['tau']:g})"} if hi_info.get("tau") else {}),
+                   "held_out": hi_info["held_out"]}
+    if base:
+        # A new f_hi beside a bundle's policy and f_lo: the bundle's normalization
+        # must be the data's (the same play data), and its provenance is kept.
+        close = all(abs(x - y) <= 1e-6 for k in data["normalization"] for kk in data["normalization"][k]
+                    for x, y in zip(data["normalization"][k][kk], base["normalization"][k][kk]))
+        assert close, "the play data differ from the bundle's (their normalization does)"
+        training = dict(base["training"])
+        training["hi"] = {**hi_training, "last_log": json.loads(
+            (work / f"hi{n}.log.jsonl").read_text().splitlines()[-1])}
+        stats = {"normalization": base["normalization"], "exec_horizon": base["exec_horizon"],
+                 "description": base["description"] + "; f_hi retrained", "training": training}
+        (out / "stats.json").write_text(json.dumps(stats, indent=1) + "\n")
+        print(f"wrote {out}/hi.onnx, stats.json, reference-io.npz (policy and lo: {args.hi_only})")
+        return
 
     def last(name):
         p = work / f"{name}.log.jsonl"
@@ -598,9 +642,7 @@ def cmd_export(args):
                    "optimizer": f"AdamW lr {peak_lr:g} betas (0.95, 0.999) wd 1e-6, cosine, 500 warm-up",
                    "batch": 256, "ema": "power 0.75, max 0.9999", "steps": ck["step"],
                    "last_log": last("policy")},
-        "hi": {"widths": HI_WIDTHS, "segments": n, "params": count(hi),
-               "chosen_by": "held-out accuracy of the first next label",
-               "held_out": hi_info["held_out"], "last_log": last(f"hi{n}")},
+        "hi": {**hi_training, "last_log": last(f"hi{n}")},
         "lo": {"widths": f"{S}+{A} -> 512 x 4 -> {S}, Mish, dropout 0.02", "params": count(lo),
                "last_log": last("lo")},
     }
@@ -693,6 +735,11 @@ def main():
         p.add_argument("--work", required=True)
         p.add_argument("--epochs", type=int, default=default_epochs)
         p.add_argument("--threads", type=int, default=1)
+        if name == "hi":
+            p.add_argument("--tau", type=float, default=None,
+                           help="discount each target by exp(-steps until the set begins / TAU)")
+            p.add_argument("--segments", type=int, choices=(1, 2), default=None,
+                           help="train only this N (default: N = 1 and 2, keep the more accurate)")
     p = sub.add_parser("policy")
     p.add_argument("--work", required=True)
     p.add_argument("--steps", type=int, default=12000, help="steps of this run")
@@ -705,6 +752,8 @@ def main():
     p.add_argument("--work", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--hi-only", metavar="BUNDLE", default=None,
+                   help="export only f_hi, with the policy and f_lo of this bundle (stats.json from its manifest)")
     p = sub.add_parser("sizes")
     p.add_argument("--out", required=True)
     p = sub.add_parser("scheduler-ref")
