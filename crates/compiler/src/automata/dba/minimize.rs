@@ -13,6 +13,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::Dba;
+use crate::automata::letters::LetterSet;
 
 /// The classes of the coarsest stable partition refining `initial`.
 pub fn refine(initial: &[u32], letters: usize, succ: impl Fn(usize, usize) -> u32) -> Vec<u32> {
@@ -58,14 +59,107 @@ pub fn refine_tagged(
     }
 }
 
+/// [`refine`] over grouped edges: `groups[q]` lists q's successors, each with
+/// the set of letters (by index) that lead there, the sets of one state
+/// disjoint and covering the alphabet. A state's signature is its class and,
+/// per successor class, the union of the letters that lead into it: equal
+/// exactly when [`refine`]'s letter-by-letter signatures are, and classes are
+/// numbered in the same order (first state first), so the answer is the same.
+/// Cost per round: the groups' letter sets (|Σ| / 64 words each) instead of |Σ|
+/// successors per state; cheaper when states have few distinct successors
+/// over a large alphabet (a chain of n behaviours: 2 groups, 2^n letters).
+pub fn refine_grouped(initial: &[u32], groups: &[Vec<(u32, LetterSet)>]) -> Vec<u32> {
+    let n = initial.len();
+    let mut class: Vec<u32> = initial.to_vec();
+    let mut count = {
+        let mut c = class.clone();
+        c.sort_unstable();
+        c.dedup();
+        c.len()
+    };
+    loop {
+        let mut ids: HashMap<(u32, Vec<(u32, LetterSet)>), u32> =
+            HashMap::with_capacity_and_hasher(n, Default::default());
+        let mut next = vec![0u32; n];
+        for q in 0..n {
+            let mut sig: Vec<(u32, LetterSet)> = Vec::with_capacity(groups[q].len());
+            for (d, set) in &groups[q] {
+                let c = class[*d as usize];
+                match sig.iter_mut().find(|(x, _)| *x == c) {
+                    Some((_, s)) => s.or_assign(set),
+                    None => sig.push((c, set.clone())),
+                }
+            }
+            sig.sort_unstable_by_key(|(c, _)| *c);
+            let k = ids.len() as u32;
+            next[q] = *ids.entry((class[q], sig)).or_insert(k);
+        }
+        let new_count = ids.len();
+        class = next;
+        if new_count == count {
+            return class;
+        }
+        count = new_count;
+    }
+}
+
+/// Each state's successors with the letters (by index) leading to each, when
+/// their letter sets are a small fraction of the table (large alphabets, few
+/// distinct successors per state); `None` otherwise. The count is one pass
+/// over the table with a stamp per state, no hashing.
+fn grouped_edges(d: &Dba) -> Option<Vec<Vec<(u32, LetterSet)>>> {
+    let (n, l) = (d.num_states(), d.num_letters());
+    if l < 256 {
+        return None;
+    }
+    let mut stamp = vec![u32::MAX; n];
+    let mut distinct = 0usize;
+    for q in 0..n {
+        for &t in &d.next[q * l..(q + 1) * l] {
+            if stamp[t as usize] != q as u32 {
+                stamp[t as usize] = q as u32;
+                distinct += 1;
+            }
+        }
+    }
+    if 8 * distinct * l.div_ceil(64) >= n * l {
+        return None;
+    }
+    let mut slot = vec![usize::MAX; n];
+    Some(
+        (0..n)
+            .map(|q| {
+                let mut groups: Vec<(u32, LetterSet)> = Vec::new();
+                for (i, &t) in d.next[q * l..(q + 1) * l].iter().enumerate() {
+                    let g = slot[t as usize];
+                    if g < groups.len() && groups[g].0 == t {
+                        groups[g].1.insert(i as u64);
+                    } else {
+                        slot[t as usize] = groups.len();
+                        let mut set = LetterSet::empty(l);
+                        set.insert(i as u64);
+                        groups.push((t, set));
+                    }
+                }
+                groups
+            })
+            .collect(),
+    )
+}
+
 /// The quotient of `dba` by its coarsest bisimulation, with unreachable states
-/// removed and states numbered breadth-first.
+/// removed and states numbered breadth-first. Refines letter by letter, or by
+/// grouped edges ([`refine_grouped`]) when the groups' letter sets are fewer
+/// words than the table has entries.
 pub fn minimize(dba: &Dba) -> Dba {
     let mut d = dba.clone();
     d.trim();
     let l = d.num_letters();
     let initial: Vec<u32> = d.accepting.iter().map(|&a| u32::from(a)).collect();
-    let class = refine(&initial, l, |q, i| d.next[q * l + i]);
+    let class = match grouped_edges(&d) {
+        Some(groups) => refine_grouped(&initial, &groups),
+        None => refine(&initial, l, |q, i| d.next[q * l + i]),
+    };
     let k = class.iter().copied().max().map_or(0, |m| m as usize + 1);
     let mut next = vec![0u32; k * l];
     let mut accepting = vec![false; k];
@@ -113,5 +207,49 @@ mod tests {
             accepting: vec![false, true],
         };
         assert_eq!(minimize(&gf).num_states(), 2);
+    }
+
+    #[test]
+    fn grouped_refinement_equals_letter_by_letter() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rand = move |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        for _ in 0..200 {
+            let n = 1 + rand(12) as usize;
+            let l = 1usize << rand(6);
+            // Few distinct successors per state, as in a chain's DBA.
+            let next: Vec<u32> = (0..n)
+                .flat_map(|_| {
+                    let pick = [rand(n as u64) as u32, rand(n as u64) as u32];
+                    (0..l).map(|_| pick[rand(2) as usize]).collect::<Vec<_>>()
+                })
+                .collect();
+            let initial: Vec<u32> = (0..n).map(|_| rand(2) as u32).collect();
+            let dba = Dba {
+                aps: (0..l.trailing_zeros()).map(|i| format!("p{i}")).collect(),
+                letters: (0..l as u64).collect(),
+                init: 0,
+                next: next.clone(),
+                accepting: initial.iter().map(|&c| c == 1).collect(),
+            };
+            let groups: Vec<Vec<(u32, LetterSet)>> = (0..n)
+                .map(|q| {
+                    dba.edges_by_successor(q)
+                        .into_iter()
+                        .map(|(d, idx)| {
+                            let mut s = LetterSet::empty(l);
+                            idx.into_iter().for_each(|i| s.insert(i as u64));
+                            (d, s)
+                        })
+                        .collect()
+                })
+                .collect();
+            let want = refine(&initial, l, |q, i| next[q * l + i]);
+            assert_eq!(refine_grouped(&initial, &groups), want);
+        }
     }
 }
