@@ -55,6 +55,11 @@ enum Command {
         /// Standard deviation of the expert's action noise in transit.
         #[arg(long, default_value_t = 0.1)]
         noise: f64,
+        /// ur5e-pour: DART noise, the standard deviation of Gaussian noise on
+        /// the position part of the executed actions, the expert's own
+        /// actions recorded (0: off).
+        #[arg(long, default_value_t = 0.0)]
+        dart: f64,
     },
     /// Write the goals file of the dynaguide baseline: per behaviour, the
     /// final states of successful expert demonstrations (needs the `mujoco`
@@ -244,6 +249,7 @@ pub fn main() -> i32 {
                 render,
                 render_every,
                 noise,
+                dart,
             } => sim::collect(sim::CollectArgs {
                 env,
                 episodes,
@@ -253,6 +259,7 @@ pub fn main() -> i32 {
                 render,
                 render_every,
                 noise,
+                dart,
             }),
             Command::BenchEnv { env, steps, seed } => sim::bench_env(&env, steps, seed),
             Command::Goals {

@@ -23,6 +23,7 @@ pub struct CollectArgs {
     pub render: Option<PathBuf>,
     pub render_every: usize,
     pub noise: f64,
+    pub dart: f64,
 }
 
 fn check_env(env: &str) -> Result<(), Failure> {
@@ -55,6 +56,18 @@ fn check_args(a: &CollectArgs) -> Result<(), Failure> {
         return Err(Failure::usage(format!(
             "--noise must be between 0 and 1, found {}",
             a.noise
+        )));
+    }
+    if !a.dart.is_finite() || a.dart < 0.0 || a.dart > 1.0 {
+        return Err(Failure::usage(format!(
+            "--dart must be between 0 and 1, found {}",
+            a.dart
+        )));
+    }
+    if a.dart > 0.0 && a.env != crate::sim::pour::ID {
+        return Err(Failure::usage(format!(
+            "--dart: only ur5e-pour's expert records DART demonstrations, not {}",
+            a.env
         )));
     }
     Ok(())
@@ -139,6 +152,7 @@ fn collect_pour(a: &CollectArgs) -> Result<(), Failure> {
         seed: a.seed,
         behaviours_per_episode: a.behaviours,
         noise: a.noise,
+        dart: a.dart,
     };
     let report = collect(&scene, &cfg, progress(a.episodes)).map_err(Failure::usage)?;
     print_collected(a, &report.tally.table(), report.steps, report.seconds)

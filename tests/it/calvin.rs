@@ -263,6 +263,28 @@ fn unknown_env_ids_are_usage_errors() {
     );
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("--noise"), "{stderr}");
+    // DART demonstrations are ur5e-pour's expert's; a bad --dart names the flag.
+    for (dart, what) in [("0.2", "only ur5e-pour"), ("nan", "between 0 and 1")] {
+        let (code, _, stderr) = run(
+            "hint2",
+            &[
+                "collect",
+                "--env",
+                "calvin-ur5e",
+                "--episodes",
+                "1",
+                "--out",
+                &path_str(&out),
+                "--dart",
+                dart,
+            ],
+        );
+        assert_eq!(code, 2, "{stderr}");
+        assert!(
+            stderr.contains("--dart") && stderr.contains(what),
+            "{stderr}"
+        );
+    }
 }
 
 #[cfg(not(feature = "mujoco"))]

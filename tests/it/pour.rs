@@ -236,6 +236,60 @@ mod sim {
         }
     }
 
+    /// Replays an episode's recorded actions from the same reset; the largest
+    /// difference of a replayed state from the recorded one.
+    fn replay_gap(ep: &Episode, seed: u64) -> f64 {
+        let mut env = PourEnv::new(scene()).unwrap();
+        let mut rng = Rng::new(seed);
+        random_reachable_init(&mut env, &mut rng).unwrap();
+        let mut gap = 0.0f64;
+        for (a, s) in ep.actions.iter().zip(&ep.states[1..]) {
+            env.step(a).unwrap();
+            let t = env.state();
+            gap = gap.max(
+                t.iter()
+                    .zip(s.iter())
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max),
+            );
+        }
+        gap
+    }
+
+    #[test]
+    fn dart_records_the_experts_actions_not_the_perturbed_ones() {
+        // Without DART the recorded actions are the executed ones: replayed
+        // from the same reset they give the same states. With it, the expert
+        // still grabs the box, but what ran was perturbed, so the replay of
+        // the recorded (expert's) actions drifts from the recorded states.
+        for seed in [21, 22] {
+            let mut gaps = Vec::new();
+            for dart in [0.0, 0.3] {
+                let mut env = PourEnv::new(scene()).unwrap();
+                let mut rng = Rng::new(seed);
+                random_reachable_init(&mut env, &mut rng).unwrap();
+                let mut rec = Recorder::new(&env);
+                let style = Style {
+                    dart,
+                    ..Style::default()
+                };
+                let seg = rec.run(&mut env, Behaviour::Grab, style, &mut rng).unwrap();
+                assert!(seg.success, "grab with dart {dart} from seed {seed}");
+                gaps.push(replay_gap(&rec.episode, seed));
+            }
+            assert!(
+                gaps[0] < 1e-9,
+                "seed {seed}: replay without DART drifts by {}",
+                gaps[0]
+            );
+            assert!(
+                gaps[1] > 1e-3,
+                "seed {seed}: replay with DART drifts only {}",
+                gaps[1]
+            );
+        }
+    }
+
     #[test]
     fn a_bad_action_is_an_error_that_leaves_the_simulation_alone() {
         let mut env = PourEnv::new(scene()).unwrap();

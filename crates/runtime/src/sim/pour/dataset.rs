@@ -178,6 +178,8 @@ pub struct CollectConfig {
     /// back; a second pour sometimes makes it 4).
     pub behaviours_per_episode: usize,
     pub noise: f64,
+    /// DART noise on the executed actions ([`super::expert::Style::dart`]).
+    pub dart: f64,
 }
 
 /// What `collect` measured.
@@ -202,6 +204,7 @@ pub fn collect(
     let mut env = PourEnv::new(scene).map_err(|e| e.to_string())?;
     let style = Style {
         noise: cfg.noise,
+        dart: cfg.dart,
         ..Style::default()
     };
     let mut tally = Tally::default();

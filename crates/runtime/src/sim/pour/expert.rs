@@ -68,6 +68,12 @@ pub struct Style {
     /// The probability that a pour starts tilting before the box is near
     /// the bowl (the demonstrations `angle.spec` must steer away from).
     pub early_tilt: f64,
+    /// DART (Laskey et al., "DART: Noise Injection for Robust Imitation
+    /// Learning", CoRL 2017): the standard deviation of Gaussian noise added
+    /// to the position part of the *executed* action at every step, while the
+    /// expert's own action is what is recorded; the demonstrations then visit
+    /// states off the expert's path and show how it gets back (0: off).
+    pub dart: f64,
 }
 
 impl Default for Style {
@@ -75,6 +81,7 @@ impl Default for Style {
         Style {
             noise: 0.1,
             early_tilt: 0.35,
+            dart: 0.0,
         }
     }
 }
@@ -407,10 +414,21 @@ impl Recorder {
 
     /// Steps the env with `a` and records the result; returns the event.
     pub fn step(&mut self, env: &mut PourEnv, a: [f64; 7]) -> Result<Option<Label>, SimError> {
-        env.step(&a)?;
+        self.step_executing(env, a, a)
+    }
+
+    /// Steps the env with `executed` but records `recorded` (DART: the
+    /// expert's action, not the perturbed one that ran).
+    pub fn step_executing(
+        &mut self,
+        env: &mut PourEnv,
+        executed: [f64; 7],
+        recorded: [f64; 7],
+    ) -> Result<Option<Label>, SimError> {
+        env.step(&executed)?;
         let s = env.state();
         let ev = self.labeler.update(&s);
-        self.episode.actions.push(a);
+        self.episode.actions.push(recorded);
         self.episode.states.push(s);
         self.episode.labels.push(self.labeler.current_set());
         Ok(ev)
@@ -429,7 +447,13 @@ impl Recorder {
         let mut expert = Expert::new(behaviour, style, rng);
         let mut events = Vec::new();
         while let Some(a) = expert.act(env, rng) {
-            if let Some(ev) = self.step(env, a)? {
+            let mut executed = a;
+            if style.dart > 0.0 {
+                for x in &mut executed[..3] {
+                    *x = (*x + style.dart * rng.normal()).clamp(-1.0, 1.0);
+                }
+            }
+            if let Some(ev) = self.step_executing(env, executed, a)? {
                 events.push(ev);
             }
         }
