@@ -186,18 +186,41 @@ fn max_states_names_the_stage_that_reached_it() {
 #[test]
 fn max_states_bounds_the_edges_of_a_tableau_state() {
     let dir = tempdir("limits-edges");
-    let f: Vec<String> = (0..16).map(|i| format!("F a{i}")).collect();
-    let f = f.join(" & ");
-    let (code, err) = compile(&dir, &f, &["--max-states", "1000"]);
+    let conj =
+        |n: usize, f: &dyn Fn(usize) -> String| (0..n).map(f).collect::<Vec<_>>().join(" & ");
+    // Independent obligations: their minimal WDBA is the product of the
+    // parts. Its table fits at 1,001 rows, so the product is built and stops
+    // at state 1,001; at the default limit it would not, and the product is
+    // refused before it is built, by the state limit or, within it, by the
+    // size of its table (2^14 states × 2^14 letters).
+    let f16 = conj(16, &|i| format!("F a{i}"));
+    let (code, err) = compile(&dir, &f16, &["--max-states", "1000"]);
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("DBA product would have more than 1000 states"),
+        err.contains("DBA product would have more than 1000 states (reached 1001)"),
         "{err}"
     );
-    let (code, err) = compile(&dir, &f, &[]);
+    let (code, err) = compile(&dir, &f16, &[]);
     assert_eq!(code, 1, "{err}");
     assert!(
-        err.contains("a state of the TGBA would have more than 20000 edges"),
+        err.contains("product of the conjunction's parts would have more than 20000 states"),
+        "{err}"
+    );
+    let (code, err) = compile(&dir, &conj(14, &|i| format!("F a{i}")), &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("transition table would need more than 134217728 entries"),
+        "{err}"
+    );
+    // Parts that share a proposition go through the whole tableau. Over 16
+    // propositions its first state has 2^15 + 1 terms: past the limit on one
+    // state's edges (the bound on the letter sets' memory, which the tableau
+    // also has, is the unit test `the_letter_sets_memory_is_bounded`).
+    let shared = conj(15, &|i| format!("F (a{i} & x)"));
+    let (code, err) = compile(&dir, &shared, &["--max-states", "2000"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("a state of the TGBA would have more than 2000 edges"),
         "{err}"
     );
 }

@@ -111,6 +111,14 @@ pub enum Error {
         edges: usize,
         limit: usize,
     },
+    /// The automaton would not fit in memory: its `what` would need `amount`
+    /// `unit`s, more than `limit` (letters are explicit, 2^|AP| of them).
+    TooBig {
+        what: &'static str,
+        unit: &'static str,
+        amount: usize,
+        limit: usize,
+    },
 }
 
 impl std::fmt::Display for Error {
@@ -131,6 +139,15 @@ impl std::fmt::Display for Error {
             Error::TooManyEdges { edges, limit } => write!(
                 f,
                 "a state of the TGBA would have more than {limit} edges (reached {edges}); --max-states bounds them too: raise it or simplify the spec"
+            ),
+            Error::TooBig {
+                what,
+                unit,
+                amount,
+                limit,
+            } => write!(
+                f,
+                "the {what} would need more than {limit} {unit} (reached {amount}): letters are explicit, 2^|AP| of them"
             ),
         }
     }
@@ -165,6 +182,12 @@ pub fn translate(
     let tableau_limit = |e: couvreur::Limit| match e {
         couvreur::Limit::States(states) => too_large("TGBA")(states),
         couvreur::Limit::Edges(edges) => Error::TooManyEdges { edges, limit },
+        couvreur::Limit::Bytes(bytes) => Error::TooBig {
+            what: "TGBA's edges",
+            unit: "bytes of letter sets",
+            amount: bytes,
+            limit: couvreur::MAX_LETTER_BYTES,
+        },
     };
     let mut tgba = couvreur::translate(arena, g, aps, limit).map_err(tableau_limit)?;
     tgba.reduce();
@@ -393,8 +416,9 @@ fn intersect(x: &Dba, d: &Dba, opts: TranslateOptions) -> Result<Dba, Error> {
 
 /// Largest product built by [`split_conjunction`], as the bound on its
 /// table: letters × the product of the operands' sizes (× (operands + 1)
-/// levels for recurrence; 2^27 entries, 512 MiB at most). Past it the general route runs, whose tableau
-/// bound refuses early.
+/// levels for recurrence; 2^27 entries, 512 MiB at most). Past it, obligations
+/// are refused (their minimal WDBA is that product) and recurrence goes the
+/// general route, whose tableau bounds refuse early.
 const MAX_PRODUCT_TABLE: usize = 1 << 27;
 
 /// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
@@ -464,7 +488,26 @@ fn split_conjunction(
     };
     if !recurrence {
         if !fits(1, dbas.iter().map(Dba::num_states).collect()) {
-            return Ok(None);
+            // The minimal WDBA of independent obligations is their product
+            // (with the states of an empty part merged): the general route
+            // would build the same automaton, after a far larger tableau.
+            let states = dbas
+                .iter()
+                .try_fold(1usize, |b, d| b.checked_mul(d.num_states()))
+                .unwrap_or(usize::MAX);
+            if states > opts.max_states {
+                return Err(Error::TooLarge {
+                    stage: "product of the conjunction's parts",
+                    states,
+                    limit: opts.max_states,
+                });
+            }
+            return Err(Error::TooBig {
+                what: "DBA's transition table",
+                unit: "entries (states × letters)",
+                amount: states.saturating_mul(1usize << aps.len()),
+                limit: MAX_PRODUCT_TABLE,
+            });
         }
         // Obligations: the weak product of the operands' minimal WDBAs, and
         // its minimal WDBA (unique: the general route's answer).

@@ -43,6 +43,9 @@ pub fn automaton(r: &mut Resolved, opts: TranslateOptions) -> Result<Translation
             translate::Error::TooLarge { .. } | translate::Error::TooManyEdges { .. } => {
                 "raise --max-states, or use fewer nested temporal operators"
             }
+            translate::Error::TooBig { .. } => {
+                "split the spec into parts over fewer propositions, or compile against an env"
+            }
         };
         Box::new(
             Diagnostic::error(e.to_string())

@@ -47,12 +47,19 @@ struct Term {
 /// Why a tableau was not built: it would have more than `max_states` states
 /// (`States`, with the count reached), or one of its states more than
 /// `max_states` edges (`Edges`: `F a0 & … & F a15` expands to 2^16 terms
-/// before any successor is counted).
+/// before any successor is counted), or its edges' letter sets more than
+/// [`MAX_LETTER_BYTES`] (`Bytes`: `F a0 & … & F a13` has 2^14 states of up to
+/// 2^14 edges, each a 2 KiB set, within both other limits).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Limit {
     States(usize),
     Edges(usize),
+    Bytes(usize),
 }
+
+/// The most bytes of letter sets a tableau's edges may hold (256 MiB: 32,768
+/// edges over 16 propositions; no bench formula's tableau comes near).
+pub const MAX_LETTER_BYTES: usize = 1 << 28;
 
 /// Builds the TGBA of the NNF formula `f`, letter bit `i` = `aps[i]`.
 pub fn translate(
@@ -60,6 +67,17 @@ pub fn translate(
     f: Formula,
     aps: &[Ap],
     max_states: usize,
+) -> Result<Tgba, Limit> {
+    translate_within(arena, f, aps, max_states, MAX_LETTER_BYTES)
+}
+
+/// [`translate`] with the letter sets' memory bounded by `max_bytes`.
+pub fn translate_within(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    max_states: usize,
+    max_bytes: usize,
 ) -> Result<Tgba, Limit> {
     let mut fm = Fm {
         bit: aps
@@ -71,6 +89,7 @@ pub fn translate(
         memo: HashMap::default(),
         promise_of: HashMap::default(),
         max_states,
+        max_bytes,
     };
     fm.build(arena, f)
 }
@@ -83,6 +102,8 @@ struct Fm {
     promise_of: HashMap<Formula, u32>,
     /// Most states of the tableau, and most terms (edges) of one expansion.
     max_states: usize,
+    /// Most bytes of letter sets over all edges.
+    max_bytes: usize,
 }
 
 fn union_sorted(a: &[Formula], b: &[Formula]) -> Vec<Formula> {
@@ -289,11 +310,17 @@ impl Fm {
         states.push(init);
         let mut raw: Vec<Vec<(LetterSet, u32, u64)>> = Vec::new();
         let mut next_memo: HashMap<Vec<Formula>, Formula> = HashMap::default();
+        let set_bytes = self.n.div_ceil(64) * 8;
+        let mut bytes = 0usize;
         let mut head = 0;
         while head < states.len() {
             let s = states[head];
             head += 1;
             let terms = self.expand(a, s)?;
+            bytes = bytes.saturating_add(terms.len().saturating_mul(set_bytes));
+            if bytes > self.max_bytes {
+                return Err(Limit::Bytes(bytes));
+            }
             let mut es = Vec::with_capacity(terms.len());
             for t in terms {
                 let nf = match next_memo.get(&t.next) {
@@ -355,5 +382,39 @@ impl Fm {
                 .map(|&s| crate::ltl::print::readable(a, s))
                 .collect(),
         })
+    }
+}
+
+#[cfg(test)]
+mod limit_tests {
+    use super::*;
+    use crate::ltl::normalize::normalize;
+
+    #[test]
+    fn the_letter_sets_memory_is_bounded() {
+        // F (a0 & x) & … & F (a5 & x): 2^6 + 1 terms in the first state, each
+        // a set of 2^7 letters (16 bytes); 1 KiB holds 64 of them.
+        let mut a = Arena::new();
+        let x = a.ap("x");
+        let parts: Vec<Formula> = (0..6)
+            .map(|i| {
+                let p = a.ap(&format!("a{i}"));
+                let c = a.and([p, x]);
+                a.finally(c)
+            })
+            .collect();
+        let f = a.and(parts);
+        let g = normalize(&mut a, f);
+        let aps: Vec<Ap> = std::iter::once("x".to_string())
+            .chain((0..6).map(|i| format!("a{i}")))
+            .map(|n| a.ap_id(&n))
+            .collect();
+        assert!(matches!(
+            translate_within(&mut a, g, &aps, 20_000, 1024),
+            Err(Limit::Bytes(b)) if b > 1024
+        ));
+        // The same within the default bound: built.
+        let t = translate(&mut a, g, &aps, 20_000).unwrap();
+        assert!(t.num_states() > 1);
     }
 }
