@@ -28,6 +28,24 @@ pub fn refine_tagged(
     letters: usize,
     step: impl Fn(usize, usize) -> (u32, bool),
 ) -> Vec<u32> {
+    refine_by(initial, |class, q| {
+        let mut sig = Vec::with_capacity(letters + 1);
+        sig.push(class[q]);
+        sig.extend((0..letters).map(|i| {
+            let (d, tag) = step(q, i);
+            class[d as usize] << 1 | u32::from(tag)
+        }));
+        sig
+    })
+}
+
+/// Moore's rounds: each round numbers the states by their signature under
+/// the current classes (`sig(class, q)`), first state first, until the
+/// number of classes stops growing.
+fn refine_by<K: std::hash::Hash + Eq>(
+    initial: &[u32],
+    sig: impl Fn(&[u32], usize) -> K,
+) -> Vec<u32> {
     let n = initial.len();
     let mut class: Vec<u32> = initial.to_vec();
     let mut count = {
@@ -37,18 +55,11 @@ pub fn refine_tagged(
         c.len()
     };
     loop {
-        let mut ids: HashMap<Vec<u32>, u32> =
-            HashMap::with_capacity_and_hasher(n, Default::default());
+        let mut ids: HashMap<K, u32> = HashMap::with_capacity_and_hasher(n, Default::default());
         let mut next = vec![0u32; n];
-        for q in 0..n {
-            let mut sig = Vec::with_capacity(letters + 1);
-            sig.push(class[q]);
-            sig.extend((0..letters).map(|i| {
-                let (d, tag) = step(q, i);
-                class[d as usize] << 1 | u32::from(tag)
-            }));
+        for (q, slot) in next.iter_mut().enumerate() {
             let k = ids.len() as u32;
-            next[q] = *ids.entry(sig).or_insert(k);
+            *slot = *ids.entry(sig(&class, q)).or_insert(k);
         }
         let new_count = ids.len();
         class = next;
@@ -69,38 +80,18 @@ pub fn refine_tagged(
 /// successors per state; cheaper when states have few distinct successors
 /// over a large alphabet (a chain of n behaviours: 2 groups, 2^n letters).
 pub fn refine_grouped(initial: &[u32], groups: &[Vec<(u32, LetterSet)>]) -> Vec<u32> {
-    let n = initial.len();
-    let mut class: Vec<u32> = initial.to_vec();
-    let mut count = {
-        let mut c = class.clone();
-        c.sort_unstable();
-        c.dedup();
-        c.len()
-    };
-    loop {
-        let mut ids: HashMap<(u32, Vec<(u32, LetterSet)>), u32> =
-            HashMap::with_capacity_and_hasher(n, Default::default());
-        let mut next = vec![0u32; n];
-        for q in 0..n {
-            let mut sig: Vec<(u32, LetterSet)> = Vec::with_capacity(groups[q].len());
-            for (d, set) in &groups[q] {
-                let c = class[*d as usize];
-                match sig.iter_mut().find(|(x, _)| *x == c) {
-                    Some((_, s)) => s.or_assign(set),
-                    None => sig.push((c, set.clone())),
-                }
+    refine_by(initial, |class, q| {
+        let mut sig: Vec<(u32, LetterSet)> = Vec::with_capacity(groups[q].len());
+        for (d, set) in &groups[q] {
+            let c = class[*d as usize];
+            match sig.iter_mut().find(|(x, _)| *x == c) {
+                Some((_, s)) => s.or_assign(set),
+                None => sig.push((c, set.clone())),
             }
-            sig.sort_unstable_by_key(|(c, _)| *c);
-            let k = ids.len() as u32;
-            next[q] = *ids.entry((class[q], sig)).or_insert(k);
         }
-        let new_count = ids.len();
-        class = next;
-        if new_count == count {
-            return class;
-        }
-        count = new_count;
-    }
+        sig.sort_unstable_by_key(|(c, _)| *c);
+        (class[q], sig)
+    })
 }
 
 /// Each state's successors with the letters (by index) leading to each, when

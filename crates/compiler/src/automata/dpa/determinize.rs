@@ -67,7 +67,9 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     states.push(start);
     let (comp, _, accepting) = tba.accepting_sccs();
     let sccs = Sccs { comp, accepting };
-    let classes = letter_classes(tba);
+    // The classes table is states × letters; past 2^24 entries (64 MiB) the
+    // letters are stepped one by one instead.
+    let classes = (tba.num_states().saturating_mul(l) <= 1 << 24).then(|| letter_classes(tba));
     let mut next = Vec::new();
     let mut color = Vec::new();
     let mut head = 0;
@@ -80,17 +82,28 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     while head < states.len() {
         let m = states[head].clone();
         head += 1;
-        group.fill(0);
-        let mut groups = 1u32;
-        for &(q, _) in &m.place {
-            refine.clear();
-            let cls = &classes[q as usize];
-            for (a, g) in group.iter_mut().enumerate() {
-                let n = refine.len() as u32;
-                *g = *refine.entry((*g, cls[a])).or_insert(n);
+        let groups = match &classes {
+            Some(classes) => {
+                group.fill(0);
+                let mut groups = 1u32;
+                for &(q, _) in &m.place {
+                    refine.clear();
+                    let cls = &classes[q as usize];
+                    for (a, g) in group.iter_mut().enumerate() {
+                        let n = refine.len() as u32;
+                        *g = *refine.entry((*g, cls[a])).or_insert(n);
+                    }
+                    groups = refine.len() as u32;
+                }
+                groups
             }
-            groups = refine.len() as u32;
-        }
+            None => {
+                for (a, g) in group.iter_mut().enumerate() {
+                    *g = a as u32;
+                }
+                l as u32
+            }
+        };
         done.clear();
         done.resize(groups as usize, None);
         for a in 0..l as Letter {
