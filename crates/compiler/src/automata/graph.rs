@@ -44,21 +44,7 @@ pub fn sccs<I: IntoIterator<Item = u32>>(
     }
     // Reverse rows: the predecessors of w, newest edge first, i.e. by
     // decreasing source (a source has at most one edge to w).
-    let mut roff = vec![0usize; n + 1];
-    for &w in &fwd {
-        roff[w as usize + 1] += 1;
-    }
-    for k in 1..=n {
-        roff[k] += roff[k - 1];
-    }
-    let mut rev = vec![0u32; fwd.len()];
-    let mut fill = roff.clone();
-    for v in (0..n).rev() {
-        for &w in &fwd[off[v]..off[v + 1]] {
-            rev[fill[w as usize]] = v as u32;
-            fill[w as usize] += 1;
-        }
-    }
+    let (roff, rev) = reverse_rows(n, &off, &fwd);
     // First pass: post-order of a depth-first search of the reversed graph.
     let mut discovered = vec![false; n];
     let mut finished = vec![false; n];
@@ -115,6 +101,28 @@ pub fn sccs<I: IntoIterator<Item = u32>>(
         comps.push(c);
     }
     (comp, comps)
+}
+
+/// The reverse of a graph in compressed rows (node v's successors are
+/// `succs[off[v]..off[v + 1]]`): `(roff, rev)` with w's predecessors at
+/// `rev[roff[w]..roff[w + 1]]`, by decreasing source. Cost O(n + edges).
+pub fn reverse_rows(n: usize, off: &[usize], succs: &[u32]) -> (Vec<usize>, Vec<u32>) {
+    let mut roff = vec![0usize; n + 1];
+    for &w in succs {
+        roff[w as usize + 1] += 1;
+    }
+    for k in 1..=n {
+        roff[k] += roff[k - 1];
+    }
+    let mut rev = vec![0u32; succs.len()];
+    let mut fill = roff.clone();
+    for v in (0..n).rev() {
+        for &w in &succs[off[v]..off[v + 1]] {
+            rev[fill[w as usize]] = v as u32;
+            fill[w as usize] += 1;
+        }
+    }
+    (roff, rev)
 }
 
 /// States reachable from `init`.

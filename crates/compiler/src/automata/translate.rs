@@ -476,10 +476,13 @@ fn split_conjunction(
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
     // The products index their states densely (one slot per tuple and level)
     // and stop at `max_states` rows of 2^|aps| letters: bound both.
-    let fits = |levels: usize, sizes: Vec<usize>| {
-        let Some(slots) = sizes.into_iter().try_fold(levels, |b, n| b.checked_mul(n)) else {
-            return false;
-        };
+    let slots = |levels: usize, sizes: Vec<usize>| {
+        sizes
+            .into_iter()
+            .try_fold(levels, |b, n| b.checked_mul(n))
+            .unwrap_or(usize::MAX)
+    };
+    let fits = |slots: usize| {
         let rows = slots.min(opts.max_states.saturating_add(1));
         slots <= MAX_PRODUCT_TABLE
             && rows
@@ -487,14 +490,11 @@ fn split_conjunction(
                 .is_some_and(|t| t <= MAX_PRODUCT_TABLE)
     };
     if !recurrence {
-        if !fits(1, dbas.iter().map(Dba::num_states).collect()) {
+        let states = slots(1, dbas.iter().map(Dba::num_states).collect());
+        if !fits(states) {
             // The minimal WDBA of independent obligations is their product
             // (with the states of an empty part merged): the general route
             // would build the same automaton, after a far larger tableau.
-            let states = dbas
-                .iter()
-                .try_fold(1usize, |b, d| b.checked_mul(d.num_states()))
-                .unwrap_or(usize::MAX);
             if states > opts.max_states {
                 return Err(Error::TooLarge {
                     stage: "product of the conjunction's parts",
@@ -527,10 +527,10 @@ fn split_conjunction(
         .iter()
         .map(|d| Dtba::from_state_based(d).minimize())
         .collect();
-    if !fits(
+    if !fits(slots(
         dtbas.len() + 1,
         dtbas.iter().map(Dtba::num_states).collect(),
-    ) {
+    )) {
         return Ok(None);
     }
     let p = product::intersection_all(&dtbas, &positions, names, opts.max_states)

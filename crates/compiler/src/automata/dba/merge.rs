@@ -21,7 +21,7 @@
 use super::Dba;
 use super::minimize::minimize;
 use crate::automata::equiv::same_language;
-use crate::automata::graph::{reachable, sccs};
+use crate::automata::graph::{reachable, reverse_rows, sccs};
 
 /// `eq[p * n + q]`: do states p and q accept the same language? One pass over
 /// the self-product: a pair is inequivalent iff it reaches a cycle that visits
@@ -77,21 +77,7 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
     }
     // Inequivalent: can reach a bad pair. Reverse reachability from the bad
     // ones, over the reversed flat list.
-    let mut roff = vec![0usize; nn + 1];
-    for &w in &succs {
-        roff[w as usize + 1] += 1;
-    }
-    for k in 1..roff.len() {
-        roff[k] += roff[k - 1];
-    }
-    let mut rev = vec![0u32; succs.len()];
-    let mut fill = roff.clone();
-    for v in 0..nn {
-        for &w in &succs[off[v]..off[v + 1]] {
-            rev[fill[w as usize]] = v as u32;
-            fill[w as usize] += 1;
-        }
-    }
+    let (roff, rev) = reverse_rows(nn, &off, &succs);
     let starts: Vec<u32> = (0..nn as u32).filter(|&v| bad[v as usize]).collect();
     let inequivalent = reachable(nn, starts, |v| {
         rev[roff[v as usize]..roff[v as usize + 1]].iter().copied()

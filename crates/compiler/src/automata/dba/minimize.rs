@@ -116,26 +116,33 @@ fn grouped_edges(d: &Dba) -> Option<Vec<Vec<(u32, LetterSet)>>> {
     if 8 * distinct * l.div_ceil(64) >= n * l {
         return None;
     }
+    Some(letter_groups(d))
+}
+
+/// Each state's successors, each with the set of letters (by index) that lead
+/// there, in the order first met.
+fn letter_groups(d: &Dba) -> Vec<Vec<(u32, LetterSet)>> {
+    let (n, l) = (d.num_states(), d.num_letters());
+    // slot[t]: t's group in the current state's list (checked, as it may be
+    // left from an earlier state).
     let mut slot = vec![usize::MAX; n];
-    Some(
-        (0..n)
-            .map(|q| {
-                let mut groups: Vec<(u32, LetterSet)> = Vec::new();
-                for (i, &t) in d.next[q * l..(q + 1) * l].iter().enumerate() {
-                    let g = slot[t as usize];
-                    if g < groups.len() && groups[g].0 == t {
-                        groups[g].1.insert(i as u64);
-                    } else {
-                        slot[t as usize] = groups.len();
-                        let mut set = LetterSet::empty(l);
-                        set.insert(i as u64);
-                        groups.push((t, set));
-                    }
+    (0..n)
+        .map(|q| {
+            let mut groups: Vec<(u32, LetterSet)> = Vec::new();
+            for (i, &t) in d.next[q * l..(q + 1) * l].iter().enumerate() {
+                let g = slot[t as usize];
+                if g < groups.len() && groups[g].0 == t {
+                    groups[g].1.insert(i as u64);
+                } else {
+                    slot[t as usize] = groups.len();
+                    let mut set = LetterSet::empty(l);
+                    set.insert(i as u64);
+                    groups.push((t, set));
                 }
-                groups
-            })
-            .collect(),
-    )
+            }
+            groups
+        })
+        .collect()
 }
 
 /// The quotient of `dba` by its coarsest bisimulation, with unreachable states
@@ -227,20 +234,8 @@ mod tests {
                 next: next.clone(),
                 accepting: initial.iter().map(|&c| c == 1).collect(),
             };
-            let groups: Vec<Vec<(u32, LetterSet)>> = (0..n)
-                .map(|q| {
-                    dba.edges_by_successor(q)
-                        .into_iter()
-                        .map(|(d, idx)| {
-                            let mut s = LetterSet::empty(l);
-                            idx.into_iter().for_each(|i| s.insert(i as u64));
-                            (d, s)
-                        })
-                        .collect()
-                })
-                .collect();
             let want = refine(&initial, l, |q, i| next[q * l + i]);
-            assert_eq!(refine_grouped(&initial, &groups), want);
+            assert_eq!(refine_grouped(&initial, &letter_groups(&dba)), want);
         }
     }
 }

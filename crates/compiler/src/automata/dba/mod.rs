@@ -146,7 +146,6 @@ impl Dba {
         let mut starts: Vec<u32> = Vec::new();
         let mut seen: HashMap<u32, usize> = HashMap::default();
         let mut visits: Vec<bool> = Vec::new();
-        let mut round = 0usize;
         loop {
             let again = if starts.len() <= 32 {
                 starts.iter().position(|&s| s == q)
@@ -160,7 +159,7 @@ impl Dba {
             if starts.len() == 33 {
                 seen.extend(starts.iter().enumerate().map(|(i, &s)| (s, i)));
             } else if starts.len() > 33 {
-                seen.insert(q, round);
+                seen.insert(q, starts.len() - 1);
             }
             let mut acc = false;
             for &l in cycle {
@@ -168,7 +167,6 @@ impl Dba {
                 acc |= self.accepting[q as usize];
             }
             visits.push(acc);
-            round += 1;
         }
     }
 

@@ -161,8 +161,12 @@ fn letter_classes(tba: &Tgba) -> Vec<Vec<u32>> {
                             .filter(|(_, e)| e.letters.contains(a))
                             .map(|(i, _)| i as u32),
                     );
-                    let n = ids.len() as u32;
-                    *ids.entry(enabled.clone()).or_insert(n)
+                    if let Some(&c) = ids.get(&enabled) {
+                        return c;
+                    }
+                    let c = ids.len() as u32;
+                    ids.insert(enabled.clone(), c);
+                    c
                 })
                 .collect()
         })
