@@ -45,9 +45,12 @@ def timed(exe, args, reps, timeout):
     for _ in range(reps):
         t0 = time.perf_counter()
         try:
-            subprocess.run([exe] + args, cwd=ROOT, capture_output=True, check=True, timeout=timeout)
+            r = subprocess.run([exe] + args, cwd=ROOT, capture_output=True, timeout=timeout)
         except subprocess.TimeoutExpired:
             return None
+        # 0: compiled; 1: refused (the P and T formulas of the bench), also timed.
+        if r.returncode not in (0, 1):
+            raise SystemExit(f"{exe} {args}: exit {r.returncode}: {r.stderr.decode()}")
         ts.append((time.perf_counter() - t0) * 1e3)
     ts.sort()
     return ts[len(ts) // 2]

@@ -157,8 +157,15 @@ fn split_conjunctions_match_the_general_route() {
         ("F a & F b & F c & F d & F e", Some(Route::Wdba)),
         ("F a & G b", Some(Route::Wdba)),
         ("G (a -> X b) & F (c & X d) & (e U f)", Some(Route::Wdba)),
-        ("G F a & F G b", None), // a persistence part: refused, with a witness
-        ("G F a & G F (a & b)", None), // shared proposition
+        // Obligations sharing propositions: the product of the parts' WDBAs.
+        ("F (a & x) & F (b & x) & F (c & x)", Some(Route::Wdba)),
+        ("G (a -> X b) & F (b & c) & (a U c)", Some(Route::Wdba)),
+        ("F a & G !a", Some(Route::Wdba)),          // empty
+        ("G a & F !a & F b", Some(Route::Wdba)),    // empty
+        ("F (a & X !a) & G (a | b) & F G b", None), // a persistence part
+        ("G F a & F G b", None),                    // a persistence part: refused, with a witness
+        ("G F a & G F (a & b)", None),              // recurrence sharing a proposition
+        ("G F a & G !a", None),                     // recurrence sharing a proposition: empty
         ("G F a & false", None),
     ];
     for (f, split) in cases {
@@ -194,4 +201,68 @@ fn split_conjunctions_match_the_general_route() {
             _ => panic!("{f}: one route refuses, the other does not"),
         }
     }
+}
+
+/// A xorshift step: the next of `seed`'s values, below `n`.
+fn rnd(seed: &mut u64, n: u64) -> u64 {
+    *seed ^= *seed << 13;
+    *seed ^= *seed >> 7;
+    *seed ^= *seed << 17;
+    *seed % n
+}
+
+/// A literal or a small Boolean combination over `a`, `b`, `c`.
+fn random_literal(seed: &mut u64) -> String {
+    let aps = ["a", "b", "c"];
+    let p = aps[rnd(seed, 3) as usize];
+    match rnd(seed, 4) {
+        0 => format!("!{p}"),
+        1 => format!("({p} & {})", aps[rnd(seed, 3) as usize]),
+        2 => format!("({p} | !{})", aps[rnd(seed, 3) as usize]),
+        _ => p.to_string(),
+    }
+}
+
+/// Random conjunctions over three propositions, their parts drawn from
+/// safety, guarantee and obligation shapes that share propositions: the
+/// split route (the product of the parts' WDBAs) and the general one (the
+/// whole formula's tableau) give the same class and the same minimal WDBA.
+#[test]
+fn split_obligations_sharing_propositions_match_the_general_route() {
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut split_taken = 0;
+    for _ in 0..150 {
+        let s = &mut seed;
+        let parts: Vec<String> = (0..2 + rnd(s, 2))
+            .map(|_| {
+                let (x, y) = (random_literal(s), random_literal(s));
+                match rnd(s, 6) {
+                    0 => format!("F {x}"),
+                    1 => format!("G {x}"),
+                    2 => format!("G ({x} -> X {y})"),
+                    3 => format!("({x} U {y})"),
+                    4 => format!("F ({x} & X {y})"),
+                    _ => format!("(G {x} | F {y})"),
+                }
+            })
+            .collect();
+        let f = parts.join(" & ");
+        let run = |split: bool| {
+            let mut r = compile::front(&f, None).expect("parses");
+            let aps = r.arena.aps_of(r.formula);
+            let opts = TranslateOptions {
+                split,
+                ..Default::default()
+            };
+            translate(&mut r.arena, r.formula, &aps, opts).expect("translates")
+        };
+        let (a, b) = (run(true), run(false));
+        assert_eq!(a.semantic_class, b.semantic_class, "{f}: class");
+        assert_eq!(a.route, b.route, "{f}: route");
+        assert_eq!(a.result, b.result, "{f}: automata differ");
+        split_taken += usize::from(a.tgba_states != b.tgba_states);
+    }
+    // The generator must exercise the split: most formulas take it (the
+    // parts' tableaux, summed, differ in size from the whole one's).
+    assert!(split_taken > 50, "the split was taken {split_taken} times");
 }

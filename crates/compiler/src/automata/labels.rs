@@ -1,11 +1,14 @@
 //! Edge labels: a set of letters written as a small Boolean formula.
 //!
 //! [`cover`] computes a sum of products covering exactly the set: the prime
-//! implicants by Quine–McCluskey merging (each cube's partners looked up,
-//! not searched for), then essential primes and a greedy cover of the rest.
-//! Cost: O(m · k · log m) a merging round for m letters in the set and k
-//! propositions, then O(m · p) for p primes. The printers give
-//! HOA syntax (`0&!1 | 2`) or names (`a & !b | c`).
+//! implicants by recursive Shannon expansion over the truth table (one
+//! cofactor pair per proposition, stopping at constant, equal or nested
+//! halves), then essential primes and a greedy cover of the rest. Cost: at
+//! most three cofactor calls per level, each O(2^k / 64) words, and O(p²) to
+//! filter p primes, then O(m · p) for the m letters of the set; Quine–McCluskey's
+//! merging, which this replaced, listed every implicant (3^(k−1) under the
+//! label `!x` alone). The printers give HOA syntax (`0&!1 | 2`) or names
+//! (`a & !b | c`).
 
 use super::letters::LetterSet;
 
@@ -46,54 +49,9 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
             value: and & care,
         }];
     }
-    // Prime implicants by repeated merging of cubes that differ in one cared bit.
-    let mut current: Vec<Cube> = minterms
-        .iter()
-        .map(|&m| Cube {
-            care: full,
-            value: m,
-        })
-        .collect();
-    let mut primes: Vec<Cube> = Vec::new();
-    while !current.is_empty() {
-        current.sort_unstable();
-        current.dedup();
-        let mut merged = vec![false; current.len()];
-        let mut next: Vec<Cube> = Vec::new();
-        // Partners differ in one cared bit: look each one up (current is
-        // sorted) instead of comparing all pairs, O(m · k · log m) a round.
-        for i in 0..current.len() {
-            let a = current[i];
-            let mut bits = a.care;
-            while bits != 0 {
-                let bit = bits & bits.wrapping_neg();
-                bits &= bits - 1;
-                if a.value & bit != 0 {
-                    continue; // each pair once, from its member with the bit clear
-                }
-                let b = Cube {
-                    care: a.care,
-                    value: a.value | bit,
-                };
-                if let Ok(j) = current.binary_search(&b) {
-                    merged[i] = true;
-                    merged[j] = true;
-                    next.push(Cube {
-                        care: a.care & !bit,
-                        value: a.value & !bit,
-                    });
-                }
-            }
-        }
-        for (i, c) in current.iter().enumerate() {
-            if !merged[i] {
-                primes.push(*c);
-            }
-        }
-        current = next;
-    }
+    // The prime implicants, sorted (the order the choice below relies on).
+    let mut primes = prime_implicants(set.words(), k as u32);
     primes.sort_unstable();
-    primes.dedup();
     // Essential primes, then greedy.
     let mut chosen: Vec<Cube> = Vec::new();
     let mut uncovered: Vec<u64> = minterms.clone();
@@ -122,6 +80,126 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
     }
     chosen.sort_by_key(|c| (c.care.count_ones(), c.care, c.value));
     chosen
+}
+
+/// The prime implicants of the function whose truth table is `f` (bit `l`
+/// of the words is letter `l`; 2^`m` letters over propositions 0..m), by
+/// Shannon expansion on the highest proposition x: the primes of f are those
+/// of f|x=0 ∧ f|x=1 (x does not occur), and !x·p for each prime p of f|x=0
+/// that is not an implicant of f|x=1 (no prime of the conjunction contains
+/// it), and x·p likewise (the recursive prime generation of Brayton et al.,
+/// *Logic Minimization Algorithms for VLSI Synthesis*, 1984). The same set
+/// as Quine–McCluskey's merging, which enumerates every implicant (3^k of
+/// them under a k-dimensional cube) where this visits cofactors, and stops
+/// at constant ones, equal halves and halves contained in one another.
+fn prime_implicants(f: &[u64], m: u32) -> Vec<Cube> {
+    if m <= 6 {
+        let bits = 1u32 << m;
+        let mask = if bits == 64 {
+            u64::MAX
+        } else {
+            (1u64 << bits) - 1
+        };
+        return primes_in_word(f.first().copied().unwrap_or(0) & mask, m);
+    }
+    let words = 1usize << (m - 6);
+    let f = &f[..words.min(f.len())];
+    if f.len() < words {
+        // Bits past the set's alphabet are absent letters.
+        let mut padded = f.to_vec();
+        padded.resize(words, 0);
+        return prime_implicants(&padded, m);
+    }
+    if f.iter().all(|&w| w == 0) {
+        return Vec::new();
+    }
+    if f.iter().all(|&w| w == u64::MAX) {
+        return vec![Cube { care: 0, value: 0 }];
+    }
+    let (f0, f1) = f.split_at(words / 2);
+    let both: Vec<u64> = f0.iter().zip(f1).map(|(a, b)| a & b).collect();
+    combine(
+        m - 1,
+        f0 == f1,
+        both == f0,
+        both == f1,
+        || prime_implicants(f0, m - 1),
+        || prime_implicants(f1, m - 1),
+        || prime_implicants(&both, m - 1),
+    )
+}
+
+/// [`prime_implicants`] of a truth table of 2^`m` ≤ 64 bits.
+fn primes_in_word(f: u64, m: u32) -> Vec<Cube> {
+    if f == 0 {
+        return Vec::new();
+    }
+    let full = if m == 6 {
+        u64::MAX
+    } else {
+        (1u64 << (1u32 << m)) - 1
+    };
+    if f == full {
+        return vec![Cube { care: 0, value: 0 }];
+    }
+    let half = 1u32 << (m - 1);
+    let low = (1u64 << half) - 1;
+    let (f0, f1) = (f & low, f >> half & low);
+    let both = f0 & f1;
+    combine(
+        m - 1,
+        f0 == f1,
+        both == f0,
+        both == f1,
+        || primes_in_word(f0, m - 1),
+        || primes_in_word(f1, m - 1),
+        || primes_in_word(both, m - 1),
+    )
+}
+
+/// The primes of f from those of its cofactors on proposition `x` (see
+/// [`prime_implicants`]); `same`: f|x=0 = f|x=1, `low_in_high`: f|x=0 ⊆
+/// f|x=1, `high_in_low`: the converse. Each cofactor's primes are computed
+/// only when needed.
+fn combine(
+    x: u32,
+    same: bool,
+    low_in_high: bool,
+    high_in_low: bool,
+    low: impl FnOnce() -> Vec<Cube>,
+    high: impl FnOnce() -> Vec<Cube>,
+    both: impl FnOnce() -> Vec<Cube>,
+) -> Vec<Cube> {
+    let bit = 1u64 << x;
+    // Is p an implicant of g, given g's primes? Iff one of them contains it.
+    let implied = |p: &Cube, g: &[Cube]| {
+        g.iter()
+            .any(|q| q.care & !p.care == 0 && p.value & q.care == q.value)
+    };
+    if same {
+        return low();
+    }
+    let (mut out, with_x): (Vec<Cube>, Vec<(Vec<Cube>, u64, Vec<Cube>)>) = if low_in_high {
+        // f|x=0 ∧ f|x=1 = f|x=0: no !x·p is prime.
+        let p0 = low();
+        (p0.clone(), vec![(high(), bit, p0)])
+    } else if high_in_low {
+        let p1 = high();
+        (p1.clone(), vec![(low(), 0, p1)])
+    } else {
+        let p01 = both();
+        (
+            p01.clone(),
+            vec![(low(), 0, p01.clone()), (high(), bit, p01)],
+        )
+    };
+    for (ps, value, g) in with_x {
+        out.extend(ps.into_iter().filter(|p| !implied(p, &g)).map(|p| Cube {
+            care: p.care | bit,
+            value: p.value | value,
+        }));
+    }
+    out
 }
 
 fn write_cube(c: Cube, k: usize, lit: &dyn Fn(usize, bool) -> String, and: &str) -> String {
@@ -215,6 +293,68 @@ mod tests {
                 let set = LetterSet::from_fn(n, |l| bits >> l & 1 == 1);
                 let c = cover(&set, k);
                 assert_eq!(covered(&c, k), set, "k={k} bits={bits:b}");
+            }
+        }
+    }
+
+    /// The prime implicants by brute force: every cube (3^k of them) that
+    /// lies inside the set and is contained in no larger such cube.
+    fn primes_by_brute_force(set: &LetterSet, k: usize) -> Vec<Cube> {
+        let inside = |c: &Cube| (0..1u64 << k).all(|l| !c.covers(l) || set.contains(l));
+        let mut implicants = Vec::new();
+        for code in 0..3u64.pow(k as u32) {
+            let (mut care, mut value, mut r) = (0, 0, code);
+            for i in 0..k {
+                match r % 3 {
+                    0 => {}
+                    1 => care |= 1 << i,
+                    _ => {
+                        care |= 1 << i;
+                        value |= 1 << i;
+                    }
+                }
+                r /= 3;
+            }
+            let c = Cube { care, value };
+            if inside(&c) {
+                implicants.push(c);
+            }
+        }
+        let contains = |q: &Cube, p: &Cube| q.care & !p.care == 0 && p.value & q.care == q.value;
+        let mut primes: Vec<Cube> = implicants
+            .iter()
+            .filter(|p| !implicants.iter().any(|q| q != *p && contains(q, p)))
+            .copied()
+            .collect();
+        primes.sort_unstable();
+        primes
+    }
+
+    #[test]
+    fn prime_implicants_match_brute_force() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        for k in 0..=8usize {
+            for round in 0..60 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let (a, b) = (seed, seed.rotate_left(29));
+                // Dense, sparse and structured sets: random bits, their
+                // conjunction, and unions of a few literals' sets.
+                let set = LetterSet::from_fn(1 << k, |l| {
+                    let h = (l ^ a).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58;
+                    match round % 3 {
+                        0 => h & 1 == 1,
+                        1 => h & 3 == 3,
+                        _ => {
+                            (l & a & 0xff) != 0
+                                || (!l & b & 0xff & ((1 << k) - 1)) == (b & 0xff & ((1 << k) - 1))
+                        }
+                    }
+                });
+                let mut ours = prime_implicants(set.words(), k as u32);
+                ours.sort_unstable();
+                assert_eq!(ours, primes_by_brute_force(&set, k), "k={k} round={round}");
             }
         }
     }

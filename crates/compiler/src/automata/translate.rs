@@ -416,9 +416,10 @@ fn intersect(x: &Dba, d: &Dba, opts: TranslateOptions) -> Result<Dba, Error> {
 
 /// Largest product built by [`split_conjunction`], as the bound on its
 /// table: letters × the product of the operands' sizes (× (operands + 1)
-/// levels for recurrence; 2^27 entries, 512 MiB at most). Past it, obligations
-/// are refused (their minimal WDBA is that product) and recurrence goes the
-/// general route, whose tableau bounds refuse early.
+/// levels for recurrence; 2^27 entries, 512 MiB at most). Past it, independent
+/// obligations are refused (their minimal WDBA is that product), and
+/// obligations sharing propositions and recurrence go the general route, whose
+/// tableau bounds refuse early.
 const MAX_PRODUCT_TABLE: usize = 1 << 27;
 
 /// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
@@ -428,7 +429,11 @@ const MAX_PRODUCT_TABLE: usize = 1 << 27;
 /// operands' DBAs; the whole formula's tableau (the product of the operands'
 /// tableaux: 2^n edges for `G F a0 & … & G F a(n−1)`) is never built. With a
 /// recurrence operand, the n-ary generalized product; with obligations only,
-/// the minimal WDBA of their weak product.
+/// the minimal WDBA of their weak product. Obligations are split even when
+/// they share propositions (`F (a0 & x) & … & F (a10 & x)`): the weak
+/// product of DBAs is their intersection over the union of the propositions
+/// (each part reads its own), and obligations are closed under intersection,
+/// so its minimal WDBA is again the general route's answer.
 ///
 /// With a recurrence operand the class is R: with disjoint propositions, fixing a lasso word of the
 /// other operands (each is satisfiable: an empty or universal one has class
@@ -447,9 +452,7 @@ fn split_conjunction(
     };
     let mine: Vec<Vec<Ap>> = ch.iter().map(|&c| arena.aps_of(c)).collect();
     let mut owner: std::collections::HashSet<Ap> = std::collections::HashSet::new();
-    if !mine.iter().flatten().all(|&a| owner.insert(a)) {
-        return Ok(None);
-    }
+    let shared = !mine.iter().flatten().all(|&a| owner.insert(a));
     // Each operand over its own propositions (2^|its APs| letters, not 2^|aps|).
     let mut dbas = Vec::with_capacity(ch.len());
     let mut positions: Vec<Vec<u32>> = Vec::with_capacity(ch.len());
@@ -465,6 +468,10 @@ fn split_conjunction(
         positions.push(pos);
         let t = translate(arena, c, &own, opts)?;
         match t.semantic_class {
+            // With shared propositions the class of a conjunction with a
+            // recurrence part is not known from the parts' (`G F a & G !a` is
+            // empty): the general route decides it.
+            Class::Recurrence if shared => return Ok(None),
             Class::Recurrence => recurrence = true,
             Class::Safety | Class::Guarantee | Class::Obligation => {}
             _ => return Ok(None),
@@ -491,6 +498,10 @@ fn split_conjunction(
     };
     if !recurrence {
         let states = slots(1, dbas.iter().map(Dba::num_states).collect());
+        if !fits(states) && shared {
+            // The parts' product may be far larger than its minimal WDBA.
+            return Ok(None);
+        }
         if !fits(states) {
             // The minimal WDBA of independent obligations is their product
             // (with the states of an empty part merged): the general route
@@ -509,8 +520,9 @@ fn split_conjunction(
                 limit: MAX_PRODUCT_TABLE,
             });
         }
-        // Obligations: the weak product of the operands' minimal WDBAs, and
-        // its minimal WDBA (unique: the general route's answer).
+        // Obligations: the weak product of the operands' minimal WDBAs (the
+        // intersection, whether or not they share propositions), and its
+        // minimal WDBA (unique: the general route's answer).
         let p = product::intersection_weak(&dbas, &positions, names, opts.max_states)
             .map_err(product_too_large(opts))?;
         let w = minimal_wdba_of_weak(&p);
