@@ -164,8 +164,33 @@ fn split_conjunctions_match_the_general_route() {
         ("G a & F !a & F b", Some(Route::Wdba)),    // empty
         ("F (a & X !a) & G (a | b) & F G b", None), // a persistence part
         ("G F a & F G b", None),                    // a persistence part: refused, with a witness
-        ("G F a & G F (a & b)", None),              // recurrence sharing a proposition
-        ("G F a & G !a", None),                     // recurrence sharing a proposition: empty
+        // Recurrence sharing propositions: the generalized product, or the
+        // minimal WDBA where the product turns out to be an obligation.
+        // (past SHARED_RECURRENCE_GENERAL_APS propositions; up to it, the
+        // general route).
+        ("G F (a & b) & G F (a & !b)", None),
+        (
+            "G F (a & x) & G F (b & x) & G F (c & x) & G F (d & x) & G F (e & x) & G F (f & x) & G F (g & x) & G F (h & x)",
+            Some(Route::Composition),
+        ),
+        (
+            "G F (a & b & c & d & e & f & g & h) & G F (a & x) & G (x -> X !x)",
+            Some(Route::Composition),
+        ),
+        (
+            "G F (a & b & c & d & e & f & g & h & i) & G !a",
+            Some(Route::Wdba),
+        ), // empty
+        (
+            "G F (a & b & c & d & e & f & g & h & i) & G a",
+            Some(Route::Composition),
+        ),
+        // G b & G !a: safety, though one part is a recurrence.
+        (
+            "(G F (a & c & d & e & f & g & h & i) | G b) & G !a",
+            Some(Route::Wdba),
+        ),
+        ("G F a & F G !a & G b", None), // a persistence part
         ("G F a & false", None),
     ];
     for (f, split) in cases {
@@ -211,42 +236,69 @@ fn rnd(seed: &mut u64, n: u64) -> u64 {
     *seed % n
 }
 
-/// A literal or a small Boolean combination over `a`, `b`, `c`.
-fn random_literal(seed: &mut u64) -> String {
-    let aps = ["a", "b", "c"];
-    let p = aps[rnd(seed, 3) as usize];
+/// A literal or a small Boolean combination over `aps`.
+fn random_literal(seed: &mut u64, aps: &[&str]) -> String {
+    let n = aps.len() as u64;
+    let p = aps[rnd(seed, n) as usize];
     match rnd(seed, 4) {
         0 => format!("!{p}"),
-        1 => format!("({p} & {})", aps[rnd(seed, 3) as usize]),
-        2 => format!("({p} | !{})", aps[rnd(seed, 3) as usize]),
+        1 => format!("({p} & {})", aps[rnd(seed, n) as usize]),
+        2 => format!("({p} | !{})", aps[rnd(seed, n) as usize]),
         _ => p.to_string(),
     }
 }
 
-/// Random conjunctions over three propositions, their parts drawn from
-/// safety, guarantee and obligation shapes that share propositions: the
-/// split route (the product of the parts' WDBAs) and the general one (the
-/// whole formula's tableau) give the same class and the same minimal WDBA.
+/// Random conjunctions whose parts share propositions, drawn from safety,
+/// guarantee and obligation shapes over three propositions, then from
+/// recurrence shapes too over nine: the split route (the product of the
+/// parts' DBAs) and the general one (the whole formula's tableau) give the
+/// same class, and the same minimal WDBA for obligations; for recurrence the
+/// same language.
 #[test]
-fn split_obligations_sharing_propositions_match_the_general_route() {
+fn split_parts_sharing_propositions_match_the_general_route() {
     let mut seed = 0x9e37_79b9_7f4a_7c15u64;
     let mut split_taken = 0;
-    for _ in 0..150 {
+    for round in 0..300 {
+        // Obligations only over three propositions in the first half,
+        // recurrence parts too after, over nine (past
+        // SHARED_RECURRENCE_GENERAL_APS, so that they are split).
+        let recurrence = round >= 150;
+        let aps: &[&str] = if recurrence {
+            &["a", "b", "c", "d", "e", "f", "g", "h", "i"]
+        } else {
+            &["a", "b", "c"]
+        };
         let s = &mut seed;
         let parts: Vec<String> = (0..2 + rnd(s, 2))
             .map(|_| {
-                let (x, y) = (random_literal(s), random_literal(s));
-                match rnd(s, 6) {
+                let (x, y) = (random_literal(s, aps), random_literal(s, aps));
+                match rnd(s, if recurrence { 10 } else { 6 }) {
                     0 => format!("F {x}"),
                     1 => format!("G {x}"),
                     2 => format!("G ({x} -> X {y})"),
                     3 => format!("({x} U {y})"),
                     4 => format!("F ({x} & X {y})"),
-                    _ => format!("(G {x} | F {y})"),
+                    5 => format!("(G {x} | F {y})"),
+                    6 => format!("G F {x}"),
+                    7 => format!("G ({x} -> F {y})"),
+                    8 => format!("(G F {x} | G {y})"),
+                    _ => format!("G F ({x} & X {y})"),
                 }
             })
             .collect();
-        let f = parts.join(" & ");
+        let mut f = parts.join(" & ");
+        if recurrence {
+            // A part over all nine propositions, so that the formula has more
+            // than SHARED_RECURRENCE_GENERAL_APS.
+            let all = "(a & b & c & d & e & f & g & h & i)";
+            let x = random_literal(s, aps);
+            f += &match rnd(s, 4) {
+                0 => format!(" & G F {all}"),
+                1 => format!(" & (G F {all} | G {x})"),
+                2 => format!(" & F {all}"),
+                _ => format!(" & G ({x} | {all})"),
+            };
+        }
         let run = |split: bool| {
             let mut r = compile::front(&f, None).expect("parses");
             let aps = r.arena.aps_of(r.formula);
@@ -258,11 +310,20 @@ fn split_obligations_sharing_propositions_match_the_general_route() {
         };
         let (a, b) = (run(true), run(false));
         assert_eq!(a.semantic_class, b.semantic_class, "{f}: class");
-        assert_eq!(a.route, b.route, "{f}: route");
-        assert_eq!(a.result, b.result, "{f}: automata differ");
+        match (&a.result, &b.result) {
+            // The product may have more states than the general route's best
+            // candidate (SHARED_RECURRENCE_GENERAL_APS).
+            (Ok(x), Ok(y)) if a.semantic_class == Class::Recurrence => {
+                assert!(equiv::same_language(x, y), "{f}: languages differ");
+            }
+            _ => {
+                assert_eq!(a.route, b.route, "{f}: route");
+                assert_eq!(a.result, b.result, "{f}: automata differ");
+            }
+        }
         split_taken += usize::from(a.tgba_states != b.tgba_states);
     }
     // The generator must exercise the split: most formulas take it (the
     // parts' tableaux, summed, differ in size from the whole one's).
-    assert!(split_taken > 50, "the split was taken {split_taken} times");
+    assert!(split_taken > 100, "the split was taken {split_taken} times");
 }

@@ -221,15 +221,16 @@ fn max_states_bounds_the_edges_of_a_tableau_state() {
         err.contains("DBA product would have more than 2000 states (reached 2001)"),
         "{err}"
     );
-    // Recurrence parts that share a proposition go through the whole tableau,
-    // and so do obligations whose product's table would not fit (2^15 states
-    // × 2^16 letters at the default limit). Over 16 propositions the
-    // tableau's first state has 2^15 + 1 terms: past the limit on one state's
-    // edges (the bound on the letter sets' memory, which the tableau also
-    // has, is the unit test `the_letter_sets_memory_is_bounded`).
+    // Obligations whose product's table would not fit (2^15 states × 2^16
+    // letters at the default limit) go through the whole tableau: over 16
+    // propositions its first state has 2^15 + 1 terms, past the limit on one
+    // state's edges (the bound on the letter sets' memory, which the tableau
+    // also has, is the unit test `the_letter_sets_memory_is_bounded`). So
+    // does a conjunction that normalization makes one `G` (`G (x -> F a0 &
+    // … & F a14)`, 2^15 terms too).
     for (f, limit) in [
-        (conj(15, &|i| format!("G F (a{i} & x)")), "2000"),
         (shared, "20000"),
+        (conj(15, &|i| format!("G (x -> F a{i})")), "2000"),
     ] {
         let (code, err) = compile(&dir, &f, &["--max-states", limit]);
         assert_eq!(code, 1, "{err}");

@@ -19,7 +19,9 @@
 
 use super::TooLarge;
 use super::dba::minimize::minimize;
-use super::dba::wdba::{deterministic_tgba_to_dtba, minimal_wdba, minimal_wdba_of_weak};
+use super::dba::wdba::{
+    deterministic_tgba_to_dtba, minimal_wdba, minimal_wdba_of_dba, minimal_wdba_of_weak,
+};
 use super::dba::{Dba, Dtba, product};
 use super::dpa::buchi_type::{self, Witness};
 use super::dpa::determinize::determinize;
@@ -422,6 +424,15 @@ fn intersect(x: &Dba, d: &Dba, opts: TranslateOptions) -> Result<Dba, Error> {
 /// tableau bounds refuse early.
 const MAX_PRODUCT_TABLE: usize = 1 << 27;
 
+/// Up to this many propositions, a conjunction with a recurrence part that
+/// shares propositions goes the general route: it is cheap there (0.1 s for
+/// `G F (a0 & x) & … & G F (a7 & x)`), and its best candidate can be smaller
+/// than the parts' product (`G (c -> X !b) & G (a -> X !a) & G F (a & b &
+/// X !a)`: 7 states, the product 9). Past it, the general route's tableau
+/// grows like 2^|AP| a state (10 s for 13 propositions) and the product is
+/// taken.
+pub const SHARED_RECURRENCE_GENERAL_APS: usize = 8;
+
 /// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
 /// the operands of a top-level `&` have pairwise disjoint propositions and
 /// each is a safety, guarantee, obligation or recurrence property, each is
@@ -434,6 +445,12 @@ const MAX_PRODUCT_TABLE: usize = 1 << 27;
 /// product of DBAs is their intersection over the union of the propositions
 /// (each part reads its own), and obligations are closed under intersection,
 /// so its minimal WDBA is again the general route's answer.
+///
+/// Recurrence operands sharing propositions are split past
+/// [`SHARED_RECURRENCE_GENERAL_APS`] propositions; their product may be an
+/// obligation (`G F a & G !a` is empty), which Landweber's criterion on the
+/// product decides ([`minimal_wdba_of_dba`]), and then its minimal WDBA is the
+/// answer.
 ///
 /// With a recurrence operand the class is R: with disjoint propositions, fixing a lasso word of the
 /// other operands (each is satisfiable: an empty or universal one has class
@@ -468,10 +485,9 @@ fn split_conjunction(
         positions.push(pos);
         let t = translate(arena, c, &own, opts)?;
         match t.semantic_class {
-            // With shared propositions the class of a conjunction with a
-            // recurrence part is not known from the parts' (`G F a & G !a` is
-            // empty): the general route decides it.
-            Class::Recurrence if shared => return Ok(None),
+            Class::Recurrence if shared && aps.len() <= SHARED_RECURRENCE_GENERAL_APS => {
+                return Ok(None);
+            }
             Class::Recurrence => recurrence = true,
             Class::Safety | Class::Guarantee | Class::Obligation => {}
             _ => return Ok(None),
@@ -547,7 +563,22 @@ fn split_conjunction(
     }
     let p = product::intersection_all(&dtbas, &positions, names, opts.max_states)
         .map_err(product_too_large(opts))?;
-    let dba = super::dba::merge::reduce(&minimize(&p));
+    let dba = minimize(&p);
+    if shared {
+        // Parts sharing propositions may make an obligation (`G F a & G !a`
+        // is empty): then its minimal WDBA, the general route's answer.
+        if let Some(w) = minimal_wdba_of_dba(&dba) {
+            check_size(&w, opts.max_states)?;
+            return Ok(Some(Translation {
+                semantic_class: weak_class(&w),
+                route: Route::Wdba,
+                result: Ok(w),
+                tgba_states,
+                dpa_states: None,
+            }));
+        }
+    }
+    let dba = super::dba::merge::reduce(&dba);
     check_size(&dba, opts.max_states)?;
     Ok(Some(Translation {
         semantic_class: Class::Recurrence,

@@ -180,6 +180,68 @@ pub fn minimal_wdba_of_weak(d: &Dba) -> Dba {
     )
 }
 
+/// The minimal WDBA of L(d) for a complete state-based DBA `d`, when that
+/// language is an obligation; `None` when it is not. By Landweber's theorem
+/// (a language recognized by a deterministic Büchi automaton is also
+/// co-Büchi, hence an obligation, iff no accepting loop contains a
+/// rejecting one) L(d) is an obligation iff no SCC of `d` has both a cycle
+/// through an accepting state and a cycle avoiding them; then an SCC is
+/// accepting iff it has the former, and steps 3 and 4 give the minimal WDBA.
+/// O(|Q| · |Σ|) and the minimization.
+pub fn minimal_wdba_of_dba(d: &Dba) -> Option<Dba> {
+    let (n, l) = (d.num_states(), d.num_letters());
+    let row = |q: u32| &d.next[q as usize * l..(q as usize + 1) * l];
+    let (comp, comps) = sccs(n, |q| row(q).to_vec());
+    // Cycles inside one SCC that avoid the accepting states: nontrivial SCCs
+    // of the graph restricted to rejecting states and to SCC-internal edges.
+    let (rcomp, rcomps) = sccs(n, |q| {
+        if d.accepting[q as usize] {
+            Vec::new()
+        } else {
+            row(q)
+                .iter()
+                .copied()
+                .filter(|&r| !d.accepting[r as usize] && comp[r as usize] == comp[q as usize])
+                .collect()
+        }
+    });
+    let cyclic = |states: &[u32], comp: &[u32]| {
+        states.iter().any(|&q| {
+            row(q)
+                .iter()
+                .any(|&r| comp[r as usize] == comp[q as usize] && (states.len() > 1 || r == q))
+        })
+    };
+    let mut rejecting_cycle = vec![false; comps.len()];
+    for states in &rcomps {
+        let q = states[0];
+        if !d.accepting[q as usize] && cyclic(states, &rcomp) {
+            rejecting_cycle[comp[q as usize] as usize] = true;
+        }
+    }
+    let mut dacc = vec![false; comps.len()];
+    for (c, states) in comps.iter().enumerate() {
+        let accepting_cycle =
+            cyclic(states, &comp) && states.iter().any(|&q| d.accepting[q as usize]);
+        if accepting_cycle && rejecting_cycle[c] {
+            return None;
+        }
+        dacc[c] = accepting_cycle;
+    }
+    Some(coloured_minimum(
+        &d.next,
+        l,
+        Sccs {
+            init: d.init,
+            comp,
+            comps,
+        },
+        &dacc,
+        d.aps.clone(),
+        d.letters.clone(),
+    ))
+}
+
 /// Steps 3 and 4: Löding's coloring of a complete deterministic automaton
 /// (`next`, `l` letters) whose accepting SCCs are `dacc`, then Moore
 /// minimization.
