@@ -157,6 +157,9 @@ fn split_conjunctions_match_the_general_route() {
         ("F a & F b & F c & F d & F e", Some(Route::Wdba)),
         ("F a & G b", Some(Route::Wdba)),
         ("G (a -> X b) & F (c & X d) & (e U f)", Some(Route::Wdba)),
+        // `G (ψ1 & ψ2)` read as `G ψ1 & G ψ2`.
+        ("G ((p0 -> F p1) & (p2 -> F p3))", Some(Route::Composition)),
+        ("G ((a -> X b) & (b -> X !a)) & F c", Some(Route::Wdba)),
         // Obligations sharing propositions: the product of the parts' WDBAs.
         ("F (a & x) & F (b & x) & F (c & x)", Some(Route::Wdba)),
         ("G (a -> X b) & F (b & c) & (a U c)", Some(Route::Wdba)),

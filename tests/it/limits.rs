@@ -226,11 +226,14 @@ fn max_states_bounds_the_edges_of_a_tableau_state() {
     // propositions its first state has 2^15 + 1 terms, past the limit on one
     // state's edges (the bound on the letter sets' memory, which the tableau
     // also has, is the unit test `the_letter_sets_memory_is_bounded`). So
-    // does a conjunction that normalization makes one `G` (`G (x -> F a0 &
-    // … & F a14)`, 2^15 terms too).
+    // does a formula that is no conjunction: `(F a0 & … & F a14) U x`, 2^15
+    // terms too.
     for (f, limit) in [
         (shared, "20000"),
-        (conj(15, &|i| format!("G (x -> F a{i})")), "2000"),
+        (
+            format!("({}) U x", conj(15, &|i| format!("F a{i}"))),
+            "2000",
+        ),
     ] {
         let (code, err) = compile(&dir, &f, &["--max-states", limit]);
         assert_eq!(code, 1, "{err}");

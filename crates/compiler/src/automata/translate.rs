@@ -464,9 +464,26 @@ fn split_conjunction(
     aps: &[Ap],
     opts: TranslateOptions,
 ) -> Result<Option<Translation>, Error> {
-    let Node::And(ch) = arena.node(g).clone() else {
-        return Ok(None);
+    // The operands of a top-level `&`, with `G (ψ1 & ψ2)` read as `G ψ1 & G
+    // ψ2` (normalization merges `G (x -> F a) & G (x -> F b)` into `G ((F a |
+    // !x) & (F b | !x))`).
+    let top: Vec<Formula> = match arena.node(g).clone() {
+        Node::And(ch) => ch.to_vec(),
+        _ => vec![g],
     };
+    let mut ch: Vec<Formula> = Vec::with_capacity(top.len());
+    for c in top {
+        match arena.node(c).clone() {
+            Node::Globally(body) => match arena.node(body).clone() {
+                Node::And(parts) => ch.extend(parts.iter().map(|&p| arena.globally(p))),
+                _ => ch.push(c),
+            },
+            _ => ch.push(c),
+        }
+    }
+    if ch.len() < 2 {
+        return Ok(None);
+    }
     let mine: Vec<Vec<Ap>> = ch.iter().map(|&c| arena.aps_of(c)).collect();
     let mut owner: std::collections::HashSet<Ap> = std::collections::HashSet::new();
     let shared = !mine.iter().flatten().all(|&a| owner.insert(a));
