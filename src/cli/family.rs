@@ -8,6 +8,9 @@
 //! `calvin-chain`, a chain of n CALVIN behaviours compiled against
 //! `specs/calvin/env.json` (the labels cycle through the env's seven, so
 //! consecutive steps differ); Spot gets the same formula without the env.
+//! And three whose parts share a proposition x (n + 1 propositions):
+//! `f-and-shared` (F (a0 & x) & … ), `gf-and-shared` (G F (a0 & x) & …) and
+//! `response` (G (x -> F a0) & …: every x answered by each a_i).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -16,7 +19,15 @@ use std::time::{Duration, Instant};
 use super::Failure;
 
 /// The families `--family` accepts.
-pub const FAMILIES: [&str; 4] = ["gf-and", "f-and", "chain", "calvin-chain"];
+pub const FAMILIES: [&str; 7] = [
+    "gf-and",
+    "f-and",
+    "chain",
+    "calvin-chain",
+    "f-and-shared",
+    "gf-and-shared",
+    "response",
+];
 
 /// The CALVIN behaviours in the order a chain visits them.
 const CALVIN_ORDER: [&str; 7] = [
@@ -37,21 +48,21 @@ pub fn formula(family: &str, n: usize) -> Option<String> {
             .collect(),
         _ => (0..n).map(|i| format!("a{i}")).collect(),
     };
+    let conj = |part: &dyn Fn(&str) -> String| {
+        Some(
+            names
+                .iter()
+                .map(|a| part(a))
+                .collect::<Vec<_>>()
+                .join(" & "),
+        )
+    };
     match family {
-        "gf-and" => Some(
-            names
-                .iter()
-                .map(|a| format!("G F {a}"))
-                .collect::<Vec<_>>()
-                .join(" & "),
-        ),
-        "f-and" => Some(
-            names
-                .iter()
-                .map(|a| format!("F {a}"))
-                .collect::<Vec<_>>()
-                .join(" & "),
-        ),
+        "gf-and" => conj(&|a| format!("G F {a}")),
+        "f-and" => conj(&|a| format!("F {a}")),
+        "f-and-shared" => conj(&|a| format!("F ({a} & x)")),
+        "gf-and-shared" => conj(&|a| format!("G F ({a} & x)")),
+        "response" => conj(&|a| format!("G (x -> F {a})")),
         "chain" | "calvin-chain" => {
             let mut s = names.last()?.clone();
             for a in names.iter().rev().skip(1) {
@@ -289,6 +300,15 @@ mod tests {
         assert!(c.ends_with("door_right & X F(drawer_open & X F(switch_on)))))))))"));
         assert_eq!(c.matches('(').count(), 9);
         assert_eq!(c.matches(')').count(), 9);
+        assert_eq!(formula("f-and-shared", 2).unwrap(), "F (a0 & x) & F (a1 & x)");
+        assert_eq!(
+            formula("gf-and-shared", 2).unwrap(),
+            "G F (a0 & x) & G F (a1 & x)"
+        );
+        assert_eq!(
+            formula("response", 2).unwrap(),
+            "G (x -> F a0) & G (x -> F a1)"
+        );
         assert_eq!(formula("nope", 3), None);
     }
 
