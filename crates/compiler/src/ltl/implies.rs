@@ -19,7 +19,7 @@
 //!
 //! Cost: memoized on pairs; each pair is decided from its operands' pairs.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::normalize::{is_eventual, is_universal};
 use super::{Arena, Formula, Node};

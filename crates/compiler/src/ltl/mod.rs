@@ -24,7 +24,7 @@ pub mod normalize;
 pub mod print;
 pub mod progress;
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 pub use class::{Class, Flags};
 

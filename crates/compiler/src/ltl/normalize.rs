@@ -11,7 +11,7 @@
 //! Invariant: the output of both is in NNF (negation only on atoms).
 //! Cost: linear in the number of distinct subformulas per pass (memoized).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use super::implies::Implications;
 use super::{Arena, Formula, Node};
@@ -206,7 +206,7 @@ fn simplify_with(a: &mut Arena, f: Formula, implications: bool) -> Formula {
     let mut cur = f;
     for _ in 0..8 {
         let mut s = Simplifier {
-            memo: HashMap::new(),
+            memo: HashMap::default(),
             imp: Implications::new(),
             implications,
         };
