@@ -433,9 +433,10 @@ const MAX_PRODUCT_TABLE: usize = 1 << 27;
 /// taken.
 pub const SHARED_RECURRENCE_GENERAL_APS: usize = 8;
 
-/// Conjunctions of independent parts, as Spot's `ltl-split` does them: when
-/// the operands of a top-level `&` have pairwise disjoint propositions and
-/// each is a safety, guarantee, obligation or recurrence property, each is
+/// Conjunctions translated part by part, as Spot's `ltl-split` does for
+/// independent parts: when the operands of a top-level `&` (a `G (ψ1 & ψ2)`
+/// operand counting as `G ψ1` and `G ψ2`) have pairwise disjoint propositions
+/// and each is a safety, guarantee, obligation or recurrence property, each is
 /// translated over its own propositions and the DBA is the product of the
 /// operands' DBAs; the whole formula's tableau (the product of the operands'
 /// tableaux: 2^n edges for `G F a0 & … & G F a(n−1)`) is never built. With a
