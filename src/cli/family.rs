@@ -300,7 +300,10 @@ mod tests {
         assert!(c.ends_with("door_right & X F(drawer_open & X F(switch_on)))))))))"));
         assert_eq!(c.matches('(').count(), 9);
         assert_eq!(c.matches(')').count(), 9);
-        assert_eq!(formula("f-and-shared", 2).unwrap(), "F (a0 & x) & F (a1 & x)");
+        assert_eq!(
+            formula("f-and-shared", 2).unwrap(),
+            "F (a0 & x) & F (a1 & x)"
+        );
         assert_eq!(
             formula("gf-and-shared", 2).unwrap(),
             "G F (a0 & x) & G F (a1 & x)"

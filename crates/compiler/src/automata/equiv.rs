@@ -269,6 +269,15 @@ fn bfs(adj: &[Vec<(u32, usize)>], from: u32, to: u32, ok: impl Fn(u32) -> bool) 
 /// Do two complete DBAs over the same propositions and letters accept the same
 /// language? (The product has no reachable cycle accepted by exactly one.)
 pub fn same_language(a: &Dba, b: &Dba) -> bool {
+    difference(a, b).is_none()
+}
+
+/// A lasso on which two complete DBAs over the same letters disagree, as
+/// letter indices (`prefix`, `cycle`), or `None` if they accept the same
+/// language: a reachable cycle of their product that visits accepting states
+/// of exactly one, the prefix a shortest path to one of its states accepting
+/// on that side, the cycle a shortest way around inside the cycle's SCC.
+pub fn difference(a: &Dba, b: &Dba) -> Option<(Vec<u32>, Vec<u32>)> {
     debug_assert_eq!(a.letters, b.letters);
     let l = a.num_letters();
     let nb = b.num_states();
@@ -315,7 +324,7 @@ pub fn same_language(a: &Dba, b: &Dba) -> bool {
                 b.accepting[q as usize]
             }
         };
-        let (_, comps) = sccs(states.len(), |v| {
+        let (comp, comps) = sccs(states.len(), |v| {
             if other_acc(v as usize) {
                 return Vec::new();
             }
@@ -325,15 +334,108 @@ pub fn same_language(a: &Dba, b: &Dba) -> bool {
                 .filter(|&d| !other_acc(d as usize))
                 .collect::<Vec<_>>()
         });
-        for c in comps {
-            if other_acc(c[0] as usize) {
+        for (c, members) in comps.iter().enumerate() {
+            if other_acc(members[0] as usize) {
                 continue;
             }
-            let nontrivial = c.len() > 1 || adj[c[0] as usize].contains(&c[0]);
-            if nontrivial && c.iter().any(|&v| own_acc(v as usize)) {
-                return false;
+            let nontrivial = members.len() > 1 || adj[members[0] as usize].contains(&members[0]);
+            let Some(&hit) = members.iter().find(|&&v| own_acc(v as usize)) else {
+                continue;
+            };
+            if !nontrivial {
+                continue;
             }
+            // The witness, over the product's edges letter by letter.
+            let path = |from: u32, to: u32, inside: bool| -> Vec<u32> {
+                crate::automata::graph::shortest_path(states.len(), from, to, |v, out| {
+                    let (p, q) = states[v as usize];
+                    for i in 0..l {
+                        let (p2, q2) = (a.succ(p, i), b.succ(q, i));
+                        let d = index[p2 as usize * nb + q2 as usize];
+                        if !inside || comp[d as usize] as usize == c {
+                            out.push((d, i as Letter));
+                        }
+                    }
+                })
+                .unwrap_or_default()
+                .into_iter()
+                .map(|x| x as u32)
+                .collect()
+            };
+            let prefix = path(0, hit, false);
+            let (p, q) = states[hit as usize];
+            let (first, d) = (0..l)
+                .map(|i| (i, index[a.succ(p, i) as usize * nb + b.succ(q, i) as usize]))
+                .find(|&(_, d)| comp[d as usize] as usize == c)
+                .expect("a nontrivial component");
+            let mut cycle = vec![first as u32];
+            cycle.extend(path(d, hit, true));
+            return Some((prefix, cycle));
         }
     }
-    true
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Random complete DBAs over 1 to 3 propositions, compared pairwise: a
+    /// difference is a lasso on which the two disagree, and none is found
+    /// between an automaton and its Moore minimization (same language).
+    #[test]
+    fn differences_are_words_the_automata_disagree_on() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rand = move |m: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % m
+        };
+        let (mut differ, mut agree) = (0, 0);
+        for _ in 0..300 {
+            let k = 1 + rand(2) as u32;
+            let l = 1usize << k;
+            let mut dba = || {
+                let n = 1 + rand(5) as usize;
+                Dba {
+                    aps: (0..k).map(|i| format!("p{i}")).collect(),
+                    letters: (0..l as u64).collect(),
+                    init: 0,
+                    next: (0..n * l).map(|_| rand(n as u64) as u32).collect(),
+                    accepting: (0..n).map(|_| rand(2) == 1).collect(),
+                }
+            };
+            let (a, b) = (dba(), dba());
+            match difference(&a, &b) {
+                Some((p, c)) => {
+                    differ += 1;
+                    assert!(!c.is_empty(), "a cycle has a letter");
+                    let word =
+                        |x: &[u32]| x.iter().map(|&i| a.letters[i as usize]).collect::<Vec<_>>();
+                    let (p, c) = (word(&p), word(&c));
+                    assert_ne!(
+                        a.accepts_lasso(&p, &c),
+                        b.accepts_lasso(&p, &c),
+                        "{a:?} {b:?} {p:?} {c:?}"
+                    );
+                }
+                None => {
+                    agree += 1;
+                    // Then no lasso tells them apart.
+                    for _ in 0..20 {
+                        let p: Vec<u64> = (0..rand(3)).map(|_| rand(l as u64)).collect();
+                        let c: Vec<u64> = (0..1 + rand(3)).map(|_| rand(l as u64)).collect();
+                        assert_eq!(a.accepts_lasso(&p, &c), b.accepts_lasso(&p, &c));
+                    }
+                }
+            }
+            assert_eq!(
+                difference(&a, &crate::automata::dba::minimize::minimize(&a)),
+                None
+            );
+        }
+        // Both answers occur.
+        assert!(differ > 50 && agree > 10, "{differ} differ, {agree} agree");
+    }
 }

@@ -6,13 +6,16 @@
 //! into p (every edge into q goes to p) with some choice of acceptance, or flip
 //! one state's acceptance, then Moore-minimize; keep the change only if the
 //! result accepts exactly the language of the current automaton
-//! ([`crate::automata::equiv::same_language`]). Every kept step is verified,
+//! ([`crate::automata::equiv::difference`]). Every kept step is verified,
 //! so the output is always language-equivalent to the input.
 //!
 //! A candidate is first run on 64 fixed short lasso words beside the current
 //! automaton; one disagreement refutes it without the product check (the
 //! answer is the same, found sooner: `G F a0 & … & G F a7`, whose states are
-//! all equivalent and none mergeable, 41 → 8 ms whole process).
+//! all equivalent and none mergeable, 41 → 8 ms whole process). Each failed
+//! product check's counterexample ([`difference`]) joins them, in front, for
+//! the rest of the search (bench #97: 432 product checks failed of 1,632
+//! candidates; 12.4 → 7.0 ms whole process, the same automaton).
 //!
 //! Cost: O(|Q|²) candidates, each a product check of O(|Q|² · |Σ|); the total
 //! is capped at [`WORK_LIMIT`] product transitions, after which the best
@@ -20,7 +23,7 @@
 
 use super::Dba;
 use super::minimize::minimize;
-use crate::automata::equiv::same_language;
+use crate::automata::equiv::difference;
 use crate::automata::graph::{reachable, reverse_rows, sccs};
 
 /// `eq[p * n + q]`: do states p and q accept the same language? One pass over
@@ -135,6 +138,34 @@ fn sample_lassos(d: &Dba) -> Vec<(Vec<u64>, Vec<u64>)> {
 /// How many lassos [`sample_lassos`] draws.
 const LASSOS: usize = 64;
 
+/// At most this many learned counterexamples are kept.
+const LEARNED: usize = 64;
+
+/// A failed check's counterexample `w` (letter indices of `d`) put first
+/// among the lassos, with `d`'s answer. The learned ones stay in front of
+/// the sample, at most [`LEARNED`] of them, the newest first.
+fn learn(
+    lassos: &mut Vec<(Vec<u64>, Vec<u64>)>,
+    answers: &mut Vec<Option<bool>>,
+    d: &Dba,
+    w: (Vec<u32>, Vec<u32>),
+) {
+    let word = |x: Vec<u32>| x.into_iter().map(|i| d.letters[i as usize]).collect();
+    let (p, c): (Vec<u64>, Vec<u64>) = (word(w.0), word(w.1));
+    answers.insert(0, d.accepts_lasso(&p, &c));
+    lassos.insert(0, (p, c));
+    let learned = lassos.len() - LASSOS;
+    if learned > LEARNED {
+        lassos.remove(LEARNED);
+        answers.remove(LEARNED);
+    }
+}
+
+/// How many of `lassos` (learned ones, then the sample) were learned.
+fn learned_in(lassos: &[(Vec<u64>, Vec<u64>)]) -> usize {
+    lassos.len().saturating_sub(LASSOS)
+}
+
 /// Does `c` disagree with the current automaton's `answers` on a lasso?
 fn refuted(c: &Dba, lassos: &[(Vec<u64>, Vec<u64>)], answers: &[Option<bool>]) -> bool {
     lassos
@@ -147,6 +178,9 @@ fn refuted(c: &Dba, lassos: &[(Vec<u64>, Vec<u64>)], answers: &[Option<bool>]) -
 pub fn reduce(dba: &Dba) -> Dba {
     let mut d = minimize(dba);
     let mut work = 0usize;
+    // Counterexamples of earlier product checks, as letters (kept across
+    // rounds: a merge keeps the language, so they stay words to test).
+    let mut found: Vec<(Vec<u64>, Vec<u64>)> = Vec::new();
     loop {
         let n = d.num_states();
         if n <= 1 {
@@ -162,8 +196,11 @@ pub fn reduce(dba: &Dba) -> Dba {
             return d;
         }
         let eq = language_equivalence(&d);
-        let lassos = sample_lassos(&d);
-        let answers: Vec<Option<bool>> =
+        // The product checks' counterexamples first (they refute the next
+        // candidates with the same defect), then the fixed sample.
+        let mut lassos = std::mem::take(&mut found);
+        lassos.extend(sample_lassos(&d));
+        let mut answers: Vec<Option<bool>> =
             lassos.iter().map(|(p, q)| d.accepts_lasso(p, q)).collect();
         'search: for p in 0..n {
             for q in 0..n {
@@ -183,9 +220,12 @@ pub fn reduce(dba: &Dba) -> Dba {
                         continue;
                     }
                     let c = minimize(&raw);
-                    if same_language(&c, &d) {
-                        better = Some(c);
-                        break 'search;
+                    match difference(&c, &d) {
+                        None => {
+                            better = Some(c);
+                            break 'search;
+                        }
+                        Some(w) => learn(&mut lassos, &mut answers, &d, w),
                     }
                 }
             }
@@ -202,12 +242,20 @@ pub fn reduce(dba: &Dba) -> Dba {
                 if work > WORK_LIMIT {
                     return d;
                 }
-                if !refuted(&c, &lassos, &answers) && same_language(&c, &d) {
-                    better = Some(c);
-                    break;
+                if refuted(&c, &lassos, &answers) {
+                    continue;
+                }
+                match difference(&c, &d) {
+                    None => {
+                        better = Some(c);
+                        break;
+                    }
+                    Some(w) => learn(&mut lassos, &mut answers, &d, w),
                 }
             }
         }
+        found = lassos;
+        found.truncate(learned_in(&found));
         match better {
             Some(c) => d = c,
             None => return d,
