@@ -171,35 +171,46 @@ fn combine(
     both: impl FnOnce() -> Vec<Cube>,
 ) -> Vec<Cube> {
     let bit = 1u64 << x;
-    // Is p an implicant of g, given g's primes? Iff one of them contains it.
-    let implied = |p: &Cube, g: &[Cube]| {
-        g.iter()
-            .any(|q| q.care & !p.care == 0 && p.value & q.care == q.value)
-    };
     if same {
         return low();
     }
-    let (mut out, with_x): (Vec<Cube>, Vec<(Vec<Cube>, u64, Vec<Cube>)>) = if low_in_high {
+    if low_in_high {
         // f|x=0 ∧ f|x=1 = f|x=0: no !x·p is prime.
-        let p0 = low();
-        (p0.clone(), vec![(high(), bit, p0)])
+        let mut out = low();
+        let ext = with_literal(high(), bit, bit, &out);
+        out.extend(ext);
+        out
     } else if high_in_low {
-        let p1 = high();
-        (p1.clone(), vec![(low(), 0, p1)])
+        let mut out = high();
+        let ext = with_literal(low(), bit, 0, &out);
+        out.extend(ext);
+        out
     } else {
-        let p01 = both();
-        (
-            p01.clone(),
-            vec![(low(), 0, p01.clone()), (high(), bit, p01)],
-        )
+        let mut out = both();
+        let (e0, e1) = (
+            with_literal(low(), bit, 0, &out),
+            with_literal(high(), bit, bit, &out),
+        );
+        out.extend(e0);
+        out.extend(e1);
+        out
+    }
+}
+
+/// The cubes of `ps` that are not implicants of g (given g's primes: p is
+/// one iff a prime of g contains it), each with the literal `bit` = `value`.
+fn with_literal(ps: Vec<Cube>, bit: u64, value: u64, g: &[Cube]) -> Vec<Cube> {
+    let implied = |p: &Cube| {
+        g.iter()
+            .any(|q| q.care & !p.care == 0 && p.value & q.care == q.value)
     };
-    for (ps, value, g) in with_x {
-        out.extend(ps.into_iter().filter(|p| !implied(p, &g)).map(|p| Cube {
+    ps.into_iter()
+        .filter(|p| !implied(p))
+        .map(|p| Cube {
             care: p.care | bit,
             value: p.value | value,
-        }));
-    }
-    out
+        })
+        .collect()
 }
 
 fn write_cube(c: Cube, k: usize, lit: &dyn Fn(usize, bool) -> String, and: &str) -> String {
