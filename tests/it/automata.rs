@@ -197,16 +197,7 @@ fn split_conjunctions_match_the_general_route() {
         ("G F a & false", None),
     ];
     for (f, split) in cases {
-        let run = |split: bool| {
-            let mut r = compile::front(f, None).expect("parses");
-            let aps = r.arena.aps_of(r.formula);
-            let opts = TranslateOptions {
-                split,
-                ..Default::default()
-            };
-            translate(&mut r.arena, r.formula, &aps, opts).expect("translates")
-        };
-        let (a, b) = (run(true), run(false));
+        let (a, b) = (split_route(f, true), split_route(f, false));
         assert_eq!(a.semantic_class, b.semantic_class, "{f}: class");
         match split {
             Some(route) => assert_eq!(a.route, route, "{f}: route"),
@@ -229,6 +220,17 @@ fn split_conjunctions_match_the_general_route() {
             _ => panic!("{f}: one route refuses, the other does not"),
         }
     }
+}
+
+/// The translation of `f` with or without the split of conjunctions.
+fn split_route(f: &str, split: bool) -> hint2::automata::translate::Translation {
+    let mut r = compile::front(f, None).expect("parses");
+    let aps = r.arena.aps_of(r.formula);
+    let opts = TranslateOptions {
+        split,
+        ..Default::default()
+    };
+    translate(&mut r.arena, r.formula, &aps, opts).expect("translates")
 }
 
 /// A xorshift step: the next of `seed`'s values, below `n`.
@@ -302,16 +304,7 @@ fn split_parts_sharing_propositions_match_the_general_route() {
                 _ => format!(" & G ({x} | {all})"),
             };
         }
-        let run = |split: bool| {
-            let mut r = compile::front(&f, None).expect("parses");
-            let aps = r.arena.aps_of(r.formula);
-            let opts = TranslateOptions {
-                split,
-                ..Default::default()
-            };
-            translate(&mut r.arena, r.formula, &aps, opts).expect("translates")
-        };
-        let (a, b) = (run(true), run(false));
+        let (a, b) = (split_route(&f, true), split_route(&f, false));
         assert_eq!(a.semantic_class, b.semantic_class, "{f}: class");
         match (&a.result, &b.result) {
             // The product may have more states than the general route's best

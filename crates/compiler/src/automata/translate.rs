@@ -559,15 +559,7 @@ fn split_conjunction(
         // minimal WDBA (unique: the general route's answer).
         let p = product::intersection_weak(&dbas, &positions, names, opts.max_states)
             .map_err(product_too_large(opts))?;
-        let w = minimal_wdba_of_weak(&p);
-        check_size(&w, opts.max_states)?;
-        return Ok(Some(Translation {
-            semantic_class: weak_class(&w),
-            route: Route::Wdba,
-            result: Ok(w),
-            tgba_states,
-            dpa_states: None,
-        }));
+        return wdba_translation(minimal_wdba_of_weak(&p), tgba_states, opts).map(Some);
     }
     let dtbas: Vec<Dtba> = dbas
         .iter()
@@ -586,14 +578,7 @@ fn split_conjunction(
         // Parts sharing propositions may make an obligation (`G F a & G !a`
         // is empty): then its minimal WDBA, the general route's answer.
         if let Some(w) = minimal_wdba_of_dba(&dba) {
-            check_size(&w, opts.max_states)?;
-            return Ok(Some(Translation {
-                semantic_class: weak_class(&w),
-                route: Route::Wdba,
-                result: Ok(w),
-                tgba_states,
-                dpa_states: None,
-            }));
+            return wdba_translation(w, tgba_states, opts).map(Some);
         }
     }
     let dba = super::dba::merge::reduce(&dba);
@@ -605,6 +590,23 @@ fn split_conjunction(
         tgba_states,
         dpa_states: None,
     }))
+}
+
+/// The translation of an obligation by its minimal WDBA `w`, within the
+/// state limit.
+fn wdba_translation(
+    w: Dba,
+    tgba_states: usize,
+    opts: TranslateOptions,
+) -> Result<Translation, Error> {
+    check_size(&w, opts.max_states)?;
+    Ok(Translation {
+        semantic_class: weak_class(&w),
+        route: Route::Wdba,
+        result: Ok(w),
+        tgba_states,
+        dpa_states: None,
+    })
 }
 
 fn check_size(dba: &Dba, limit: usize) -> Result<(), Error> {

@@ -166,15 +166,21 @@ pub fn minimal_wdba_of_weak(d: &Dba) -> Dba {
     let (n, l) = (d.num_states(), d.num_letters());
     let (comp, comps) = sccs(n, |q| d.next[q as usize * l..(q as usize + 1) * l].to_vec());
     let dacc: Vec<bool> = comps.iter().map(|c| d.accepting[c[0] as usize]).collect();
+    coloured_minimum_of(d, comp, comps, &dacc)
+}
+
+/// [`coloured_minimum`] of a complete DBA `d` whose SCCs are (`comp`,
+/// `comps`) and accepting SCCs `dacc`.
+fn coloured_minimum_of(d: &Dba, comp: Vec<u32>, comps: Vec<Vec<u32>>, dacc: &[bool]) -> Dba {
     coloured_minimum(
         &d.next,
-        l,
+        d.num_letters(),
         Sccs {
             init: d.init,
             comp,
             comps,
         },
-        &dacc,
+        dacc,
         d.aps.clone(),
         d.letters.clone(),
     )
@@ -228,18 +234,7 @@ pub fn minimal_wdba_of_dba(d: &Dba) -> Option<Dba> {
         }
         dacc[c] = accepting_cycle;
     }
-    Some(coloured_minimum(
-        &d.next,
-        l,
-        Sccs {
-            init: d.init,
-            comp,
-            comps,
-        },
-        &dacc,
-        d.aps.clone(),
-        d.letters.clone(),
-    ))
+    Some(coloured_minimum_of(d, comp, comps, &dacc))
 }
 
 /// Steps 3 and 4: Löding's coloring of a complete deterministic automaton
