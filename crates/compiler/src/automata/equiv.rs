@@ -385,13 +385,7 @@ mod tests {
     /// between an automaton and its Moore minimization (same language).
     #[test]
     fn differences_are_words_the_automata_disagree_on() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rand = move |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut rand = crate::automata::xorshift(0x9e37_79b9_7f4a_7c15);
         let (mut differ, mut agree) = (0, 0);
         for _ in 0..300 {
             let k = 1 + rand(2) as u32;

@@ -213,13 +213,7 @@ mod tests {
         // Kosaraju on a DiGraph with the same edges, added the same way.
         use petgraph::algo::kosaraju_scc;
         use petgraph::graph::{DiGraph, NodeIndex};
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rand = move |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut rand = crate::automata::xorshift(0x9e37_79b9_7f4a_7c15);
         for round in 0..300 {
             let n = 1 + rand(40) as usize;
             let degree = 1 + rand(4);

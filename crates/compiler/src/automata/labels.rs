@@ -343,13 +343,11 @@ mod tests {
 
     #[test]
     fn prime_implicants_match_brute_force() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rand = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
         for k in 0..=8usize {
             for round in 0..60 {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                let (a, b) = (seed, seed.rotate_left(29));
+                let a = rand(u64::MAX);
+                let b = a.rotate_left(29);
                 // Dense, sparse and structured sets: random bits, their
                 // conjunction, and unions of a few literals' sets.
                 let set = LetterSet::from_fn(1 << k, |l| {

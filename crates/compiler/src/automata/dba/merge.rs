@@ -117,13 +117,8 @@ fn merged(d: &Dba, p: usize, q: usize, acc: bool) -> Dba {
 /// would say so too. Refuting first changes no answer, only the time (the
 /// work budget is charged as before).
 fn sample_lassos(d: &Dba) -> Vec<(Vec<u64>, Vec<u64>)> {
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut rand = move |m: usize| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed % m as u64) as usize
-    };
+    let mut next = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
+    let mut rand = move |m: usize| next(m as u64) as usize;
     let l = d.num_letters();
     (0..LASSOS)
         .map(|_| {

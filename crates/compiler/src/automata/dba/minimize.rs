@@ -209,13 +209,7 @@ mod tests {
 
     #[test]
     fn grouped_refinement_equals_letter_by_letter() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rand = move |m: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % m
-        };
+        let mut rand = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
         for _ in 0..200 {
             let n = 1 + rand(12) as usize;
             let l = 1usize << rand(6);
