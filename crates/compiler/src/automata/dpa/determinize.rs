@@ -79,6 +79,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     let mut group = vec![0u32; l];
     let mut refine: HashMap<(u32, u32), u32> = HashMap::default();
     let mut done: Vec<Option<(u32, u32)>> = Vec::new();
+    let mut scratch = Scratch::default();
     while head < states.len() {
         let m = states[head].clone();
         head += 1;
@@ -112,7 +113,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
                 color.push(c);
                 continue;
             }
-            let (succ, c) = step(tba, &sccs, &m, a, no_event);
+            let (succ, c) = step(tba, &sccs, &m, a, no_event, &mut scratch);
             let id = match index.get(&succ) {
                 Some(&id) => id,
                 None => {
@@ -214,15 +215,38 @@ struct Sccs {
     accepting: Vec<bool>,
 }
 
-fn step(tba: &Tgba, sccs: &Sccs, m: &Macro, a: Letter, no_event: u32) -> (Macro, u32) {
+/// Buffers of [`step`], reused across its calls: `placed[q]` is NBA state
+/// q's brace in the successor (or [`UNPLACED`]), `touched` the states placed.
+#[derive(Default)]
+struct Scratch {
+    placed: Vec<u32>,
+    touched: Vec<u32>,
+}
+
+/// Not (yet) placed in the successor macrostate.
+const UNPLACED: u32 = u32::MAX - 1;
+
+fn step(
+    tba: &Tgba,
+    sccs: &Sccs,
+    m: &Macro,
+    a: Letter,
+    no_event: u32,
+    scratch: &mut Scratch,
+) -> (Macro, u32) {
     let old = m.parent.len() as u32;
     let mut parent = m.parent.clone();
     // 1. Branch and step. `placed[q] = brace`.
-    let mut placed: HashMap<u32, u32> = HashMap::default();
-    let mut put = |q: u32, b: u32, parent: &[u32]| match placed.get(&q) {
-        Some(&cur) if !wins(parent, b, cur) => {}
-        _ => {
-            placed.insert(q, b);
+    let Scratch { placed, touched } = scratch;
+    placed.resize(tba.num_states(), UNPLACED);
+    touched.clear();
+    let mut put = |q: u32, b: u32, parent: &[u32]| {
+        let cur = placed[q as usize];
+        if cur == UNPLACED {
+            touched.push(q);
+            placed[q as usize] = b;
+        } else if wins(parent, b, cur) {
+            placed[q as usize] = b;
         }
     };
     for &(q, b) in &m.place {
@@ -261,7 +285,8 @@ fn step(tba: &Tgba, sccs: &Sccs, m: &Macro, a: Letter, no_event: u32) -> (Macro,
     let nb = parent.len();
     let mut direct = vec![0usize; nb];
     let mut below = vec![0usize; nb];
-    for &b in placed.values() {
+    for &q in touched.iter() {
+        let b = placed[q as usize];
         if b != TOP {
             direct[b as usize] += 1;
             let mut x = b;
@@ -321,7 +346,13 @@ fn step(tba: &Tgba, sccs: &Sccs, m: &Macro, a: Letter, no_event: u32) -> (Macro,
             renum[b as usize]
         }
     };
-    let mut place: Vec<(u32, u32)> = placed.into_iter().map(|(q, b)| (q, home(b))).collect();
+    let mut place: Vec<(u32, u32)> = touched
+        .iter()
+        .map(|&q| {
+            let b = std::mem::replace(&mut placed[q as usize], UNPLACED);
+            (q, home(b))
+        })
+        .collect();
     place.sort_unstable();
     (
         Macro {
