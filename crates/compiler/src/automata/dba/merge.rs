@@ -15,7 +15,11 @@
 //! all equivalent and none mergeable, 41 → 8 ms whole process). Each failed
 //! product check's counterexample ([`difference`]) joins them, in front, for
 //! the rest of the search (bench #97: 432 product checks failed of 1,632
-//! candidates; 12.4 → 7.0 ms whole process, the same automaton).
+//! candidates; 12.4 → 7.0 ms whole process, the same automaton). After a
+//! verified change the states' equivalence is carried over from the
+//! automaton before it ([`carried_equivalence`]: equal languages have equal
+//! residuals) instead of rebuilt on the pair graph (bench #45, fifteen
+//! rounds from 78 states: 60 → 46 ms whole process, the same automaton).
 //!
 //! Cost: O(|Q|²) candidates, each a product check of O(|Q|² · |Σ|); the total
 //! is capped at [`WORK_LIMIT`] product transitions, after which the best
@@ -86,6 +90,42 @@ fn language_equivalence(d: &Dba) -> Vec<bool> {
         rev[roff[v as usize]..roff[v as usize + 1]].iter().copied()
     });
     inequivalent.into_iter().map(|b| !b).collect()
+}
+
+/// [`language_equivalence`] of `new` from that of `old` (`eq_old`), when
+/// both accept the same language over the same letters and every state of
+/// `new` is reachable: a state x of `new` reached by a word u has the
+/// residual language u⁻¹L, which is also that of the state `old` reaches on
+/// u, so x and y are equivalent iff those two states of `old` are. O(|Q| ·
+/// |Σ| + |Q|²) instead of the pair graph's O(|Q|² · |Σ|). `None` if some
+/// state of `new` is unreachable.
+fn carried_equivalence(old: &Dba, eq_old: &[bool], new: &Dba) -> Option<Vec<bool>> {
+    let (n, l, no) = (new.num_states(), new.num_letters(), old.num_states());
+    // image[x]: the state of `old` on a word that leads `new` to x.
+    let mut image = vec![u32::MAX; n];
+    image[new.init as usize] = old.init;
+    let mut queue = vec![new.init];
+    let mut head = 0;
+    while head < queue.len() {
+        let x = queue[head] as usize;
+        head += 1;
+        for i in 0..l {
+            let y = new.next[x * l + i] as usize;
+            if image[y] == u32::MAX {
+                image[y] = old.next[image[x] as usize * l + i];
+                queue.push(y as u32);
+            }
+        }
+    }
+    if queue.len() < n {
+        return None;
+    }
+    let image: Vec<usize> = image.into_iter().map(|q| q as usize).collect();
+    Some(
+        (0..n * n)
+            .map(|v| eq_old[image[v / n] * no + image[v % n]])
+            .collect(),
+    )
 }
 
 /// Upper bound on the product transitions explored, over all candidates.
@@ -176,6 +216,8 @@ pub fn reduce(dba: &Dba) -> Dba {
     // Counterexamples of earlier product checks, as letters (kept across
     // rounds: a merge keeps the language, so they stay words to test).
     let mut found: Vec<(Vec<u64>, Vec<u64>)> = Vec::new();
+    // The automaton before the last verified change, and its equivalence.
+    let mut prior: Option<(Dba, Vec<bool>)> = None;
     loop {
         let n = d.num_states();
         if n <= 1 {
@@ -190,7 +232,12 @@ pub fn reduce(dba: &Dba) -> Dba {
             // equivalence pass is not worth running either.
             return d;
         }
-        let eq = language_equivalence(&d);
+        // After a verified change, carried over from the automaton before it.
+        let eq = match prior.take() {
+            Some((old, eq_old)) => carried_equivalence(&old, &eq_old, &d),
+            None => None,
+        }
+        .unwrap_or_else(|| language_equivalence(&d));
         // The product checks' counterexamples first (they refute the next
         // candidates with the same defect), then the fixed sample.
         let mut lassos = std::mem::take(&mut found);
@@ -252,8 +299,58 @@ pub fn reduce(dba: &Dba) -> Dba {
         found = lassos;
         found.truncate(learned_in(&found));
         match better {
-            Some(c) => d = c,
+            Some(c) => prior = Some((std::mem::replace(&mut d, c), eq)),
             None => return d,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On random DBAs, every verified merge or flip (the changes `reduce`
+    /// keeps): the equivalence carried over from the automaton before it is
+    /// the one computed on the pair graph.
+    #[test]
+    fn carried_equivalence_is_the_pair_graphs() {
+        let mut rand = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut checked = 0;
+        for _ in 0..300 {
+            let k = 1 + rand(2);
+            let l = 1usize << k;
+            let n = 2 + rand(5) as usize;
+            let d = minimize(&Dba {
+                aps: (0..k).map(|i| format!("p{i}")).collect(),
+                letters: (0..l as u64).collect(),
+                init: 0,
+                next: (0..n * l).map(|_| rand(n as u64) as u32).collect(),
+                accepting: (0..n).map(|_| rand(2) == 1).collect(),
+            });
+            let eq = language_equivalence(&d);
+            let n = d.num_states();
+            let mut changes: Vec<Dba> = Vec::new();
+            for p in 0..n {
+                for q in 0..n {
+                    if p != q && eq[p * n + q] {
+                        for acc in [false, true] {
+                            changes.push(minimize(&merged(&d, p, q, acc)));
+                        }
+                    }
+                }
+                let mut flip = d.clone();
+                flip.accepting[p] = !flip.accepting[p];
+                changes.push(minimize(&flip));
+            }
+            for c in changes {
+                if difference(&c, &d).is_some() {
+                    continue;
+                }
+                let carried = carried_equivalence(&d, &eq, &c).expect("minimized: all reachable");
+                assert_eq!(carried, language_equivalence(&c), "{d:?} -> {c:?}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "{checked} verified changes");
     }
 }
