@@ -84,7 +84,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
         let m = states[head].clone();
         head += 1;
         let groups = match &classes {
-            Some(classes) => {
+            Some(LetterClasses { classes, .. }) => {
                 group.fill(0);
                 let mut groups = 1u32;
                 for &(q, _) in &m.place {
@@ -113,7 +113,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
                 color.push(c);
                 continue;
             }
-            let (succ, c) = step(tba, &sccs, &m, a, no_event, &mut scratch);
+            let (succ, c) = step(tba, &sccs, classes.as_ref(), &m, a, no_event, &mut scratch);
             let id = match index.get(&succ) {
                 Some(&id) => id,
                 None => {
@@ -142,17 +142,25 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
 }
 
 /// `classes[q][a]`: letter a's class at state q, letters with the same
-/// enabled edges sharing one. [`step`] reads a letter only through the edges
-/// it enables at each placed state, so letters whose classes agree at every
-/// state of a macrostate have the same successor and color there.
-fn letter_classes(tba: &Tgba) -> Vec<Vec<u32>> {
+/// enabled edges sharing one; `enabled[q][c]`: the edges of q that class c
+/// enables. [`step`] reads a letter only through the edges it enables at
+/// each placed state, so letters whose classes agree at every state of a
+/// macrostate have the same successor and color there.
+struct LetterClasses {
+    classes: Vec<Vec<u32>>,
+    enabled: Vec<Vec<Vec<u32>>>,
+}
+
+fn letter_classes(tba: &Tgba) -> LetterClasses {
     let l = tba.num_letters();
     let mut ids: HashMap<Vec<u32>, u32> = HashMap::default();
     let mut enabled: Vec<u32> = Vec::new();
-    (0..tba.num_states())
+    let mut lists: Vec<Vec<Vec<u32>>> = Vec::with_capacity(tba.num_states());
+    let classes = (0..tba.num_states())
         .map(|q| {
             ids.clear();
-            (0..l as Letter)
+            let mut list: Vec<Vec<u32>> = Vec::new();
+            let row = (0..l as Letter)
                 .map(|a| {
                     enabled.clear();
                     enabled.extend(
@@ -167,11 +175,18 @@ fn letter_classes(tba: &Tgba) -> Vec<Vec<u32>> {
                     }
                     let c = ids.len() as u32;
                     ids.insert(enabled.clone(), c);
+                    list.push(enabled.clone());
                     c
                 })
-                .collect()
+                .collect();
+            lists.push(list);
+            row
         })
-        .collect()
+        .collect();
+    LetterClasses {
+        classes,
+        enabled: lists,
+    }
 }
 
 /// How many braces lead from the top down to `b` (0 for TOP).
@@ -226,9 +241,11 @@ struct Scratch {
 /// Not (yet) placed in the successor macrostate.
 const UNPLACED: u32 = u32::MAX - 1;
 
+#[allow(clippy::too_many_arguments)]
 fn step(
     tba: &Tgba,
     sccs: &Sccs,
+    classes: Option<&LetterClasses>,
     m: &Macro,
     a: Letter,
     no_event: u32,
@@ -249,13 +266,23 @@ fn step(
             placed[q as usize] = b;
         }
     };
+    let mut all: Vec<u32> = Vec::new();
     for &(q, b) in &m.place {
         let mut fresh: Option<u32> = None;
         let mut fresh_top: Option<u32> = None;
-        for e in &tba.edges[q as usize] {
-            if !e.letters.contains(a) {
-                continue;
+        let edges = &tba.edges[q as usize];
+        // The edges letter a enables at q: its class's list, or by testing each.
+        let on: &[u32] = match classes {
+            Some(lc) => &lc.enabled[q as usize][lc.classes[q as usize][a as usize] as usize],
+            None => {
+                all.clear();
+                all.extend(
+                    (0..edges.len() as u32).filter(|&i| edges[i as usize].letters.contains(a)),
+                );
+                &all
             }
+        };
+        for e in on.iter().map(|&i| &edges[i as usize]) {
             let target_scc = sccs.comp[e.dst as usize];
             if sccs.comp[q as usize] != target_scc {
                 // Leaving the SCC: the history of q's SCC does not matter for q'.
