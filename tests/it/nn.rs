@@ -980,7 +980,11 @@ fn frozen_graphs_match_their_graphs() {
     b.output("y", y2, &[None, Some(9)]);
     let g = b.finish();
     let f = FrozenGraph::new(g.clone());
-    assert_eq!(f.num_packed(), 4);
+    // The four Gemm and MatMul steps with a weight are packed where the CPU
+    // has the packed kernels (AVX-512); elsewhere none is, and the frozen
+    // graph runs the unpacked ones, which must agree just the same.
+    let packing = hint2::nn::gemm::PackedB::new(&[1.0], 1, 1, 1, 1).is_some();
+    assert_eq!(f.num_packed(), if packing { 4 } else { 0 });
     for batch in [1, 7, 8, 9, 16, 33] {
         let ins = inputs_at(&g, batch, batch as u64);
         let (tg, tf) = (
