@@ -48,8 +48,9 @@ struct Term {
 /// (`States`, with the count reached), or one of its states more than
 /// `max_states` edges (`Edges`: `F a0 & … & F a15` expands to 2^16 terms
 /// before any successor is counted), or its edges' letter sets more than
-/// [`MAX_LETTER_BYTES`] (`Bytes`: `F (a0 & x) & … & F (a12 & x)` has 2^13
-/// states of up to 2^13 edges, each a 2 KiB set, within both other limits).
+/// [`MAX_LETTER_BYTES`] (`Bytes`: the tableau of `F (a0 & x) & … & F (a12 &
+/// x)`, which the split of conjunctions now avoids, has 2^13 states of up to
+/// 2^13 edges, each a 2 KiB set, within both other limits).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Limit {
     States(usize),
