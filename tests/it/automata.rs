@@ -8,7 +8,7 @@ use hint2::automata::translate::{TranslateOptions, translate};
 use hint2::compile;
 use hint2::ltl::Class;
 
-use crate::common::{bench_rows, data};
+use crate::common::{Rng, bench_rows, data};
 
 fn class_letter(c: Class) -> String {
     c.letter().to_string()
@@ -233,22 +233,14 @@ fn split_route(f: &str, split: bool) -> hint2::automata::translate::Translation 
     translate(&mut r.arena, r.formula, &aps, opts).expect("translates")
 }
 
-/// A xorshift step: the next of `seed`'s values, below `n`.
-fn rnd(seed: &mut u64, n: u64) -> u64 {
-    *seed ^= *seed << 13;
-    *seed ^= *seed >> 7;
-    *seed ^= *seed << 17;
-    *seed % n
-}
-
 /// A literal or a small Boolean combination over `aps`.
-fn random_literal(seed: &mut u64, aps: &[&str]) -> String {
+fn random_literal(rng: &mut Rng, aps: &[&str]) -> String {
     let n = aps.len() as u64;
-    let p = aps[rnd(seed, n) as usize];
-    match rnd(seed, 4) {
+    let p = aps[rng.below(n) as usize];
+    match rng.below(4) {
         0 => format!("!{p}"),
-        1 => format!("({p} & {})", aps[rnd(seed, n) as usize]),
-        2 => format!("({p} | !{})", aps[rnd(seed, n) as usize]),
+        1 => format!("({p} & {})", aps[rng.below(n) as usize]),
+        2 => format!("({p} | !{})", aps[rng.below(n) as usize]),
         _ => p.to_string(),
     }
 }
@@ -261,7 +253,7 @@ fn random_literal(seed: &mut u64, aps: &[&str]) -> String {
 /// same language.
 #[test]
 fn split_parts_sharing_propositions_match_the_general_route() {
-    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let mut split_taken = 0;
     for round in 0..300 {
         // Obligations only over three propositions in the first half,
@@ -273,11 +265,11 @@ fn split_parts_sharing_propositions_match_the_general_route() {
         } else {
             &["a", "b", "c"]
         };
-        let s = &mut seed;
-        let parts: Vec<String> = (0..2 + rnd(s, 2))
+        let s = &mut rng;
+        let parts: Vec<String> = (0..2 + s.below(2))
             .map(|_| {
                 let (x, y) = (random_literal(s, aps), random_literal(s, aps));
-                match rnd(s, if recurrence { 10 } else { 6 }) {
+                match s.below(if recurrence { 10 } else { 6 }) {
                     0 => format!("F {x}"),
                     1 => format!("G {x}"),
                     2 => format!("G ({x} -> X {y})"),
@@ -297,7 +289,7 @@ fn split_parts_sharing_propositions_match_the_general_route() {
             // than SHARED_RECURRENCE_GENERAL_APS.
             let all = "(a & b & c & d & e & f & g & h & i)";
             let x = random_literal(s, aps);
-            f += &match rnd(s, 4) {
+            f += &match s.below(4) {
                 0 => format!(" & G F {all}"),
                 1 => format!(" & (G F {all} | G {x})"),
                 2 => format!(" & F {all}"),

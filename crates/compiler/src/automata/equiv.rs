@@ -339,12 +339,12 @@ pub fn difference(a: &Dba, b: &Dba) -> Option<(Vec<u32>, Vec<u32>)> {
                 continue;
             }
             let nontrivial = members.len() > 1 || adj[members[0] as usize].contains(&members[0]);
-            let Some(&hit) = members.iter().find(|&&v| own_acc(v as usize)) else {
-                continue;
-            };
             if !nontrivial {
                 continue;
             }
+            let Some(&hit) = members.iter().find(|&&v| own_acc(v as usize)) else {
+                continue;
+            };
             // The witness, over the product's edges letter by letter.
             let path = |from: u32, to: u32, inside: bool| -> Vec<u32> {
                 crate::automata::graph::shortest_path(states.len(), from, to, |v, out| {
@@ -385,22 +385,14 @@ mod tests {
     /// between an automaton and its Moore minimization (same language).
     #[test]
     fn differences_are_words_the_automata_disagree_on() {
-        let mut rand = crate::automata::xorshift(0x9e37_79b9_7f4a_7c15);
+        use crate::automata::dba::random_dba;
+        let mut rng = hint2_contract::rng::Rng::new(0x9e37_79b9_7f4a_7c15);
         let (mut differ, mut agree) = (0, 0);
         for _ in 0..300 {
-            let k = 1 + rand(2) as u32;
-            let l = 1usize << k;
-            let mut dba = || {
-                let n = 1 + rand(5) as usize;
-                Dba {
-                    aps: (0..k).map(|i| format!("p{i}")).collect(),
-                    letters: (0..l as u64).collect(),
-                    init: 0,
-                    next: (0..n * l).map(|_| rand(n as u64) as u32).collect(),
-                    accepting: (0..n).map(|_| rand(2) == 1).collect(),
-                }
-            };
-            let (a, b) = (dba(), dba());
+            let k = 1 + rng.below(2) as u32;
+            let l = 1u64 << k;
+            let (na, nb) = (1 + rng.below(5), 1 + rng.below(5));
+            let (a, b) = (random_dba(&mut rng, k, na), random_dba(&mut rng, k, nb));
             match difference(&a, &b) {
                 Some((p, c)) => {
                     differ += 1;
@@ -418,8 +410,12 @@ mod tests {
                     agree += 1;
                     // Then no lasso tells them apart.
                     for _ in 0..20 {
-                        let p: Vec<u64> = (0..rand(3)).map(|_| rand(l as u64)).collect();
-                        let c: Vec<u64> = (0..1 + rand(3)).map(|_| rand(l as u64)).collect();
+                        let mut word = |min: usize| -> Vec<u64> {
+                            (0..min + rng.below(3))
+                                .map(|_| rng.next_u64() % l)
+                                .collect()
+                        };
+                        let (p, c) = (word(0), word(1));
                         assert_eq!(a.accepts_lasso(&p, &c), b.accepts_lasso(&p, &c));
                     }
                 }

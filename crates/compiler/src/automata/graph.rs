@@ -213,7 +213,8 @@ mod tests {
         // Kosaraju on a DiGraph with the same edges, added the same way.
         use petgraph::algo::kosaraju_scc;
         use petgraph::graph::{DiGraph, NodeIndex};
-        let mut rand = crate::automata::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut rng = hint2_contract::rng::Rng::new(0x9e37_79b9_7f4a_7c15);
+        let mut rand = move |m: u64| rng.below(m as usize) as u64;
         for round in 0..300 {
             let n = 1 + rand(40) as usize;
             let degree = 1 + rand(4);

@@ -23,6 +23,11 @@ impl Cube {
     fn covers(self, letter: u64) -> bool {
         letter & self.care == self.value
     }
+
+    /// Does this cube contain `p` (every letter of p is one of its)?
+    fn contains(self, p: Cube) -> bool {
+        self.care & !p.care == 0 && p.value & self.care == self.value
+    }
 }
 
 /// A minimal-ish sum of products for `set` over `k` propositions. Empty for the
@@ -93,23 +98,12 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
 /// them under a k-dimensional cube) where this visits cofactors, and stops
 /// at constant ones, equal halves and halves contained in one another.
 fn prime_implicants(f: &[u64], m: u32) -> Vec<Cube> {
+    // A letter set's bits past its alphabet are zero (`LetterSet::words`).
     if m <= 6 {
-        let bits = 1u32 << m;
-        let mask = if bits == 64 {
-            u64::MAX
-        } else {
-            (1u64 << bits) - 1
-        };
-        return primes_in_word(f.first().copied().unwrap_or(0) & mask, m);
+        return primes_in_word(f[0], m);
     }
     let words = 1usize << (m - 6);
-    let f = &f[..words.min(f.len())];
-    if f.len() < words {
-        // Bits past the set's alphabet are absent letters.
-        let mut padded = f.to_vec();
-        padded.resize(words, 0);
-        return prime_implicants(&padded, m);
-    }
+    debug_assert_eq!(f.len(), words, "a truth table of 2^m bits");
     if f.iter().all(|&w| w == 0) {
         return Vec::new();
     }
@@ -200,12 +194,8 @@ fn combine(
 /// The cubes of `ps` that are not implicants of g (given g's primes: p is
 /// one iff a prime of g contains it), each with the literal `bit` = `value`.
 fn with_literal(ps: Vec<Cube>, bit: u64, value: u64, g: &[Cube]) -> Vec<Cube> {
-    let implied = |p: &Cube| {
-        g.iter()
-            .any(|q| q.care & !p.care == 0 && p.value & q.care == q.value)
-    };
     ps.into_iter()
-        .filter(|p| !implied(p))
+        .filter(|&p| !g.iter().any(|q| q.contains(p)))
         .map(|p| Cube {
             care: p.care | bit,
             value: p.value | value,
@@ -331,10 +321,9 @@ mod tests {
                 implicants.push(c);
             }
         }
-        let contains = |q: &Cube, p: &Cube| q.care & !p.care == 0 && p.value & q.care == q.value;
         let mut primes: Vec<Cube> = implicants
             .iter()
-            .filter(|p| !implicants.iter().any(|q| q != *p && contains(q, p)))
+            .filter(|&&p| !implicants.iter().any(|&q| q != p && q.contains(p)))
             .copied()
             .collect();
         primes.sort_unstable();
@@ -343,10 +332,10 @@ mod tests {
 
     #[test]
     fn prime_implicants_match_brute_force() {
-        let mut rand = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rng = hint2_contract::rng::Rng::new(0x2545_f491_4f6c_dd1d);
         for k in 0..=8usize {
             for round in 0..60 {
-                let a = rand(u64::MAX);
+                let a = rng.next_u64();
                 let b = a.rotate_left(29);
                 // Dense, sparse and structured sets: random bits, their
                 // conjunction, and unions of a few literals' sets.

@@ -25,18 +25,6 @@ pub mod stutter;
 pub mod tgba;
 pub mod translate;
 
-/// A fixed xorshift64 sequence from `seed`: each call `rand(m)` draws the
-/// next value below `m`. For the fixed lasso sample of merge-and-verify and
-/// the unit tests' random automata.
-pub(crate) fn xorshift(mut seed: u64) -> impl FnMut(u64) -> u64 {
-    move |m| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed % m
-    }
-}
-
 /// A construction would exceed its state limit (`--max-states`); it stopped
 /// when the limit was reached, with `states` built.
 #[derive(Debug, Clone, PartialEq)]

@@ -532,11 +532,11 @@ fn split_conjunction(
     };
     if !recurrence {
         let states = slots(1, dbas.iter().map(Dba::num_states).collect());
-        if !fits(states) && shared {
-            // The parts' product may be far larger than its minimal WDBA.
-            return Ok(None);
-        }
         if !fits(states) {
+            if shared {
+                // The parts' product may be far larger than its minimal WDBA.
+                return Ok(None);
+            }
             // The minimal WDBA of independent obligations is their product
             // (with the states of an empty part merged): the general route
             // would build the same automaton, after a far larger tableau.

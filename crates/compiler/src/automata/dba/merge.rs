@@ -29,6 +29,7 @@ use super::Dba;
 use super::minimize::minimize;
 use crate::automata::equiv::difference;
 use crate::automata::graph::{reachable, reverse_rows, sccs};
+use hint2_contract::rng::Rng;
 
 /// `eq[p * n + q]`: do states p and q accept the same language? One pass over
 /// the self-product: a pair is inequivalent iff it reaches a cycle that visits
@@ -157,8 +158,8 @@ fn merged(d: &Dba, p: usize, q: usize, acc: bool) -> Dba {
 /// would say so too. Refuting first changes no answer, only the time (the
 /// work budget is charged as before).
 fn sample_lassos(d: &Dba) -> Vec<(Vec<u64>, Vec<u64>)> {
-    let mut next = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
-    let mut rand = move |m: usize| next(m as u64) as usize;
+    let mut rng = Rng::new(0x2545_f491_4f6c_dd1d);
+    let mut rand = move |m: usize| rng.below(m);
     let l = d.num_letters();
     (0..LASSOS)
         .map(|_| {
@@ -196,11 +197,6 @@ fn learn(
     }
 }
 
-/// How many of `lassos` (learned ones, then the sample) were learned.
-fn learned_in(lassos: &[(Vec<u64>, Vec<u64>)]) -> usize {
-    lassos.len().saturating_sub(LASSOS)
-}
-
 /// Does `c` disagree with the current automaton's `answers` on a lasso?
 fn refuted(c: &Dba, lassos: &[(Vec<u64>, Vec<u64>)], answers: &[Option<bool>]) -> bool {
     lassos
@@ -226,7 +222,9 @@ pub fn reduce(dba: &Dba) -> Dba {
         // One check explores at most n² product states, |Σ| edges each.
         let check_cost = n * n * d.num_letters();
         let mut better: Option<Dba> = None;
-        work += n * n * d.num_letters();
+        // The equivalence pass is charged as the pair graph it was, carried
+        // over or not, so that the budget, and so the answer, stay the same.
+        work += check_cost;
         if work + check_cost > WORK_LIMIT {
             // Not one candidate could be checked: the answer is `d`, so the
             // equivalence pass is not worth running either.
@@ -296,8 +294,9 @@ pub fn reduce(dba: &Dba) -> Dba {
                 }
             }
         }
+        // Keep the learned ones (in front of the sample).
         found = lassos;
-        found.truncate(learned_in(&found));
+        found.truncate(found.len() - LASSOS);
         match better {
             Some(c) => prior = Some((std::mem::replace(&mut d, c), eq)),
             None => return d,
@@ -314,19 +313,11 @@ mod tests {
     /// the one computed on the pair graph.
     #[test]
     fn carried_equivalence_is_the_pair_graphs() {
-        let mut rand = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rng = hint2_contract::rng::Rng::new(0x2545_f491_4f6c_dd1d);
         let mut checked = 0;
         for _ in 0..300 {
-            let k = 1 + rand(2);
-            let l = 1usize << k;
-            let n = 2 + rand(5) as usize;
-            let d = minimize(&Dba {
-                aps: (0..k).map(|i| format!("p{i}")).collect(),
-                letters: (0..l as u64).collect(),
-                init: 0,
-                next: (0..n * l).map(|_| rand(n as u64) as u32).collect(),
-                accepting: (0..n).map(|_| rand(2) == 1).collect(),
-            });
+            let (k, n) = (1 + rng.below(2) as u32, 2 + rng.below(5));
+            let d = minimize(&super::super::random_dba(&mut rng, k, n));
             let eq = language_equivalence(&d);
             let n = d.num_states();
             let mut changes: Vec<Dba> = Vec::new();

@@ -209,7 +209,8 @@ mod tests {
 
     #[test]
     fn grouped_refinement_equals_letter_by_letter() {
-        let mut rand = crate::automata::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rng = hint2_contract::rng::Rng::new(0x2545_f491_4f6c_dd1d);
+        let mut rand = move |m: u64| rng.below(m as usize) as u64;
         for _ in 0..200 {
             let n = 1 + rand(12) as usize;
             let l = 1usize << rand(6);

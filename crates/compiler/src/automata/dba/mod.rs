@@ -477,3 +477,17 @@ impl Dtba {
         }
     }
 }
+
+/// A random complete DBA with `n` states over `k` propositions, initial state
+/// 0 (for the unit tests).
+#[cfg(test)]
+pub(crate) fn random_dba(rng: &mut hint2_contract::rng::Rng, k: u32, n: usize) -> Dba {
+    let l = 1usize << k;
+    Dba {
+        aps: (0..k).map(|i| format!("p{i}")).collect(),
+        letters: (0..l as u64).collect(),
+        init: 0,
+        next: (0..n * l).map(|_| rng.below(n) as u32).collect(),
+        accepting: (0..n).map(|_| rng.coin()).collect(),
+    }
+}

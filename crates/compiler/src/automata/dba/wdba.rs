@@ -200,7 +200,7 @@ pub fn minimal_wdba_of_dba(d: &Dba) -> Option<Dba> {
     let (comp, comps) = sccs(n, |q| row(q).to_vec());
     // Cycles inside one SCC that avoid the accepting states: nontrivial SCCs
     // of the graph restricted to rejecting states and to SCC-internal edges.
-    let (rcomp, rcomps) = sccs(n, |q| {
+    let (_, rcomps) = sccs(n, |q| {
         if d.accepting[q as usize] {
             Vec::new()
         } else {
@@ -211,24 +211,19 @@ pub fn minimal_wdba_of_dba(d: &Dba) -> Option<Dba> {
                 .collect()
         }
     });
-    let cyclic = |states: &[u32], comp: &[u32]| {
-        states.iter().any(|&q| {
-            row(q)
-                .iter()
-                .any(|&r| comp[r as usize] == comp[q as usize] && (states.len() > 1 || r == q))
-        })
-    };
+    // A component (of either graph) has a cycle iff it has two states or a
+    // self-loop; an accepting state's self-loop is no edge of the second.
+    let cyclic = |states: &[u32]| states.len() > 1 || row(states[0]).contains(&states[0]);
     let mut rejecting_cycle = vec![false; comps.len()];
     for states in &rcomps {
         let q = states[0];
-        if !d.accepting[q as usize] && cyclic(states, &rcomp) {
+        if !d.accepting[q as usize] && cyclic(states) {
             rejecting_cycle[comp[q as usize] as usize] = true;
         }
     }
     let mut dacc = vec![false; comps.len()];
     for (c, states) in comps.iter().enumerate() {
-        let accepting_cycle =
-            cyclic(states, &comp) && states.iter().any(|&q| d.accepting[q as usize]);
+        let accepting_cycle = cyclic(states) && states.iter().any(|&q| d.accepting[q as usize]);
         if accepting_cycle && rejecting_cycle[c] {
             return None;
         }

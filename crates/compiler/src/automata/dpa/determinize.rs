@@ -231,11 +231,13 @@ struct Sccs {
 }
 
 /// Buffers of [`step`], reused across its calls: `placed[q]` is NBA state
-/// q's brace in the successor (or [`UNPLACED`]), `touched` the states placed.
+/// q's brace in the successor (or [`UNPLACED`]), `touched` the states placed,
+/// `enabled` a state's edges on the letter when there are no letter classes.
 #[derive(Default)]
 struct Scratch {
     placed: Vec<u32>,
     touched: Vec<u32>,
+    enabled: Vec<u32>,
 }
 
 /// Not (yet) placed in the successor macrostate.
@@ -254,7 +256,11 @@ fn step(
     let old = m.parent.len() as u32;
     let mut parent = m.parent.clone();
     // 1. Branch and step. `placed[q] = brace`.
-    let Scratch { placed, touched } = scratch;
+    let Scratch {
+        placed,
+        touched,
+        enabled,
+    } = scratch;
     placed.resize(tba.num_states(), UNPLACED);
     touched.clear();
     let mut put = |q: u32, b: u32, parent: &[u32]| {
@@ -266,7 +272,6 @@ fn step(
             placed[q as usize] = b;
         }
     };
-    let mut all: Vec<u32> = Vec::new();
     for &(q, b) in &m.place {
         let mut fresh: Option<u32> = None;
         let mut fresh_top: Option<u32> = None;
@@ -275,11 +280,11 @@ fn step(
         let on: &[u32] = match classes {
             Some(lc) => &lc.enabled[q as usize][lc.classes[q as usize][a as usize] as usize],
             None => {
-                all.clear();
-                all.extend(
+                enabled.clear();
+                enabled.extend(
                     (0..edges.len() as u32).filter(|&i| edges[i as usize].letters.contains(a)),
                 );
-                &all
+                enabled
             }
         };
         for e in on.iter().map(|&i| &edges[i as usize]) {
