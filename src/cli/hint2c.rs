@@ -66,6 +66,29 @@ struct CompileArgs {
     /// Largest automaton built along the way.
     #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_STATES, value_parser = parse_max_states)]
     max_states: usize,
+    /// The letters the translation reads: every valuation of the propositions
+    /// (all), the env's feasible letters from the start (feasible), or
+    /// feasible with an env and more than 10 propositions (auto).
+    #[arg(long, value_enum, default_value_t = LettersArg::Auto)]
+    letters: LettersArg,
+}
+
+/// `--letters`: see [`compile::Letters`].
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum LettersArg {
+    Auto,
+    All,
+    Feasible,
+}
+
+impl From<LettersArg> for compile::Letters {
+    fn from(l: LettersArg) -> compile::Letters {
+        match l {
+            LettersArg::Auto => compile::Letters::Auto,
+            LettersArg::All => compile::Letters::All,
+            LettersArg::Feasible => compile::Letters::Feasible,
+        }
+    }
 }
 
 fn parse_gamma(s: &str) -> Result<f64, String> {
@@ -156,6 +179,9 @@ struct InspectArgs {
     /// Largest automaton built along the way; beyond it the spec is refused.
     #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_STATES, value_parser = parse_max_states)]
     max_states: usize,
+    /// The letters the translation reads (as `compile --letters`).
+    #[arg(long, value_enum, default_value_t = LettersArg::Auto)]
+    letters: LettersArg,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -255,6 +281,7 @@ fn front_and_translate(
     name: &str,
     source: &str,
     env: Option<&crate::env::Env>,
+    letters: compile::Letters,
     opts: TranslateOptions,
 ) -> Result<(Resolved, Translation), Failure> {
     let mut resolved = match compile::front(source, env) {
@@ -267,7 +294,7 @@ fn front_and_translate(
     if !resolved.warnings.is_empty() {
         render::to_stderr(name, source, &resolved.warnings);
     }
-    match compile::automaton(&mut resolved, opts) {
+    match compile::automaton_for(&mut resolved, env, letters, opts) {
         Ok(t) => Ok((resolved, t)),
         Err(d) => {
             render::to_stderr(name, source, &[*d]);
@@ -288,6 +315,7 @@ fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
             max_states: a.max_states,
             ..Default::default()
         },
+        letters: a.letters.into(),
         guidance: compile::guidance::GuidanceOptions {
             gamma: a.gamma,
             strict: a.strict,
@@ -322,15 +350,26 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         ..Default::default()
     };
     if a.dump {
-        let (mut resolved, _) =
-            front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
+        let (mut resolved, _) = front_and_translate(
+            &name,
+            &source,
+            env.as_ref().map(|e| &e.0),
+            a.letters.into(),
+            opts,
+        )?;
         let aps = compile::automaton_aps(&mut resolved);
         for (stage, text) in translate::trace(&mut resolved.arena, resolved.formula, &aps, opts) {
             outln!("== {stage}\n{}", text.trim_end());
         }
         return Ok(());
     }
-    let (mut resolved, t) = front_and_translate(&name, &source, env.as_ref().map(|e| &e.0), opts)?;
+    let (mut resolved, t) = front_and_translate(
+        &name,
+        &source,
+        env.as_ref().map(|e| &e.0),
+        a.letters.into(),
+        opts,
+    )?;
     let refusal = t
         .result
         .as_ref()
@@ -422,7 +461,10 @@ fn sigma_text(art: &crate::artifact::Artifact) -> String {
     out.push_str(&format!(
         "stutter     env-relative: {}, classic: {}\n",
         yn(art.stutter.invariant_env),
-        yn(art.stutter.invariant_classic)
+        match art.stutter.invariant_classic {
+            Some(b) => yn(b),
+            None => "not decided (translated over Σ_M only)",
+        }
     ));
     if let Some(c) = &art.stutter.counterexample {
         out.push_str(&format!(
@@ -574,6 +616,7 @@ pub fn inspect_json(r: &Resolved, t: &Translation) -> serde_json::Value {
         "semantic_class": t.semantic_class.letter().to_string(),
         "semantic_class_name": t.semantic_class.name(),
         "route": t.route.name(),
+        "translated_over": if t.feasible_only { "sigma_m" } else { "2^ap" },
         "states": t.result.as_ref().ok().map(|d| d.num_states()),
         "deterministic": t.result.is_ok(),
         "automaton": t.result.as_ref().ok().map(automaton_json),
@@ -624,9 +667,14 @@ pub fn inspect_text(r: &Resolved, t: &Translation) -> String {
         none(flags.letters())
     ));
     out.push_str(&format!(
-        "semantic    {} ({})\n",
+        "semantic    {} ({}){}\n",
         t.semantic_class.letter(),
-        t.semantic_class.name()
+        t.semantic_class.name(),
+        if t.feasible_only {
+            ", over the env's feasible letters"
+        } else {
+            ""
+        }
     ));
     match &t.result {
         Ok(d) => out.push_str(&format!(

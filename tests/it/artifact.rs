@@ -84,7 +84,7 @@ fn stutter_verdicts_relative_to_calvin() {
     // X F: not stutter-invariant in general, but relative to one-label-at-a-time Σ_M.
     for name in ["chained", "branched"] {
         let (env_ok, classic, cex) = verdict(name);
-        assert!(env_ok && !classic && cex.is_none(), "{name}");
+        assert!(env_ok && classic == Some(false) && cex.is_none(), "{name}");
     }
     for name in [
         "selection",
@@ -95,7 +95,7 @@ fn stutter_verdicts_relative_to_calvin() {
         "gripper",
     ] {
         let (env_ok, classic, _) = verdict(name);
-        assert!(env_ok && classic, "{name}");
+        assert!(env_ok && classic == Some(true), "{name}");
     }
     // The recurring cycle: its accepting state must be left on a held label.
     let (env_ok, _, cex) = verdict("cyclic");

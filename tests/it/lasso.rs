@@ -136,3 +136,108 @@ fn dba_acceptance_equals_the_semantics_on_random_lassos() {
     assert!(checks >= 100_000 || formulas < 2500, "{checks} checks");
     eprintln!("lasso: {checks} checks on {formulas} formulas ({refused} refused)");
 }
+
+/// The two alphabets of a translation checked against each other and the
+/// evaluator (issue 14): over a random listed alphabet (a random set of
+/// valuations, half the time the letters of an exclusion group), the DBA of
+/// `translate_over` accepts exactly the words over those letters that satisfy
+/// the formula, a refusal's witness is over them and checked like the
+/// route's; wherever the translation over every valuation has a DBA, so does
+/// the listed one (Σ^ω is a safety language, so L ∩ Σ^ω stays recurrence),
+/// with the language of the full DBA restricted to Σ; and an obligation stays
+/// one (of class B, S, G or O).
+#[test]
+fn listed_alphabets_agree_with_the_full_one_and_the_semantics() {
+    use hint2::automata::dba::Dba;
+    use hint2::automata::letters::Alphabet;
+    use hint2::automata::translate::translate_over;
+    use hint2::ltl::Class;
+    let weak = |c: Class| {
+        matches!(
+            c,
+            Class::Bottom | Class::Safety | Class::Guarantee | Class::Obligation
+        )
+    };
+    let mut rng = Rng(0x51C3_A4E1_0F00_D5ED);
+    let (mut checks, mut gained) = (0usize, 0usize);
+    for n in 0..600 {
+        let mut a = Arena::new();
+        let k = [1usize, 2, 3, 3, 4][n % 5];
+        let names = ["p", "q", "r", "s"];
+        let aps: Vec<Formula> = names[..k].iter().map(|x| a.ap(x)).collect();
+        let f = random_formula(&mut a, &mut rng, &aps, 4);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let text = hint2::ltl::print::readable(&a, f);
+        let letters: Vec<u64> = if n % 2 == 0 {
+            // At most one proposition true: {} and the singletons (some dropped).
+            std::iter::once(0)
+                .chain((0..k).map(|i| 1u64 << i))
+                .filter(|&v| v == 0 || rng.below(4) != 0)
+                .collect()
+        } else {
+            let mut v: Vec<u64> = (0..1u64 << k).filter(|_| rng.below(2) == 0).collect();
+            if v.is_empty() {
+                v.push(rng.below(1 << k));
+            }
+            v
+        };
+        let sigma = Alphabet::listed(k, letters.clone());
+        let pick = |rng: &mut Rng| letters[rng.below(letters.len() as u64) as usize];
+        let full = translate(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let listed = translate_over(&mut a, f, &ap_ids, &sigma, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        assert!(listed.feasible_only && !full.feasible_only);
+        if let Ok(d) = &listed.result {
+            assert_eq!(d.letters, sigma.valuations(), "{text}: the listed letters");
+            for _ in 0..30 {
+                let prefix: Vec<u64> = (0..rng.below(4)).map(|_| pick(&mut rng)).collect();
+                let cycle: Vec<u64> = (0..1 + rng.below(4)).map(|_| pick(&mut rng)).collect();
+                assert_eq!(
+                    d.accepts_lasso(&prefix, &cycle),
+                    Some(eval::holds(&a, f, &prefix, &cycle)),
+                    "{text} over {letters:?} on {prefix:?}·{cycle:?}^ω"
+                );
+                checks += 1;
+            }
+        }
+        match (&full.result, &listed.result) {
+            (Ok(fd), Ok(ld)) => {
+                let restricted = Dba {
+                    aps: fd.aps.clone(),
+                    letters: ld.letters.clone(),
+                    init: fd.init,
+                    next: (0..fd.num_states() as u32)
+                        .flat_map(|q| ld.letters.iter().map(move |&v| fd.succ(q, v as usize)))
+                        .collect(),
+                    accepting: fd.accepting.clone(),
+                };
+                assert!(
+                    hint2::automata::equiv::same_language(&restricted, ld),
+                    "{text} over {letters:?}: the full DBA restricted differs"
+                );
+                if weak(full.semantic_class) {
+                    assert!(weak(listed.semantic_class), "{text} over {letters:?}");
+                }
+            }
+            (Ok(_), Err(w)) => panic!("{text} over {letters:?}: refused only over Σ: {w:?}"),
+            (Err(_), Ok(_)) => gained += 1,
+            (Err(_), Err(_)) => {}
+        }
+        if let Err(w) = &listed.result {
+            let all_in = |x: &[u64]| x.iter().all(|v| letters.contains(v));
+            assert!(
+                all_in(&w.prefix) && all_in(&w.cycle) && all_in(&w.spoiler),
+                "{text}: {w:?}"
+            );
+            assert!(eval::holds(&a, f, &w.prefix, &w.cycle), "{text}: {w:?}");
+            for j in 1..=3 {
+                let mut c: Vec<u64> = std::iter::repeat_n(w.cycle.clone(), j).flatten().collect();
+                c.extend(&w.spoiler);
+                assert!(!eval::holds(&a, f, &w.prefix, &c), "{text}: {w:?}");
+            }
+        }
+    }
+    assert!(checks >= 10_000, "{checks} checks");
+    eprintln!("listed alphabets: {checks} checks, {gained} formulas with a DBA only over Σ");
+}

@@ -4,6 +4,12 @@
 //! With k propositions there are 2^k letters, numbered by their bit pattern, and a
 //! [`LetterSet`] is a bit set over those numbers (a `bitvec`). The compiler caps
 //! k at [`MAX_APS`], so a letter set has at most 2^16 bits.
+//!
+//! An [`Alphabet`] says which letters a translation reads: all 2^k
+//! valuations (letter index = valuation), or a listed subset (the env's
+//! feasible letters Σ_M × 2^AP_lo, issue 14), where letter index i stands for
+//! valuation `listed[i]` and letter sets are bit sets over the indices. Every
+//! stage after the tableau works on indices, so it runs unchanged on either.
 
 use bitvec::prelude::*;
 
@@ -12,6 +18,89 @@ pub type Letter = u64;
 
 /// Largest number of atomic propositions of an explicit alphabet.
 pub const MAX_APS: usize = 16;
+
+/// The letters a translation reads (see the module docs): index i is the
+/// valuation `valuation(i)`. Cloning shares the list.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Alphabet {
+    aps: usize,
+    listed: Option<std::sync::Arc<[Letter]>>,
+}
+
+impl Alphabet {
+    /// Every valuation of `aps` propositions (at most [`MAX_APS`]).
+    pub fn full(aps: usize) -> Alphabet {
+        Alphabet { aps, listed: None }
+    }
+
+    /// The valuations `letters` of `aps` propositions, sorted and without
+    /// duplicates (so that [`Self::index_of`] can search them).
+    pub fn listed(aps: usize, mut letters: Vec<Letter>) -> Alphabet {
+        letters.sort_unstable();
+        letters.dedup();
+        Alphabet {
+            aps,
+            listed: Some(letters.into()),
+        }
+    }
+
+    pub fn num_aps(&self) -> usize {
+        self.aps
+    }
+
+    /// Whether every valuation is a letter (index = valuation).
+    pub fn is_full(&self) -> bool {
+        self.listed.is_none()
+    }
+
+    pub fn len(&self) -> usize {
+        match &self.listed {
+            Some(l) => l.len(),
+            None => 1 << self.aps,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The valuation of letter index `i`.
+    pub fn valuation(&self, i: usize) -> Letter {
+        match &self.listed {
+            Some(l) => l[i],
+            None => i as Letter,
+        }
+    }
+
+    /// The letter index of valuation `v`, if it is a letter.
+    pub fn index_of(&self, v: Letter) -> Option<usize> {
+        match &self.listed {
+            Some(l) => l.binary_search(&v).ok(),
+            None => ((v as usize) < 1 << self.aps).then_some(v as usize),
+        }
+    }
+
+    /// The valuations of the letters, by index.
+    pub fn valuations(&self) -> Vec<Letter> {
+        (0..self.len()).map(|i| self.valuation(i)).collect()
+    }
+
+    /// The letters where AP `ap` is `positive`.
+    pub fn literal(&self, ap: u32, positive: bool) -> LetterSet {
+        match &self.listed {
+            Some(l) => {
+                let mut s = LetterSet::empty(l.len());
+                for (i, &v) in l.iter().enumerate() {
+                    if (v >> ap & 1 == 1) == positive {
+                        s.insert(i as Letter);
+                    }
+                }
+                s
+            }
+            None => LetterSet::literal(self.len(), ap, positive),
+        }
+    }
+}
 
 /// A set of letters of an alphabet with `len` letters.
 ///
@@ -173,6 +262,21 @@ mod tests {
         assert_eq!(a.minus(&b).iter().collect::<Vec<_>>(), vec![1, 5]);
         assert!(LetterSet::full(8).is_full());
         assert!(!a.intersects(&LetterSet::literal(8, 0, false)));
+    }
+
+    #[test]
+    fn listed_alphabets_index_their_valuations() {
+        // Letters {}, {a}, {b} of a and b (a and b exclusive).
+        let s = Alphabet::listed(2, vec![2, 0, 1, 2]);
+        assert_eq!(s.valuations(), [0, 1, 2]);
+        assert_eq!(s.index_of(2), Some(2));
+        assert_eq!(s.index_of(3), None);
+        assert_eq!(s.literal(0, true).iter().collect::<Vec<_>>(), [1]);
+        assert_eq!(s.literal(1, false).iter().collect::<Vec<_>>(), [0, 1]);
+        let f = Alphabet::full(2);
+        assert_eq!(f.literal(0, true), LetterSet::literal(4, 0, true));
+        assert_eq!(f.index_of(3), Some(3));
+        assert_eq!(f.index_of(4), None);
     }
 
     #[test]

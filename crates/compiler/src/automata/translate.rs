@@ -26,7 +26,7 @@ use super::dba::{Dba, Dtba, product};
 use super::dpa::buchi_type::{self, Witness};
 use super::dpa::determinize::determinize;
 use super::graph::sccs;
-use super::letters::MAX_APS;
+use super::letters::{Alphabet, MAX_APS};
 use super::tgba::Tgba;
 use super::tgba::couvreur;
 use crate::ltl::normalize::normalize;
@@ -96,6 +96,10 @@ pub struct Translation {
     /// of its operands' tableaux).
     pub tgba_states: usize,
     pub dpa_states: Option<usize>,
+    /// Whether the letters were a listed alphabet (the env's feasible
+    /// letters) rather than all of 2^AP: then the class and the refusal are
+    /// relative to it.
+    pub feasible_only: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -155,7 +159,8 @@ impl std::fmt::Display for Error {
     }
 }
 
-/// Translates `f` over the atomic propositions `aps` (letter bit i = `aps[i]`).
+/// Translates `f` over the atomic propositions `aps` (letter bit i = `aps[i]`),
+/// every valuation a letter.
 pub fn translate(
     arena: &mut Arena,
     f: Formula,
@@ -165,6 +170,36 @@ pub fn translate(
     if aps.len() > MAX_APS {
         return Err(Error::TooManyAps { count: aps.len() });
     }
+    translate_over(arena, f, aps, &Alphabet::full(aps.len()), opts)
+}
+
+/// Translates `f` over the letters `alphabet` (valuations of `aps`, letter
+/// bit i = `aps[i]`): the automaton reads only those, and every stage is
+/// sized by them, not by 2^|aps|. Its language is L(f) ∩ alphabet^ω, and
+/// the semantic class and any refusal are those of that language (with an
+/// env's feasible letters: relative to the env). Over the full alphabet this
+/// is [`translate`].
+pub fn translate_over(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    alphabet: &Alphabet,
+    opts: TranslateOptions,
+) -> Result<Translation, Error> {
+    assert_eq!(alphabet.num_aps(), aps.len(), "the alphabet's propositions");
+    let mut t = translate_letters(arena, f, aps, alphabet, opts)?;
+    t.feasible_only = !alphabet.is_full();
+    Ok(t)
+}
+
+/// [`translate_over`]'s route.
+fn translate_letters(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    alphabet: &Alphabet,
+    opts: TranslateOptions,
+) -> Result<Translation, Error> {
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
     let limit = opts.max_states;
     let too_large = |stage: &'static str| {
@@ -177,7 +212,7 @@ pub fn translate(
     let flags = arena.flags(f);
     let g = normalize(arena, f);
     if opts.split
-        && let Some(t) = split_conjunction(arena, g, aps, opts)?
+        && let Some(t) = split_conjunction(arena, g, aps, alphabet, opts)?
     {
         return Ok(t);
     }
@@ -191,7 +226,8 @@ pub fn translate(
             limit: couvreur::MAX_LETTER_BYTES,
         },
     };
-    let mut tgba = couvreur::translate(arena, g, aps, limit).map_err(tableau_limit)?;
+    let mut tgba =
+        couvreur::translate_over(arena, g, aps, alphabet, limit).map_err(tableau_limit)?;
     tgba.reduce();
     tgba.simulation_reduce();
     let tgba_states = tgba.num_states();
@@ -201,7 +237,8 @@ pub fn translate(
         let sound = flags.obligation || {
             let nf = arena.not(f);
             let ng = normalize(arena, nf);
-            let mut neg = couvreur::translate(arena, ng, aps, limit).map_err(tableau_limit)?;
+            let mut neg =
+                couvreur::translate_over(arena, ng, aps, alphabet, limit).map_err(tableau_limit)?;
             neg.reduce();
             intersection_is_empty(&w, &neg)
         };
@@ -217,6 +254,7 @@ pub fn translate(
                 result: Ok(w),
                 tgba_states,
                 dpa_states: None,
+                feasible_only: false,
             });
         }
     }
@@ -244,10 +282,10 @@ pub fn translate(
             &mut best,
         );
     }
-    if let Some(d) = gf_guarantee(arena, g, aps, opts)? {
+    if let Some(d) = gf_guarantee(arena, g, aps, alphabet, opts)? {
         offer(d, Route::GfGuarantee, &mut best);
     }
-    if let Some(d) = compose(arena, g, aps, opts)? {
+    if let Some(d) = compose(arena, g, aps, alphabet, opts)? {
         offer(d, Route::Composition, &mut best);
     }
     if let Some((dba, route)) = best {
@@ -259,6 +297,7 @@ pub fn translate(
             result: Ok(dba),
             tgba_states,
             dpa_states: None,
+            feasible_only: false,
         });
     }
 
@@ -279,6 +318,7 @@ pub fn translate(
                 result: Ok(dba),
                 tgba_states,
                 dpa_states,
+                feasible_only: false,
             })
         }
         Err(witness) => {
@@ -293,6 +333,7 @@ pub fn translate(
                 result: Err(witness),
                 tgba_states,
                 dpa_states,
+                feasible_only: false,
             })
         }
     }
@@ -306,6 +347,7 @@ fn gf_guarantee(
     arena: &mut Arena,
     g: Formula,
     aps: &[Ap],
+    alphabet: &Alphabet,
     opts: TranslateOptions,
 ) -> Result<Option<Dba>, Error> {
     let psi = match arena.node(g) {
@@ -319,7 +361,7 @@ fn gf_guarantee(
         return Ok(None);
     }
     let fpsi = arena.finally(psi);
-    let t = translate(arena, fpsi, aps, opts)?;
+    let t = translate_over(arena, fpsi, aps, alphabet, opts)?;
     let Ok(w) = t.result else { return Ok(None) };
     let l = w.num_letters();
     // Terminal: every successor of an accepting state is accepting.
@@ -364,13 +406,14 @@ fn compose(
     arena: &mut Arena,
     g: Formula,
     aps: &[Ap],
+    alphabet: &Alphabet,
     opts: TranslateOptions,
 ) -> Result<Option<Dba>, Error> {
     let (parts, is_and): (Vec<Formula>, bool) = match arena.node(g).clone() {
         Node::And(ch) => (ch.to_vec(), true),
         Node::Or(ch) => (ch.to_vec(), false),
         Node::Next(x) => {
-            let t = translate(arena, x, aps, opts)?;
+            let t = translate_over(arena, x, aps, alphabet, opts)?;
             return Ok(t.result.ok().map(|d| minimize(&product::next(&d))));
         }
         Node::Globally(x) => match arena.node(x).clone() {
@@ -381,7 +424,7 @@ fn compose(
     };
     let mut acc: Option<Dba> = None;
     for p in parts {
-        let t = translate(arena, p, aps, opts)?;
+        let t = translate_over(arena, p, aps, alphabet, opts)?;
         let Ok(d) = t.result else { return Ok(None) };
         acc = Some(match acc {
             None => d,
@@ -463,6 +506,7 @@ fn split_conjunction(
     arena: &mut Arena,
     g: Formula,
     aps: &[Ap],
+    alphabet: &Alphabet,
     opts: TranslateOptions,
 ) -> Result<Option<Translation>, Error> {
     // The operands of a top-level `&`, with `G (ψ1 & ψ2)` read as `G ψ1 & G
@@ -488,20 +532,24 @@ fn split_conjunction(
     let mine: Vec<Vec<Ap>> = ch.iter().map(|&c| arena.aps_of(c)).collect();
     let mut owner: std::collections::HashSet<Ap> = std::collections::HashSet::new();
     let shared = !mine.iter().flatten().all(|&a| owner.insert(a));
-    // Each operand over its own propositions (2^|its APs| letters, not 2^|aps|).
+    // Each operand over its own propositions (2^|its APs| letters, not
+    // 2^|aps|; over a listed alphabet, the restrictions of its letters).
+    let (owns, positions): (Vec<Vec<Ap>>, Vec<Vec<u32>>) = mine
+        .iter()
+        .map(|mine| {
+            aps.iter()
+                .enumerate()
+                .filter(|(_, a)| mine.contains(a))
+                .map(|(i, &a)| (a, i as u32))
+                .unzip()
+        })
+        .unzip();
+    let (alphabets, proj) = product::projections(&positions, alphabet);
     let mut dbas = Vec::with_capacity(ch.len());
-    let mut positions: Vec<Vec<u32>> = Vec::with_capacity(ch.len());
     let mut recurrence = false;
     let mut tgba_states = 0;
-    for (&c, mine) in ch.iter().zip(&mine) {
-        let (own, pos): (Vec<Ap>, Vec<u32>) = aps
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| mine.contains(a))
-            .map(|(i, &a)| (a, i as u32))
-            .unzip();
-        positions.push(pos);
-        let t = translate(arena, c, &own, opts)?;
+    for ((&c, own), own_alphabet) in ch.iter().zip(&owns).zip(&alphabets) {
+        let t = translate_over(arena, c, own, own_alphabet, opts)?;
         match t.semantic_class {
             Class::Recurrence if shared && aps.len() <= SHARED_RECURRENCE_GENERAL_APS => {
                 return Ok(None);
@@ -527,7 +575,7 @@ fn split_conjunction(
         let rows = slots.min(opts.max_states.saturating_add(1));
         slots <= MAX_PRODUCT_TABLE
             && rows
-                .checked_mul(1usize << aps.len())
+                .checked_mul(alphabet.len())
                 .is_some_and(|t| t <= MAX_PRODUCT_TABLE)
     };
     if !recurrence {
@@ -550,14 +598,14 @@ fn split_conjunction(
             return Err(Error::TooBig {
                 what: "DBA's transition table",
                 unit: "entries (states × letters)",
-                amount: states.saturating_mul(1usize << aps.len()),
+                amount: states.saturating_mul(alphabet.len()),
                 limit: MAX_PRODUCT_TABLE,
             });
         }
         // Obligations: the weak product of the operands' minimal WDBAs (the
         // intersection, whether or not they share propositions), and its
         // minimal WDBA (unique: the general route's answer).
-        let p = product::intersection_weak(&dbas, &positions, names, opts.max_states)
+        let p = product::intersection_weak(&dbas, &proj, alphabet, names, opts.max_states)
             .map_err(product_too_large(opts))?;
         return wdba_translation(minimal_wdba_of_weak(&p), tgba_states, opts).map(Some);
     }
@@ -571,7 +619,7 @@ fn split_conjunction(
     )) {
         return Ok(None);
     }
-    let p = product::intersection_all(&dtbas, &positions, names, opts.max_states)
+    let p = product::intersection_all(&dtbas, &proj, alphabet, names, opts.max_states)
         .map_err(product_too_large(opts))?;
     let dba = minimize(&p);
     if shared {
@@ -589,6 +637,7 @@ fn split_conjunction(
         result: Ok(dba),
         tgba_states,
         dpa_states: None,
+        feasible_only: false,
     }))
 }
 
@@ -606,6 +655,7 @@ fn wdba_translation(
         result: Ok(w),
         tgba_states,
         dpa_states: None,
+        feasible_only: false,
     })
 }
 
@@ -626,6 +676,8 @@ fn check_size(dba: &Dba, limit: usize) -> Result<(), Error> {
 fn intersection_is_empty(w: &Dba, tgba: &Tgba) -> bool {
     use rustc_hash::FxHashMap as HashMap;
     let l = w.num_letters();
+    // Both over the same alphabet: a TGBA letter is the DBA's letter index.
+    debug_assert_eq!(l, tgba.num_letters());
     let mut index: HashMap<(u32, u32), u32> = HashMap::default();
     let mut pairs: Vec<(u32, u32)> = Vec::new();
     let mut adj: Vec<Vec<(u32, u64)>> = Vec::new();
@@ -642,7 +694,7 @@ fn intersection_is_empty(w: &Dba, tgba: &Tgba) -> bool {
         let (q, t) = pairs[p as usize];
         for e in &tgba.edges[t as usize] {
             for a in e.letters.iter() {
-                let Some(i) = w.letter_index(a) else { continue };
+                let i = a as usize;
                 let key = (w.next[q as usize * l + i], e.dst);
                 let id = match index.get(&key) {
                     Some(&id) => id,

@@ -163,6 +163,7 @@ pub fn build(
         formula: crate::ltl::print::readable(&r.arena, r.formula),
         syntactic_class: r.arena.class(r.formula).letter().to_string(),
         semantic_class: t.semantic_class.letter().to_string(),
+        translated_over: (!dba.reads_every_valuation()).then(|| "sigma_m".to_string()),
         safety,
         liveness,
         warnings: warnings.iter().map(|d| d.message.clone()).collect(),
@@ -262,9 +263,21 @@ fn alphabet(r: &Resolved, env: Option<&Env>) -> Result<Alphabet, Box<Diagnostic>
     })
 }
 
-/// The DBA over the alphabet (each letter read as the DBA letter of its
-/// labels and atoms), reduced again.
-fn restrict(r: &Resolved, dba: &Dba, a: &Alphabet) -> Restricted {
+/// The valuations of the formula's propositions (`r.atoms`: letter bit i is
+/// atom i) that the env's letters Σ_M × 2^AP_lo read as, sorted, without
+/// duplicates: the alphabet of a translation over the feasible letters
+/// (`compile::Letters::Feasible`). Refused as [`build`] would refuse the
+/// alphabet.
+pub fn feasible_valuations(r: &Resolved, env: Option<&Env>) -> Result<Vec<u64>, Box<Diagnostic>> {
+    let a = alphabet(r, env)?;
+    let mut v = letter_map(r, &a);
+    v.sort_unstable();
+    v.dedup();
+    Ok(v)
+}
+
+/// The formula's valuation (over `r.atoms`) of each letter of the alphabet.
+fn letter_map(r: &Resolved, a: &Alphabet) -> Vec<u64> {
     let lo_count = a.lo_count();
     // The DBA's letter for full letter (h, lo): its propositions are r.atoms.
     let proj = |h: usize, lo: usize| -> u64 {
@@ -292,9 +305,17 @@ fn restrict(r: &Resolved, dba: &Dba, a: &Alphabet) -> Restricted {
         }
         mask
     };
-    let letter_map: Vec<u64> = (0..a.letters())
+    (0..a.letters())
         .map(|x| proj(x / lo_count, x % lo_count))
-        .collect();
+        .collect()
+}
+
+/// The DBA over the alphabet (each letter read as the DBA letter of its
+/// labels and atoms), reduced again. `dba` reads every valuation, or (after
+/// a translation over the feasible letters) at least those of the alphabet.
+fn restrict(r: &Resolved, dba: &Dba, a: &Alphabet) -> Restricted {
+    let lo_count = a.lo_count();
+    let letter_map = letter_map(r, a);
     let mut next = Vec::with_capacity(dba.num_states() * a.letters());
     for q in 0..dba.num_states() as u32 {
         for &lm in &letter_map {
@@ -423,7 +444,15 @@ fn stutter_verdicts(
     // LTL without X is stutter-invariant (Peled & Wilke, IPL 1997): no
     // automaton check is needed, and for many propositions that check is
     // the most expensive step of compiling (O(|Q|² · |Σ|²) letters; issue 14).
-    let classic = !crate::ltl::has_next(&r.arena, r.formula) || stutter::classic(dba).is_ok();
+    // After a translation over the feasible letters only, the language over
+    // 2^AP is not at hand: the verdict is then known only without X.
+    let classic = if !crate::ltl::has_next(&r.arena, r.formula) {
+        Some(true)
+    } else if dba.reads_every_valuation() {
+        Some(stutter::classic(dba).is_ok())
+    } else {
+        None
+    };
     let reach = rd.dba.reachable();
     let dh = &high.delta_hi;
     let hi_ok = (0..rd.dba.num_states())

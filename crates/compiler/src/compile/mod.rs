@@ -11,6 +11,7 @@
 pub mod guidance;
 
 use crate::automata::dpa::buchi_type::Witness;
+use crate::automata::letters::Alphabet;
 use crate::automata::translate::{self, TranslateOptions, Translation};
 use crate::diagnostic::{Diagnostic, Label};
 use crate::env::Env;
@@ -31,29 +32,88 @@ pub fn automaton_aps(r: &mut Resolved) -> Vec<Ap> {
     names.iter().map(|n| r.arena.ap_id(n)).collect()
 }
 
-/// Translates the resolved formula. `Ok` holds the translation, whose result
-/// may be a refusal (see [`refusal`]); `Err` is a limit exceeded.
+/// Translates the resolved formula over 2^AP. `Ok` holds the translation,
+/// whose result may be a refusal (see [`refusal`]); `Err` is a limit exceeded.
 pub fn automaton(r: &mut Resolved, opts: TranslateOptions) -> Result<Translation, Box<Diagnostic>> {
     let aps = automaton_aps(r);
-    translate::translate(&mut r.arena, r.formula, &aps, opts).map_err(|e| {
-        let hint = match e {
-            translate::Error::TooManyAps { .. } => {
-                "split the spec, or group propositions into fewer labels"
-            }
-            translate::Error::TooLarge { .. } | translate::Error::TooManyEdges { .. } => {
-                "raise --max-states, or use fewer nested temporal operators"
-            }
-            translate::Error::TooBig { .. } => {
-                "split the spec into parts over fewer propositions, or compile against an env"
-            }
-        };
-        Box::new(
-            Diagnostic::error(e.to_string())
-                .with_code("E0202")
-                .with_primary(Label::new(r.formula_span, "while translating this formula"))
-                .with_hint(hint),
-        )
-    })
+    let t = translate::translate(&mut r.arena, r.formula, &aps, opts);
+    t.map_err(|e| translate_error(r, e))
+}
+
+/// Which letters the translation reads (`hint2c compile --letters`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Letters {
+    /// With an env and more than [`AUTO_ALL_APS`] propositions, the feasible
+    /// letters; otherwise every valuation.
+    #[default]
+    Auto,
+    /// Every valuation of the propositions (2^|AP|), then restricted to the
+    /// env's letters: the class and classic stutter verdict are the
+    /// formula's own.
+    All,
+    /// The env's feasible letters Σ_M × 2^AP_lo from the start: the same
+    /// automaton over Σ_M, built from |Σ_M| · 2^|AP_lo| letters (|AP_hi| + 1
+    /// with one exclusion group) instead of 2^|AP|, and beyond
+    /// [`crate::automata::letters::MAX_APS`] propositions; the semantic class
+    /// is then relative to the env. Without an env, the same as `All`.
+    Feasible,
+}
+
+/// Up to this many propositions, [`Letters::Auto`] translates over every
+/// valuation (at most 1,024 letters: a few milliseconds for the specs of
+/// `specs/`), so that the artifact records the formula's own class and
+/// classic stutter verdict.
+pub const AUTO_ALL_APS: usize = 10;
+
+/// Translates the resolved formula over the letters `letters` chooses (see
+/// [`Letters`]): [`automaton`], or over the env's feasible letters.
+pub fn automaton_for(
+    r: &mut Resolved,
+    env: Option<&Env>,
+    letters: Letters,
+    opts: TranslateOptions,
+) -> Result<Translation, Box<Diagnostic>> {
+    let aps = automaton_aps(r);
+    let feasible = match (env, letters) {
+        (None, _) | (_, Letters::All) => false,
+        (Some(_), Letters::Feasible) => true,
+        (Some(_), Letters::Auto) => aps.len() > AUTO_ALL_APS,
+    };
+    if !feasible {
+        return automaton(r, opts);
+    }
+    if aps.len() >= 64 {
+        return Err(translate_error(
+            r,
+            translate::Error::TooManyAps { count: aps.len() },
+        ));
+    }
+    let valuations = guidance::feasible_valuations(r, env)?;
+    let alphabet = Alphabet::listed(aps.len(), valuations);
+    let t = translate::translate_over(&mut r.arena, r.formula, &aps, &alphabet, opts);
+    t.map_err(|e| translate_error(r, e))
+}
+
+/// A translation limit as a diagnostic on the formula.
+fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
+    let hint = match e {
+        translate::Error::TooManyAps { .. } => {
+            "compile against an env whose exclusion groups keep Σ_M small, split the spec, \
+             or group propositions into fewer labels"
+        }
+        translate::Error::TooLarge { .. } | translate::Error::TooManyEdges { .. } => {
+            "raise --max-states, or use fewer nested temporal operators"
+        }
+        translate::Error::TooBig { .. } => {
+            "split the spec into parts over fewer propositions, or compile against an env"
+        }
+    };
+    Box::new(
+        Diagnostic::error(e.to_string())
+            .with_code("E0202")
+            .with_primary(Label::new(r.formula_span, "while translating this formula"))
+            .with_hint(hint),
+    )
 }
 
 /// Everything `hint2c compile` decides: the state limit of the translation and
@@ -61,6 +121,8 @@ pub fn automaton(r: &mut Resolved, opts: TranslateOptions) -> Result<Translation
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CompileOptions {
     pub translate: TranslateOptions,
+    /// Which letters the translation reads.
+    pub letters: Letters,
     pub guidance: guidance::GuidanceOptions,
 }
 
@@ -94,7 +156,13 @@ pub fn compile(
         w.push(d);
         w
     };
-    let t = automaton(&mut resolved, opts.translate).map_err(|d| fail(warnings.clone(), *d))?;
+    let t = automaton_for(
+        &mut resolved,
+        env.map(|e| e.0),
+        opts.letters,
+        opts.translate,
+    )
+    .map_err(|d| fail(warnings.clone(), *d))?;
     let dba = match &t.result {
         Ok(d) => d.clone(),
         Err(w) => {

@@ -115,8 +115,10 @@ pub struct Stutter {
     pub invariant_env: bool,
     /// Definition 1 for the high-level automaton over Σ_M.
     pub invariant_hi: bool,
-    /// Classic (env-free) stutter invariance of the formula.
-    pub invariant_classic: bool,
+    /// Classic (env-free) stutter invariance of the formula; `null` when the
+    /// formula has `X` and was translated over the feasible letters only
+    /// (`analysis.translated_over`), which cannot decide it.
+    pub invariant_classic: Option<bool>,
     pub counterexample: Option<StutterCounterexample>,
 }
 
@@ -139,7 +141,15 @@ pub struct StutterCounterexample {
 pub struct Analysis {
     pub formula: String,
     pub syntactic_class: String,
+    /// The class of the language over the letters translated: all 2^AP
+    /// valuations, or with `translated_over` the feasible ones (relative to
+    /// the env).
     pub semantic_class: String,
+    /// `"sigma_m"` when the formula was translated over the env's feasible
+    /// letters Σ_M × 2^AP_lo from the start rather than over 2^AP (absent
+    /// otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub translated_over: Option<String>,
     /// The safety part φ_s and the liveness part φ_l, as formulas, when the
     /// formula splits syntactically.
     pub safety: Option<String>,
@@ -348,6 +358,14 @@ impl Artifact {
             return err(
                 "automaton.live",
                 format!("{} entries for {n} states", au.live.len()),
+            );
+        }
+        if let Some(t) = &self.analysis.translated_over
+            && t != "sigma_m"
+        {
+            return err(
+                "analysis.translated_over",
+                format!("`{t}` is not a known alphabet (only \"sigma_m\")"),
             );
         }
         if !(self.gamma > 0.0 && self.gamma <= 1.0) {

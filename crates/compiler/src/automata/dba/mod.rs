@@ -41,6 +41,13 @@ impl Dba {
         self.letters.len()
     }
 
+    /// Whether every valuation of the propositions is a letter (the letters
+    /// are distinct, so counting them decides it): the automaton of a
+    /// translation over 2^AP, not over a listed alphabet.
+    pub fn reads_every_valuation(&self) -> bool {
+        self.aps.len() < 64 && self.letters.len() as u64 == 1u64 << self.aps.len()
+    }
+
     pub fn succ(&self, q: u32, i: usize) -> u32 {
         self.next[q as usize * self.letters.len() + i]
     }

@@ -17,6 +17,7 @@ use rustc_hash::FxHashMap as HashMap;
 
 use super::{Dba, Dtba};
 use crate::automata::TooLarge;
+use crate::automata::letters::{Alphabet, Letter};
 
 /// The id of product state `key`, numbered in order of discovery; a new
 /// state past `max_states` is [`TooLarge`].
@@ -83,14 +84,14 @@ pub fn intersection(a: &Dba, b: &Dba, max_states: usize) -> Result<Dtba, TooLarg
 /// operands' edges and advances j (from 0 again after m) past every operand
 /// whose edge accepts. Built up to `max_states` states.
 ///
-/// Each operand reads its own propositions: `parts[k]` is over the
-/// propositions `positions[k]` (indices into `aps`; its letter bit j is
-/// proposition `positions[k][j]`), and the product over all of `aps`. The
+/// Each operand reads its own propositions: on letter σ of `alphabet`,
+/// operand k reads its letter `proj[k][σ]` (see [`projections`]). The
 /// product of the operands' sizes times m + 1 must be at most 2^32 (states
 /// are indexed densely).
 pub fn intersection_all(
     parts: &[Dtba],
-    positions: &[Vec<u32>],
+    proj: &[Vec<u32>],
+    alphabet: &Alphabet,
     aps: Vec<String>,
     max_states: usize,
 ) -> Result<Dba, TooLarge> {
@@ -104,9 +105,9 @@ pub fn intersection_all(
             acc: Some(&p.acc),
         })
         .collect();
-    let (next, states) = product_rows(&operands, positions, aps.len(), max_states)?;
+    let (next, states) = product_rows(&operands, proj, alphabet.len(), max_states)?;
     Ok(Dba {
-        letters: (0..1u64 << aps.len()).collect(),
+        letters: alphabet.valuations(),
         aps,
         init: 0,
         next,
@@ -121,7 +122,8 @@ pub fn intersection_all(
 /// of the operands' sizes must be at most 2^32 (tuples are indexed densely).
 pub fn intersection_weak(
     parts: &[Dba],
-    positions: &[Vec<u32>],
+    proj: &[Vec<u32>],
+    alphabet: &Alphabet,
     aps: Vec<String>,
     max_states: usize,
 ) -> Result<Dba, TooLarge> {
@@ -134,10 +136,10 @@ pub fn intersection_weak(
             acc: None,
         })
         .collect();
-    let (next, states) = product_rows(&operands, positions, aps.len(), max_states)?;
+    let (next, states) = product_rows(&operands, proj, alphabet.len(), max_states)?;
     let radix = radices(parts.iter().map(Dba::num_states));
     Ok(Dba {
-        letters: (0..1u64 << aps.len()).collect(),
+        letters: alphabet.valuations(),
         aps,
         init: 0,
         next,
@@ -165,8 +167,8 @@ struct Operand<'a> {
     acc: Option<&'a [bool]>,
 }
 
-/// The reachable product of `parts` over the 2^`k` letters of all
-/// propositions (operand i reads `positions[i]`): states (mixed-radix code
+/// The reachable product of `parts` over `l` letters (operand i reads its
+/// letter `proj[i][σ]` on letter σ): states (mixed-radix code
 /// of the tuple, level), numbered breadth-first, and the table. With
 /// accepting edges the level counts the operands, in order, whose edges
 /// accepted since level m (see [`intersection_all`]); without, it stays 0.
@@ -174,20 +176,18 @@ struct Operand<'a> {
 /// a dense index. Stops at `max_states` states.
 fn product_rows(
     parts: &[Operand],
-    positions: &[Vec<u32>],
-    k: usize,
+    proj: &[Vec<u32>],
+    l: usize,
     max_states: usize,
 ) -> Result<Rows, TooLarge> {
     let m = parts.len();
-    assert!(
-        m > 0 && positions.len() == m,
-        "one proposition list per operand"
-    );
-    let l = 1usize << k;
-    for (pos, p) in positions.iter().zip(parts) {
-        assert_eq!(p.letters, 1 << pos.len(), "operand alphabet");
+    assert!(m > 0 && proj.len() == m, "one projection per operand");
+    for (pr, p) in proj.iter().zip(parts) {
+        assert!(
+            pr.len() == l && pr.iter().all(|&x| (x as usize) < p.letters),
+            "operand alphabet"
+        );
     }
-    let proj = projections(positions, l);
     let sizes: Vec<u64> = parts
         .iter()
         .map(|p| (p.next.len() / p.letters) as u64)
@@ -267,22 +267,40 @@ fn radices(sizes: impl Iterator<Item = usize>) -> Vec<u64> {
         .collect()
 }
 
-/// `proj[k][σ]`: the index of letter σ's restriction to the propositions
-/// `positions[k]`, for σ in `0..l`.
-fn projections(positions: &[Vec<u32>], l: usize) -> Vec<Vec<u32>> {
+/// The operands' alphabets and projections for a product over `alphabet`
+/// whose operand k reads the propositions `positions[k]` (indices into the
+/// alphabet's propositions, increasing): operand k's letters are the
+/// restrictions of the alphabet's valuations to its propositions (bit j =
+/// proposition `positions[k][j]`; all 2^|positions[k]| of them when the
+/// alphabet is full), and `proj[k][σ]` is the index among them of letter σ's
+/// restriction.
+pub fn projections(positions: &[Vec<u32>], alphabet: &Alphabet) -> (Vec<Alphabet>, Vec<Vec<u32>>) {
+    let restrict = |pos: &[u32], v: Letter| -> Letter {
+        pos.iter()
+            .enumerate()
+            .map(|(j, &b)| (v >> b & 1) << j)
+            .sum()
+    };
     positions
         .iter()
         .map(|pos| {
-            (0..l as u64)
+            let own = if alphabet.is_full() {
+                Alphabet::full(pos.len())
+            } else {
+                let vals = (0..alphabet.len()).map(|s| restrict(pos, alphabet.valuation(s)));
+                Alphabet::listed(pos.len(), vals.collect())
+            };
+            let proj = (0..alphabet.len())
                 .map(|s| {
-                    pos.iter()
-                        .enumerate()
-                        .map(|(j, &b)| ((s >> b & 1) as u32) << j)
-                        .sum()
+                    let r = restrict(pos, alphabet.valuation(s));
+                    own.index_of(r)
+                        .expect("a restriction is a letter of its operand")
+                        as u32
                 })
-                .collect()
+                .collect();
+            (own, proj)
         })
-        .collect()
+        .unzip()
 }
 
 /// L(a) ∪ L(b): the product, accepting where either is.

@@ -35,7 +35,7 @@ pub use crate::automata::TooLarge;
 /// The minimal WDBA candidate for the TGBA's language (see the module docs).
 pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<Dba, TooLarge> {
     let l = tgba.num_letters();
-    let letters: Vec<Letter> = (0..l as Letter).collect();
+    let letters: Vec<Letter> = tgba.alphabet.valuations();
     // 1. Powerset.
     let mut index: HashMap<Vec<u32>, u32> = HashMap::default();
     let mut sets: Vec<Vec<u32>> = Vec::new();
@@ -433,7 +433,7 @@ pub fn deterministic_tgba_to_dtba(tgba: &Tgba) -> Dtba {
         }
     }
     Dtba {
-        letters: (0..l as Letter).collect(),
+        letters: tba.alphabet.valuations(),
         init: tba.init.first().copied().unwrap_or(super::NONE),
         next,
         acc,

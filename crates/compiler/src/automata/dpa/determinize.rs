@@ -134,7 +134,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
         }
     }
     Ok(Dpa {
-        letters: (0..l as Letter).collect(),
+        letters: tba.alphabet.valuations(),
         init: 0,
         next,
         color,

@@ -32,7 +32,7 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::{Edge, Tgba};
-use crate::automata::letters::LetterSet;
+use crate::automata::letters::{Alphabet, LetterSet};
 use crate::ltl::normalize::{simplify, simplify_state};
 use crate::ltl::{Ap, Arena, Formula, Node};
 
@@ -69,24 +69,40 @@ pub fn translate(
     aps: &[Ap],
     max_states: usize,
 ) -> Result<Tgba, Limit> {
-    translate_within(arena, f, aps, max_states, MAX_LETTER_BYTES)
+    let all = Alphabet::full(aps.len());
+    translate_within(arena, f, aps, &all, max_states, MAX_LETTER_BYTES)
 }
 
-/// [`translate`] with the letter sets' memory bounded by `max_bytes`.
+/// [`translate`] over the letters `alphabet` (valuations of `aps`): the
+/// tableau reads only those, so its letter sets have `alphabet.len()` bits.
+pub fn translate_over(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    alphabet: &Alphabet,
+    max_states: usize,
+) -> Result<Tgba, Limit> {
+    translate_within(arena, f, aps, alphabet, max_states, MAX_LETTER_BYTES)
+}
+
+/// [`translate_over`] with the letter sets' memory bounded by `max_bytes`.
 pub fn translate_within(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
+    alphabet: &Alphabet,
     max_states: usize,
     max_bytes: usize,
 ) -> Result<Tgba, Limit> {
+    assert_eq!(alphabet.num_aps(), aps.len(), "the alphabet's propositions");
     let mut fm = Fm {
         bit: aps
             .iter()
             .enumerate()
             .map(|(i, &a)| (a, i as u32))
             .collect(),
-        n: 1 << aps.len(),
+        n: alphabet.len(),
+        alphabet: alphabet.clone(),
         memo: HashMap::default(),
         promise_of: HashMap::default(),
         max_states,
@@ -98,6 +114,7 @@ pub fn translate_within(
 struct Fm {
     bit: HashMap<Ap, u32>,
     n: usize,
+    alphabet: Alphabet,
     memo: HashMap<Formula, Vec<Term>>,
     /// Promised formula → acceptance set.
     promise_of: HashMap<Formula, u32>,
@@ -219,13 +236,13 @@ impl Fm {
             }],
             Node::False => Vec::new(),
             Node::Ap(p) => vec![Term {
-                letters: LetterSet::literal(self.n, self.bit[&p], true),
+                letters: self.alphabet.literal(self.bit[&p], true),
                 next: Vec::new(),
                 promises: 0,
             }],
             Node::Not(g) => match a.node(g) {
                 Node::Ap(p) => vec![Term {
-                    letters: LetterSet::literal(self.n, self.bit[p], false),
+                    letters: self.alphabet.literal(self.bit[p], false),
                     next: Vec::new(),
                     promises: 0,
                 }],
@@ -374,7 +391,7 @@ impl Fm {
             })
             .collect();
         Ok(Tgba {
-            num_aps: self.bit.len(),
+            alphabet: self.alphabet.clone(),
             num_sets,
             init: vec![0],
             edges,
@@ -411,7 +428,7 @@ mod limit_tests {
             .map(|n| a.ap_id(&n))
             .collect();
         assert!(matches!(
-            translate_within(&mut a, g, &aps, 20_000, 1024),
+            translate_within(&mut a, g, &aps, &Alphabet::full(aps.len()), 20_000, 1024),
             Err(Limit::Bytes(b)) if b > 1024
         ));
         // The same within the default bound: built.

@@ -350,7 +350,7 @@ impl Go<'_> {
         init.sort_unstable();
         init.dedup();
         Ok(Tgba {
-            num_aps: self.bit.len(),
+            alphabet: crate::automata::letters::Alphabet::full(self.bit.len()),
             num_sets: finals.len() as u32,
             init,
             edges,

@@ -21,7 +21,7 @@ pub mod simulation;
 use rustc_hash::FxHashMap as HashMap;
 
 use super::graph::{reachable, sccs};
-use super::letters::{Letter, LetterSet};
+use super::letters::{Alphabet, Letter, LetterSet};
 
 /// An edge as a hash key: its letters (as words), destination and marks.
 type EdgeKey<'a> = (&'a [u64], u32, u64);
@@ -36,8 +36,9 @@ pub struct Edge {
 
 #[derive(Clone, Debug)]
 pub struct Tgba {
-    /// Number of atomic propositions: letters are `0..1 << num_aps`.
-    pub num_aps: usize,
+    /// The letters: indices `0..alphabet.len()` (all 2^|AP| valuations, or
+    /// the listed feasible ones).
+    pub alphabet: Alphabet,
     pub num_sets: u32,
     pub init: Vec<u32>,
     pub edges: Vec<Vec<Edge>>,
@@ -47,7 +48,7 @@ pub struct Tgba {
 
 impl Tgba {
     pub fn num_letters(&self) -> usize {
-        1 << self.num_aps
+        self.alphabet.len()
     }
 
     pub fn num_states(&self) -> usize {
@@ -313,7 +314,7 @@ impl Tgba {
         let mut index: HashMap<(u32, u32), u32> = HashMap::default();
         let mut queue: Vec<(u32, u32)> = Vec::new();
         let mut out = Tgba {
-            num_aps: self.num_aps,
+            alphabet: self.alphabet.clone(),
             num_sets: 1,
             init: Vec::new(),
             edges: Vec::new(),
@@ -500,7 +501,7 @@ impl Tgba {
             .collect();
         super::dba::Dba {
             aps,
-            letters: (0..l as Letter).collect(),
+            letters: self.alphabet.valuations(),
             init,
             next,
             accepting,
