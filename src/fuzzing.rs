@@ -99,6 +99,47 @@ pub fn translate(data: &[u8]) {
             assert_eq!(ours, truth, "DBA of {text:?} on {u:?}·{v:?}^ω");
         }
     }
+    // Over a listed alphabet drawn from the bytes (as with an env's feasible
+    // letters): the DBA agrees with the evaluator on words over it, and exists
+    // wherever the one over every valuation does.
+    let mut letters: Vec<u64> = (0..1u64 << k).filter(|_| next() % 2 == 0).collect();
+    if letters.is_empty() {
+        letters.push(next() % (1u64 << k));
+    }
+    let sigma = crate::automata::letters::Alphabet::listed(k, letters.clone());
+    let opts = TranslateOptions {
+        max_states: 500,
+        ..Default::default()
+    };
+    let formula = r.formula;
+    let Ok(listed) =
+        crate::automata::translate::translate_over(&mut r.arena, formula, &aps, &sigma, opts)
+    else {
+        return;
+    };
+    match &listed.result {
+        Ok(dba) => {
+            for _ in 0..8 {
+                let m = (next() % 4) as usize;
+                let n = 1 + (next() % 4) as usize;
+                let pick = |x: u64| letters[(x % letters.len() as u64) as usize];
+                let word: Vec<u64> = (0..m + n).map(|_| pick(next())).collect();
+                let (u, v) = word.split_at(m);
+                let ours = dba.accepts_lasso(u, v).expect("letters of the alphabet");
+                let au: Vec<u64> = u.iter().map(|&l| to_arena(l)).collect();
+                let av: Vec<u64> = v.iter().map(|&l| to_arena(l)).collect();
+                let truth = crate::ltl::eval::holds(&r.arena, r.formula, &au, &av);
+                assert_eq!(
+                    ours, truth,
+                    "DBA of {text:?} over {letters:?} on {u:?}·{v:?}^ω"
+                );
+            }
+        }
+        Err(w) => assert!(
+            t.result.is_err(),
+            "{text:?}: a DBA over every valuation but none over {letters:?}: {w:?}"
+        ),
+    }
 }
 
 /// Any bytes as an ONNX model: loading never panics, and a model that loads

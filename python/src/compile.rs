@@ -41,6 +41,8 @@ fn options(gamma: f64, strict: bool, max_states: usize) -> PyResult<CompileOptio
             max_states,
             ..Default::default()
         },
+        // With an env and more than 8 propositions, over Σ_M from the start.
+        letters: compile::Letters::Auto,
         guidance: GuidanceOptions { gamma, strict },
     })
 }

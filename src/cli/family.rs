@@ -11,6 +11,11 @@
 //! And three whose parts share a proposition x (n + 1 propositions):
 //! `f-and-shared` (F (a0 & x) & … ), `gf-and-shared` (G F (a0 & x) & …) and
 //! `response` (G (x -> F a0) & …: every x answered by each a_i).
+//!
+//! `--exclusive` compiles each member against a generated env whose labels
+//! are its propositions in one exclusion group (`x` free): Σ_M has n + 1
+//! letters (2(n + 1) with `x`), and `--letters` picks the translation's
+//! alphabet (all 2^|AP| valuations, or Σ_M from the start).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -98,7 +103,14 @@ pub fn parse_range(s: &str) -> Result<(usize, usize), String> {
 /// the timeout or failed.
 #[derive(Clone, Debug)]
 pub enum Timed {
-    Done { ms: f64, states: Option<usize> },
+    Done {
+        ms: f64,
+        states: Option<usize>,
+    },
+    /// Exit status 1: the spec was refused (a state limit, past `--max-states`).
+    Refused {
+        ms: f64,
+    },
     TimedOut,
     Failed(String),
 }
@@ -110,6 +122,7 @@ impl Timed {
                 format!("{ms:.1}"),
                 states.map_or(String::new(), |s| s.to_string()),
             ),
+            Timed::Refused { ms } => (format!("refused in {ms:.1}"), String::new()),
             Timed::TimedOut => (format!(">{:.0}", timeout * 1e3), String::new()),
             Timed::Failed(_) => ("failed".into(), String::new()),
         }
@@ -157,6 +170,7 @@ fn time_process(program: &Path, args: &[String], reps: u32, timeout: f64) -> Tim
         let text = reader.join().unwrap_or_default();
         match status {
             None => return Timed::TimedOut,
+            Some(st) if st.code() == Some(1) => return Timed::Refused { ms: elapsed },
             Some(st) if !st.success() => {
                 return Timed::Failed(format!("exit status {}", st.code().unwrap_or(-1)));
             }
@@ -195,6 +209,31 @@ pub struct FamilyArgs<'a> {
     pub reps: u32,
     pub timeout: f64,
     pub env: Option<&'a Path>,
+    /// Against a generated env of exclusive labels (see the module docs).
+    pub exclusive: bool,
+    /// `compile --letters` with an env: auto, all or feasible.
+    pub letters: &'a str,
+    /// `--max-states` of each hint2c process.
+    pub max_states: usize,
+}
+
+/// The env of `--exclusive` for the propositions of `n` members of `family`:
+/// a0 … a(n−1) in one exclusion group, x (the shared families') free.
+pub fn exclusive_env(family: &str, n: usize) -> String {
+    let names: Vec<String> = (0..n).map(|i| format!("a{i}")).collect();
+    let mut labels = names.clone();
+    if family.ends_with("-shared") || family == "response" {
+        labels.push("x".into());
+    }
+    serde_json::json!({
+        "format": "hint2-env",
+        "version": 1,
+        "id": format!("exclusive-{n}"),
+        "labels": labels,
+        "feasible": {"exclusive": [names]},
+        "dt": 0.1,
+    })
+    .to_string()
 }
 
 /// The growth curve as CSV (family, n, hint2 ms and states, Spot ms and
@@ -215,6 +254,11 @@ pub(crate) fn run(a: &FamilyArgs<'_>) -> Result<(String, String), Failure> {
             )));
         }
     }
+    if a.exclusive && a.family == "calvin-chain" {
+        return Err(Failure::usage(
+            "--exclusive: calvin-chain is compiled against the CALVIN env",
+        ));
+    }
     let spot = find_spot();
     let mut csv = String::from("family,n,hint2_ms,hint2_states,spot_ms,spot_states\n");
     let mut md = String::from(
@@ -226,21 +270,41 @@ pub(crate) fn run(a: &FamilyArgs<'_>) -> Result<(String, String), Failure> {
         let f = formula(a.family, n).ok_or_else(|| Failure::usage("empty family member"))?;
         // The compile command over the env; without one, the automaton as HOA
         // (what `ltl2tgba -D -B` prints) after the whole pipeline of `inspect`.
-        let args: Vec<String> = match &env {
+        let generated = a.exclusive.then(|| {
+            std::env::temp_dir().join(format!("hint2c-bench-{}-{n}.json", std::process::id()))
+        });
+        if let Some(g) = &generated {
+            super::write_atomic(g, exclusive_env(a.family, n).as_bytes())?;
+        }
+        let args: Vec<String> = match generated.as_ref().or(env.as_ref()) {
             Some(e) => vec![
                 "compile".into(),
                 "-f".into(),
                 f.clone(),
                 "--env".into(),
                 e.display().to_string(),
+                "--letters".into(),
+                a.letters.into(),
+                "--max-states".into(),
+                a.max_states.to_string(),
             ],
-            None => vec!["inspect".into(), "-f".into(), f.clone(), "--hoa".into()],
+            None => vec![
+                "inspect".into(),
+                "-f".into(),
+                f.clone(),
+                "--hoa".into(),
+                "--max-states".into(),
+                a.max_states.to_string(),
+            ],
         };
         let ours = if ours_timed_out {
             Timed::TimedOut
         } else {
             time_process(&me, &args, a.reps, a.timeout)
         };
+        if let Some(g) = &generated {
+            let _ = std::fs::remove_file(g);
+        }
         ours_timed_out = matches!(ours, Timed::TimedOut);
         let theirs = match &spot {
             Some(p) if !spot_timed_out => {
@@ -313,6 +377,22 @@ mod tests {
             "G (x -> F a0) & G (x -> F a1)"
         );
         assert_eq!(formula("nope", 3), None);
+    }
+
+    #[test]
+    fn exclusive_envs_group_the_families_labels() {
+        let e: serde_json::Value = serde_json::from_str(&exclusive_env("f-and", 3)).unwrap();
+        assert_eq!(e["labels"], serde_json::json!(["a0", "a1", "a2"]));
+        assert_eq!(
+            e["feasible"]["exclusive"],
+            serde_json::json!([["a0", "a1", "a2"]])
+        );
+        let s: serde_json::Value = serde_json::from_str(&exclusive_env("f-and-shared", 2)).unwrap();
+        assert_eq!(s["labels"], serde_json::json!(["a0", "a1", "x"]));
+        assert_eq!(
+            s["feasible"]["exclusive"],
+            serde_json::json!([["a0", "a1"]])
+        );
     }
 
     #[test]

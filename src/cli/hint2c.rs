@@ -68,7 +68,7 @@ struct CompileArgs {
     max_states: usize,
     /// The letters the translation reads: every valuation of the propositions
     /// (all), the env's feasible letters from the start (feasible), or
-    /// feasible with an env and more than 10 propositions (auto).
+    /// feasible with an env and more than 8 propositions (auto).
     #[arg(long, value_enum, default_value_t = LettersArg::Auto)]
     letters: LettersArg,
 }
@@ -127,8 +127,21 @@ struct BenchArgs {
     #[arg(long, value_name = "S", default_value_t = 30.0, value_parser = parse_timeout, requires = "family")]
     timeout: f64,
     /// The env the family is compiled against (calvin-chain: specs/calvin/env.json).
-    #[arg(long, value_name = "ENV.json", requires = "family")]
+    #[arg(
+        long,
+        value_name = "ENV.json",
+        requires = "family",
+        conflicts_with = "exclusive"
+    )]
     env: Option<PathBuf>,
+    /// Compile each family member against a generated env whose labels are
+    /// its propositions, mutually exclusive (except `x`, left free).
+    #[arg(long, requires = "family")]
+    exclusive: bool,
+    /// The letters of the translation when compiling against an env (as
+    /// `compile --letters`).
+    #[arg(long, value_enum, default_value_t = LettersArg::Auto, requires = "family")]
+    letters: LettersArg,
 }
 
 fn parse_timeout(s: &str) -> Result<f64, String> {
@@ -245,6 +258,13 @@ fn bench_family(a: &BenchArgs, family: &str) -> Result<(), Failure> {
         reps: a.reps,
         timeout: a.timeout,
         env: a.env.as_deref(),
+        exclusive: a.exclusive,
+        letters: match a.letters {
+            LettersArg::Auto => "auto",
+            LettersArg::All => "all",
+            LettersArg::Feasible => "feasible",
+        },
+        max_states: a.max_states,
     })?;
     match &a.out {
         Some(p) => super::write_atomic(p, csv.as_bytes())?,
@@ -378,7 +398,9 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     // Over Σ_M: the restricted automaton, the stutter checks and the split;
     // not needed for the formula's own automaton as HOA or DOT (what
     // `ltl2tgba -D -B` prints), which it would only slow down.
-    let formula_only = (a.hoa || a.dot) && matches!(a.part, Part::Formula);
+    let formula_only = (a.hoa || a.dot)
+        && matches!(a.part, Part::Formula)
+        && t.result.as_ref().is_ok_and(|d| d.reads_every_valuation());
     let built = match &t.result {
         Ok(_) if formula_only => None,
         Ok(dba) => compile::guidance::build(
@@ -416,7 +438,9 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     } else if a.hoa || a.dot {
         let title = ltl_print::readable(&resolved.arena, resolved.formula);
         match (a.part, &t.result, &built) {
-            (Part::Formula, Ok(dba), _) => {
+            // Over 2^AP, the formula's own automaton; after a translation
+            // over the feasible letters, the one over Σ_M (next arm).
+            (Part::Formula, Ok(dba), _) if dba.reads_every_valuation() => {
                 if a.hoa {
                     out!("{}", hoa::write(dba, Some(&title)));
                 } else {
@@ -575,11 +599,22 @@ fn atom_json(r: &Resolved) -> Vec<serde_json::Value> {
 /// The automaton as JSON: states, initial state, accepting states, and one
 /// edge per (source, destination) with its label over the proposition names.
 pub fn automaton_json(dba: &crate::automata::dba::Dba) -> serde_json::Value {
-    use crate::automata::labels::letters_to_formula;
+    use crate::automata::labels::{letters_to_formula, valuations_to_formula};
     let mut edges = Vec::new();
     for q in 0..dba.num_states() {
-        for (d, set) in dba.edge_sets(q) {
-            edges.push(json!({"src": q, "dst": d, "label": letters_to_formula(&set, &dba.aps)}));
+        if dba.reads_every_valuation() {
+            for (d, set) in dba.edge_sets(q) {
+                edges
+                    .push(json!({"src": q, "dst": d, "label": letters_to_formula(&set, &dba.aps)}));
+            }
+        } else {
+            // Over the feasible letters only: each label lists its valuations.
+            for (d, idx) in dba.edges_by_successor(q) {
+                let vals: Vec<u64> = idx.iter().map(|&i| dba.letters[i]).collect();
+                edges.push(
+                    json!({"src": q, "dst": d, "label": valuations_to_formula(&vals, &dba.aps)}),
+                );
+            }
         }
     }
     json!({

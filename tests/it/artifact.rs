@@ -627,3 +627,72 @@ fn bad_artifacts_are_refused_naming_the_field() {
         assert!(!e.to_string().is_empty());
     }
 }
+
+/// Both alphabets of `compile --letters` on every shipped spec (issue 14):
+/// translated over the env's feasible letters from the start, the artifact's
+/// automaton accepts the same words over Σ_M × 2^AP_lo as the one restricted
+/// after the translation over 2^AP, the artifact says which alphabet it was
+/// translated over, and its classic stutter verdict is left undecided only
+/// where the formula has X. The default (`Auto`) takes 2^AP for all of them,
+/// so their artifacts (snapshots) are unchanged.
+#[test]
+fn feasible_letters_give_the_restricted_automaton_of_every_spec() {
+    use hint2::compile::{CompileOptions, Letters};
+    let with = |spec: &std::path::Path, env: &std::path::Path, letters: Letters| {
+        let source = std::fs::read_to_string(spec).unwrap();
+        let env_text = std::fs::read_to_string(env).unwrap();
+        let e = Env::from_json(&env_text).unwrap();
+        let opts = CompileOptions {
+            letters,
+            ..Default::default()
+        };
+        compile::compile(&source, Some((&e, &env_text)), opts)
+            .unwrap_or_else(|d| panic!("{}: {:?}", spec.display(), d[0].message))
+            .artifact
+    };
+    for (spec, env) in spec_files() {
+        let all = with(&spec, &env, Letters::All);
+        let feasible = with(&spec, &env, Letters::Feasible);
+        let auto = with(&spec, &env, Letters::Auto);
+        assert_eq!(auto.to_json(), all.to_json(), "{}", spec.display());
+        assert_eq!(all.analysis.translated_over, None);
+        assert_eq!(feasible.sigma_m, all.sigma_m);
+        let (da, df) = (
+            guidance::artifact_dba(&all),
+            guidance::artifact_dba(&feasible),
+        );
+        assert!(
+            equiv::same_language(&da, &df),
+            "{}: the two alphabets' automata differ over Σ_M",
+            spec.display()
+        );
+        let (_, r) = compile_spec(&spec, &env);
+        let has_next = hint2::ltl::has_next(&r.arena, r.formula);
+        // Over Σ_M only, 2^AP has not been built: unless Σ_M × 2^AP_lo is all
+        // of 2^AP, which is the same language.
+        if feasible.analysis.translated_over.is_some() {
+            assert_eq!(
+                feasible.analysis.translated_over.as_deref(),
+                Some("sigma_m")
+            );
+            assert_eq!(
+                feasible.stutter.invariant_classic,
+                if has_next { None } else { Some(true) },
+                "{}",
+                spec.display()
+            );
+        } else {
+            assert_eq!(
+                feasible.stutter.invariant_classic,
+                all.stutter.invariant_classic
+            );
+        }
+        // Not a theorem for recurrence automata, but so on every shipped spec.
+        assert_eq!(
+            feasible.automaton.states,
+            all.automaton.states,
+            "{}",
+            spec.display()
+        );
+    }
+}

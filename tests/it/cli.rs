@@ -694,3 +694,70 @@ fn huge_and_zero_counts_are_refused_with_the_range() {
         );
     }
 }
+
+/// An env of `n` mutually exclusive labels b0 … b(n−1), written to `dir`.
+fn exclusive_env(dir: &Path, n: usize) -> String {
+    let labels: Vec<String> = (0..n).map(|i| format!("b{i}")).collect();
+    let env = serde_json::json!({
+        "format": "hint2-env", "version": 1, "labels": labels,
+        "feasible": {"exclusive": [labels]}, "dt": 0.1,
+    });
+    let p = dir.join(format!("exclusive-{n}.json"));
+    std::fs::write(&p, env.to_string()).unwrap();
+    path_str(&p)
+}
+
+/// More propositions than 2^AP can hold (issue 14): with an env whose labels
+/// exclude each other, `compile` translates over Σ_M (n + 1 letters) and
+/// says so in the artifact; `--letters all` refuses with the 2^AP limit; and
+/// `inspect` prints the automaton in every form without a 2^|AP| table.
+#[test]
+fn many_exclusive_labels_compile_over_the_feasible_letters() {
+    let dir = tempdir("cli-feasible");
+    let env24 = exclusive_env(&dir, 24);
+    let names: Vec<String> = (0..24).map(|i| format!("b{i}")).collect();
+    let mut chain = names[23].clone();
+    for a in names[..23].iter().rev() {
+        chain = format!("{a} & X F({chain})");
+    }
+    let chain = format!("F({chain})");
+    let (code, out, err) = run("hint2c", &["compile", "-f", &chain, "--env", &env24]);
+    assert_eq!(code, 0, "{err}");
+    let art: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(art["analysis"]["translated_over"], "sigma_m");
+    assert_eq!(art["stutter"]["invariant_classic"], serde_json::Value::Null);
+    assert_eq!(art["stutter"]["invariant_env"], true);
+    assert_eq!(art["automaton"]["states"], 25, "one state per step done");
+    let (code, _, err) = run(
+        "hint2c",
+        &["compile", "-f", &chain, "--env", &env24, "--letters", "all"],
+    );
+    assert_eq!(code, 1);
+    assert!(err.contains("at most 16"), "{err}");
+    // Without X the classic verdict needs no automaton.
+    let gf = names
+        .iter()
+        .map(|a| format!("G F {a}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, out, err) = run("hint2c", &["compile", "-f", &gf, "--env", &env24]);
+    assert_eq!(code, 0, "{err}");
+    let art: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(art["stutter"]["invariant_classic"], true);
+    let states = art["automaton"]["states"].as_u64().unwrap();
+    let env40 = exclusive_env(&dir, 40);
+    let gf40 = (0..40)
+        .map(|i| format!("G F b{i}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    for form in ["--hoa", "--dot", "--json", "--dump"] {
+        let (code, out, err) = run("hint2c", &["inspect", "-f", &gf40, "--env", &env40, form]);
+        assert_eq!(code, 0, "{form}: {err}");
+        assert!(!out.is_empty(), "{form}");
+    }
+    let (_, out, _) = run("hint2c", &["inspect", "-f", &gf, "--env", &env24, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["translated_over"], "sigma_m");
+    assert_eq!(v["states"].as_u64(), Some(states));
+    assert_eq!(v["semantic_class"], "R");
+}

@@ -10,7 +10,7 @@
 //! label `!x` alone). The printers give HOA syntax (`0&!1 | 2`) or names
 //! (`a & !b | c`).
 
-use super::letters::LetterSet;
+use super::letters::{Letter, LetterSet};
 
 /// A product term: the propositions in `care` must have the values in `value`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -271,9 +271,47 @@ pub fn letters_to_formula(set: &LetterSet, names: &[String]) -> String {
     terms.join(" | ")
 }
 
+/// A readable label of the valuations `letters` over `names`, built with no
+/// table of 2^|names| letters: one full cube per valuation, for the automaton
+/// of a translation over a listed alphabet, whose propositions may be more
+/// than a table can hold. Exact over every valuation.
+pub fn valuations_to_formula(letters: &[Letter], names: &[String]) -> String {
+    let k = names.len();
+    if letters.is_empty() {
+        return "false".into();
+    }
+    let all = if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
+    let lit = |i: usize, pos: bool| {
+        let n = crate::ltl::print::atom_name(&names[i]);
+        if pos { n } else { format!("!{n}") }
+    };
+    let terms: Vec<String> = letters
+        .iter()
+        .map(|&v| {
+            write_cube(
+                Cube {
+                    care: all,
+                    value: v,
+                },
+                k,
+                &lit,
+                " & ",
+            )
+        })
+        .collect();
+    terms.join(" | ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn valuations_label_exactly_their_letters() {
+        let names: Vec<String> = ["a", "b"].iter().map(|s| s.to_string()).collect();
+        assert_eq!(valuations_to_formula(&[1, 2], &names), "a & !b | !a & b");
+        assert_eq!(valuations_to_formula(&[], &names), "false");
+    }
 
     fn covered(cubes: &[Cube], k: usize) -> LetterSet {
         LetterSet::from_fn(1 << k, |l| cubes.iter().any(|c| c.covers(l)))

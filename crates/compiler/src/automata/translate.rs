@@ -784,6 +784,13 @@ pub fn trace(
 ) -> Vec<(&'static str, String)> {
     let mut out: Vec<(&'static str, String)> = Vec::new();
     if aps.len() > MAX_APS {
+        out.push((
+            "skipped",
+            format!(
+                "{} propositions: the general route over 2^AP takes at most {MAX_APS}",
+                aps.len()
+            ),
+        ));
         return out;
     }
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();

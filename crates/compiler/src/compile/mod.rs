@@ -60,10 +60,10 @@ pub enum Letters {
 }
 
 /// Up to this many propositions, [`Letters::Auto`] translates over every
-/// valuation (at most 1,024 letters: a few milliseconds for the specs of
-/// `specs/`), so that the artifact records the formula's own class and
+/// valuation (at most 256 letters: under 10 ms for the families of
+/// `hint2c bench --family`), so that the artifact records the formula's own class and
 /// classic stutter verdict.
-pub const AUTO_ALL_APS: usize = 10;
+pub const AUTO_ALL_APS: usize = 8;
 
 /// Translates the resolved formula over the letters `letters` chooses (see
 /// [`Letters`]): [`automaton`], or over the env's feasible letters.
