@@ -329,7 +329,16 @@ fn restrict(r: &Resolved, dba: &Dba, a: &Alphabet) -> Restricted {
         next,
         accepting: dba.accepting.clone(),
     };
-    let dba = dba::merge::reduce(&raw);
+    // After a translation over these very letters (`Letters::Feasible`), the
+    // table only repeats the translation's columns (letters that differ in
+    // labels the formula does not read): its states are already minimized
+    // and merged over those letters, and reducing again would only repeat
+    // that work (merge-and-verify: 60 ms for `F a0 & … & F a7`).
+    let dba = if dba.reads_every_valuation() {
+        dba::merge::reduce(&raw)
+    } else {
+        raw
+    };
     let live = dba.live();
     Restricted {
         dba,
