@@ -67,14 +67,18 @@ def _is_path(spec):
 
 
 def compile(spec, env=None, gamma=_native.DEFAULT_GAMMA, strict=False,
-            max_states=_native.DEFAULT_MAX_STATES):
+            max_states=_native.DEFAULT_MAX_STATES, letters="auto"):
     """Compiles a spec to an `Artifact`.
 
     `spec`: the spec text, or the path of a spec file (an `os.PathLike`, or a
     one-line string naming an existing file or ending in `.spec`). `env`: the path of the env
     description (`hint2-env` JSON). `gamma`: the potentials' discount, in
     (0, 1]. `strict`: refuse a spec that is not stutter-invariant relative to
-    the env instead of warning.
+    the env instead of warning. `letters`: the alphabet the formula is
+    translated over, as `hint2c compile --letters`: "all" (2^AP, then
+    restricted to the env's Σ_M), "feasible" (Σ_M × 2^AP_lo from the start;
+    with mutually exclusive labels, far fewer letters, and more than 16
+    propositions), "auto" (feasible with an env past 8 propositions).
 
     The artifact is the one `hint2c compile` writes for the same inputs,
     byte for byte. A refused spec raises `SpecError` (its `str()` is the
@@ -84,9 +88,11 @@ def compile(spec, env=None, gamma=_native.DEFAULT_GAMMA, strict=False,
     if env is not None:
         env = _os.fspath(env)
     if _is_path(spec):
-        art, warnings = _native.compile_file(_os.fspath(spec), env, gamma, strict, max_states)
+        art, warnings = _native.compile_file(_os.fspath(spec), env, gamma, strict, max_states,
+                                             letters)
     else:
-        art, warnings = _native.compile_text(spec, env, gamma, strict, max_states)
+        art, warnings = _native.compile_text(spec, env, gamma, strict, max_states,
+                                             letters=letters)
     for w in warnings:
         _warnings.warn(w, SpecWarning, stacklevel=2)
     return art

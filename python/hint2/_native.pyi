@@ -140,6 +140,7 @@ def compile_text(
     strict: bool = False,
     max_states: int = ...,
     name: str = "<formula>",
+    letters: str = "auto",
 ) -> Tuple[Artifact, list[str]]: ...
 def compile_file(
     path: PathLike,
@@ -147,5 +148,6 @@ def compile_file(
     gamma: float = ...,
     strict: bool = False,
     max_states: int = ...,
+    letters: str = "auto",
 ) -> Tuple[Artifact, list[str]]: ...
 def bench_score_rust(artifact: Artifact, q: int, label_probs: FloatArray, repeats: int) -> float: ...

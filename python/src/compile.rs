@@ -25,7 +25,17 @@ fn load_env(path: &Path) -> PyResult<(Env, String)> {
     Ok((env, text))
 }
 
-fn options(gamma: f64, strict: bool, max_states: usize) -> PyResult<CompileOptions> {
+fn options(gamma: f64, strict: bool, max_states: usize, letters: &str) -> PyResult<CompileOptions> {
+    let letters = match letters {
+        "auto" => compile::Letters::Auto,
+        "all" => compile::Letters::All,
+        "feasible" => compile::Letters::Feasible,
+        other => {
+            return Err(errors::value(format!(
+                "letters = {other:?} is not one of \"auto\", \"all\", \"feasible\""
+            )));
+        }
+    };
     if !(gamma > 0.0 && gamma <= 1.0) {
         return Err(errors::value(format!(
             "gamma = {gamma} is not a discount in (0, 1]"
@@ -41,8 +51,7 @@ fn options(gamma: f64, strict: bool, max_states: usize) -> PyResult<CompileOptio
             max_states,
             ..Default::default()
         },
-        // With an env and more than 8 propositions, over Σ_M from the start.
-        letters: compile::Letters::Auto,
+        letters,
         guidance: GuidanceOptions { gamma, strict },
     })
 }
@@ -96,7 +105,7 @@ fn run(
 /// Compiles spec text (`name` labels it in diagnostics, as the CLI's
 /// `<formula>` does for `-f`). Returns the artifact and the rendered warnings.
 #[pyfunction]
-#[pyo3(signature = (text, env=None, gamma=compile::guidance::DEFAULT_GAMMA, strict=false, max_states=hint2_compiler::automata::translate::DEFAULT_MAX_STATES, name="<formula>"))]
+#[pyo3(signature = (text, env=None, gamma=compile::guidance::DEFAULT_GAMMA, strict=false, max_states=hint2_compiler::automata::translate::DEFAULT_MAX_STATES, name="<formula>", letters="auto"))]
 pub fn compile_text(
     py: Python<'_>,
     text: &str,
@@ -105,15 +114,16 @@ pub fn compile_text(
     strict: bool,
     max_states: usize,
     name: &str,
+    letters: &str,
 ) -> PyResult<(Artifact, Vec<String>)> {
-    let opts = options(gamma, strict, max_states)?;
+    let opts = options(gamma, strict, max_states, letters)?;
     run(py, name, text, env, opts)
 }
 
 /// Compiles a spec file (read with the CLI's size limit; its path, as
 /// given, labels the diagnostics).
 #[pyfunction]
-#[pyo3(signature = (path, env=None, gamma=compile::guidance::DEFAULT_GAMMA, strict=false, max_states=hint2_compiler::automata::translate::DEFAULT_MAX_STATES))]
+#[pyo3(signature = (path, env=None, gamma=compile::guidance::DEFAULT_GAMMA, strict=false, max_states=hint2_compiler::automata::translate::DEFAULT_MAX_STATES, letters="auto"))]
 pub fn compile_file(
     py: Python<'_>,
     path: PathBuf,
@@ -121,8 +131,9 @@ pub fn compile_file(
     gamma: f64,
     strict: bool,
     max_states: usize,
+    letters: &str,
 ) -> PyResult<(Artifact, Vec<String>)> {
-    let opts = options(gamma, strict, max_states)?;
+    let opts = options(gamma, strict, max_states, letters)?;
     let source =
         read_text_limited(&path, MAX_TEXT_INPUT).map_err(|e| errors::read("spec", &path, e))?;
     run(py, &path.display().to_string(), &source, env, opts)

@@ -166,3 +166,27 @@ def test_calvin_specs_compile_against_their_env():
     assert art.atoms == ["unsafe_region"]
     assert art.env_id == "calvin-ur5e"
     assert pathlib.Path(CALVIN_ENV).is_file()
+
+
+@pytest.mark.filterwarnings("ignore::hint2.SpecWarning")
+def test_letters_choose_the_alphabet(tmp_path):
+    labels = [f"b{i}" for i in range(20)]
+    env = tmp_path / "exclusive.json"
+    env.write_text(json.dumps({"format": "hint2-env", "version": 1, "labels": labels,
+                               "feasible": {"exclusive": [labels]}, "dt": 0.1}))
+    spec = " & ".join(f"G F {b}" for b in labels)
+    # 20 propositions: over 2^AP refused, over the 21 feasible letters compiled.
+    art = hint2.compile(spec, env=env)
+    assert json.loads(art.to_json())["analysis"]["translated_over"] == "sigma_m"
+    assert art.states == hint2.compile(spec, env=env, letters="feasible").states
+    assert art.semantic_class == "R"
+    with pytest.raises(hint2.SpecError, match="at most 16"):
+        hint2.compile(spec, env=env, letters="all")
+    with pytest.raises(ValueError, match="letters"):
+        hint2.compile("F b0", env=env, letters="some")
+    # Few propositions: auto is all, and feasible gives the same automaton size.
+    small = "F (b0 & X F b1)"
+    a, f = hint2.compile(small, env=env), hint2.compile(small, env=env, letters="feasible")
+    assert "translated_over" not in json.loads(a.to_json())["analysis"]
+    assert json.loads(f.to_json())["analysis"]["translated_over"] == "sigma_m"
+    assert a.states == f.states == 3
