@@ -105,6 +105,7 @@ fn run(
 /// Compiles spec text (`name` labels it in diagnostics, as the CLI's
 /// `<formula>` does for `-f`). Returns the artifact and the rendered warnings.
 #[pyfunction]
+#[allow(clippy::too_many_arguments)] // one per keyword argument of `hint2.compile`
 #[pyo3(signature = (text, env=None, gamma=compile::guidance::DEFAULT_GAMMA, strict=false, max_states=hint2_compiler::automata::translate::DEFAULT_MAX_STATES, name="<formula>", letters="auto"))]
 pub fn compile_text(
     py: Python<'_>,
