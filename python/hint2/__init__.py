@@ -78,7 +78,7 @@ def compile(spec, env=None, gamma=_native.DEFAULT_GAMMA, strict=False,
     translated over, as `hint2c compile --letters`: "all" (2^AP, then
     restricted to the env's Σ_M), "feasible" (Σ_M × 2^AP_lo from the start;
     with mutually exclusive labels, far fewer letters, and more than 16
-    propositions), "auto" (feasible with an env past 8 propositions).
+    propositions), "auto" (feasible with an env past 5 propositions).
 
     The artifact is the one `hint2c compile` writes for the same inputs,
     byte for byte. A refused spec raises `SpecError` (its `str()` is the

@@ -68,7 +68,7 @@ struct CompileArgs {
     max_states: usize,
     /// The letters the translation reads: every valuation of the propositions
     /// (all), the env's feasible letters from the start (feasible), or
-    /// feasible with an env and more than 8 propositions (auto).
+    /// feasible with an env and more than 5 propositions (auto).
     #[arg(long, value_enum, default_value_t = LettersArg::Auto)]
     letters: LettersArg,
 }

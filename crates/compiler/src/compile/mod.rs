@@ -60,10 +60,12 @@ pub enum Letters {
 }
 
 /// Up to this many propositions, [`Letters::Auto`] translates over every
-/// valuation (at most 256 letters: under 10 ms for the families of
-/// `hint2c bench --family`), so that the artifact records the formula's own class and
-/// classic stutter verdict.
-pub const AUTO_ALL_APS: usize = 8;
+/// valuation (at most 32 letters: a few milliseconds either way), so that the
+/// artifact records the formula's own class and classic stutter verdict; every
+/// spec in `specs/` has at most 5. Past it, over 2^AP with an env of
+/// exclusive labels, `F a0 & … & F a7` takes 99 ms and over Σ_M 5 ms
+/// (`hint2c bench --family f-and --exclusive --letters all|feasible`).
+pub const AUTO_ALL_APS: usize = 5;
 
 /// Translates the resolved formula over the letters `letters` chooses (see
 /// [`Letters`]): [`automaton`], or over the env's feasible letters.
