@@ -187,7 +187,9 @@ fn listed_alphabets_agree_with_the_full_one_and_the_semantics() {
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         let listed = translate_over(&mut a, f, &ap_ids, &sigma, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
-        assert!(listed.feasible_only && !full.feasible_only);
+        // A list of every valuation is the full alphabet.
+        assert_eq!(listed.feasible_only, sigma.valuations().len() < 1 << k);
+        assert!(!full.feasible_only);
         if let Ok(d) = &listed.result {
             assert_eq!(d.letters, sigma.valuations(), "{text}: the listed letters");
             for _ in 0..30 {

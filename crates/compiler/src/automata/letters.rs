@@ -34,10 +34,14 @@ impl Alphabet {
     }
 
     /// The valuations `letters` of `aps` propositions, sorted and without
-    /// duplicates (so that [`Self::index_of`] can search them).
+    /// duplicates (so that [`Self::index_of`] can search them); all of them
+    /// is the full alphabet.
     pub fn listed(aps: usize, mut letters: Vec<Letter>) -> Alphabet {
         letters.sort_unstable();
         letters.dedup();
+        if aps < 64 && letters.len() as u64 == 1u64 << aps {
+            return Alphabet::full(aps);
+        }
         Alphabet {
             aps,
             listed: Some(letters.into()),
@@ -273,6 +277,7 @@ mod tests {
         assert_eq!(s.index_of(3), None);
         assert_eq!(s.literal(0, true).iter().collect::<Vec<_>>(), [1]);
         assert_eq!(s.literal(1, false).iter().collect::<Vec<_>>(), [0, 1]);
+        assert_eq!(Alphabet::listed(2, vec![3, 1, 0, 2]), Alphabet::full(2));
         let f = Alphabet::full(2);
         assert_eq!(f.literal(0, true), LetterSet::literal(4, 0, true));
         assert_eq!(f.index_of(3), Some(3));
