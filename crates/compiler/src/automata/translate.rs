@@ -167,9 +167,6 @@ pub fn translate(
     aps: &[Ap],
     opts: TranslateOptions,
 ) -> Result<Translation, Error> {
-    if aps.len() > MAX_APS {
-        return Err(Error::TooManyAps { count: aps.len() });
-    }
     translate_over(arena, f, aps, &Alphabet::full(aps.len()), opts)
 }
 
@@ -187,6 +184,10 @@ pub fn translate_over(
     opts: TranslateOptions,
 ) -> Result<Translation, Error> {
     assert_eq!(alphabet.num_aps(), aps.len(), "the alphabet's propositions");
+    // Every valuation is a letter: at most 2^MAX_APS of them.
+    if alphabet.is_full() && aps.len() > MAX_APS {
+        return Err(Error::TooManyAps { count: aps.len() });
+    }
     let mut t = translate_letters(arena, f, aps, alphabet, opts)?;
     t.feasible_only = !alphabet.is_full();
     Ok(t)
