@@ -51,7 +51,7 @@ def main():
                 "median_ms": round(statistics.median(times), 2),
                 "max_ms": round(max(times), 2),
             })
-    yn = lambda b: "yes" if b else "no"
+    yn = lambda b: "–" if b is None else ("yes" if b else "no")
     print("| spec | states | bytes | stutter (env) | stutter (classic) | median ms | max ms |")
     print("|---|---:|---:|---|---|---:|---:|")
     for r in rows:

@@ -511,6 +511,11 @@ fn bad_artifacts_are_refused_naming_the_field() {
         ),
         ("gamma", |v| v["gamma"] = 0.0.into(), "not in (0, 1]"),
         (
+            "analysis.translated_over",
+            |v| v["analysis"]["translated_over"] = "2^ap".into(),
+            "not a known alphabet",
+        ),
+        (
             "automaton.initial",
             |v| v["automaton"]["initial"] = 99.into(),
             "does not exist",

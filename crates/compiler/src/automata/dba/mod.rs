@@ -121,7 +121,9 @@ impl Dba {
     }
 
     /// [`Self::edges_by_successor`] with each group as a set of letters over
-    /// all 2^|aps| valuations.
+    /// all 2^|aps| valuations (2^|aps| bits each: for automata over at most
+    /// [`crate::automata::letters::MAX_APS`] propositions; the outputs of a
+    /// translation over a listed alphabet use [`Self::edges_by_successor`]).
     pub fn edge_sets(&self, q: usize) -> Vec<(u32, LetterSet)> {
         let n_letters = 1usize << self.aps.len();
         self.edges_by_successor(q)
