@@ -125,25 +125,46 @@ fn classic_blocks(d: &Dba, pw: &[Vec<(u32, bool, u32)>]) -> Result<(), StutterWi
     let start = id(d.init, d.init);
     seen[start] = true;
     let mut queue = vec![start];
+    let mut stamp = vec![0u32; n * n * 4];
+    let mut best = vec![(0u32, 0u32); n * n * 4];
+    let mut touched: Vec<u32> = Vec::new();
     while let Some(v) = queue.pop() {
         let (q, r) = ((v / n) as u32, (v % n) as u32);
-        let mut out: Vec<Block> = Vec::new();
+        // One block per (destination, flags): the fewest copies, then the
+        // first letter. Kept in a table indexed by (destination, flags) while
+        // the letters are walked (up to 2^|AP| of them, few distinct
+        // blocks; the table is 4 slots a pair, as `adj` is one list a pair),
+        // then sorted.
+        touched.clear();
         for i in 0..l {
             for &(q2, acc_q, _) in &pw[q as usize * l + i] {
                 for &(r2, acc_r, copies) in &pw[r as usize * l + i] {
-                    out.push(Block {
-                        to: id(q2, r2) as u32,
-                        acc_q,
-                        acc_r,
-                        letter: i as u32,
-                        copies,
-                    });
+                    let key = id(q2, r2) * 4 + 2 * acc_q as usize + acc_r as usize;
+                    let here = (copies, i as u32);
+                    if stamp[key] != v as u32 + 1 {
+                        stamp[key] = v as u32 + 1;
+                        best[key] = here;
+                        touched.push(key as u32);
+                    } else if here < best[key] {
+                        best[key] = here;
+                    }
                 }
             }
         }
-        // One block per (destination, flags): the first letter, the fewest copies.
-        out.sort_by_key(|b| (b.to, b.acc_q, b.acc_r, b.copies, b.letter));
-        out.dedup_by_key(|b| (b.to, b.acc_q, b.acc_r));
+        let mut out: Vec<Block> = touched
+            .iter()
+            .map(|&key| {
+                let (copies, letter) = best[key as usize];
+                Block {
+                    to: key / 4,
+                    acc_q: key & 2 != 0,
+                    acc_r: key & 1 != 0,
+                    letter,
+                    copies,
+                }
+            })
+            .collect();
+        out.sort_unstable_by_key(|b| (b.to, b.acc_q, b.acc_r));
         for b in &out {
             if !seen[b.to as usize] {
                 seen[b.to as usize] = true;
