@@ -369,20 +369,6 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         max_states: a.max_states,
         ..Default::default()
     };
-    if a.dump {
-        let (mut resolved, _) = front_and_translate(
-            &name,
-            &source,
-            env.as_ref().map(|e| &e.0),
-            a.letters.into(),
-            opts,
-        )?;
-        let aps = compile::automaton_aps(&mut resolved);
-        for (stage, text) in translate::trace(&mut resolved.arena, resolved.formula, &aps, opts) {
-            outln!("== {stage}\n{}", text.trim_end());
-        }
-        return Ok(());
-    }
     let (mut resolved, t) = front_and_translate(
         &name,
         &source,
@@ -390,6 +376,13 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         a.letters.into(),
         opts,
     )?;
+    if a.dump {
+        let aps = compile::automaton_aps(&mut resolved);
+        for (stage, text) in translate::trace(&mut resolved.arena, resolved.formula, &aps, opts) {
+            outln!("== {stage}\n{}", text.trim_end());
+        }
+        return Ok(());
+    }
     let refusal = t
         .result
         .as_ref()

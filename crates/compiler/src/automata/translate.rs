@@ -188,19 +188,7 @@ pub fn translate_over(
     if alphabet.is_full() && aps.len() > MAX_APS {
         return Err(Error::TooManyAps { count: aps.len() });
     }
-    let mut t = translate_letters(arena, f, aps, alphabet, opts)?;
-    t.feasible_only = !alphabet.is_full();
-    Ok(t)
-}
-
-/// [`translate_over`]'s route.
-fn translate_letters(
-    arena: &mut Arena,
-    f: Formula,
-    aps: &[Ap],
-    alphabet: &Alphabet,
-    opts: TranslateOptions,
-) -> Result<Translation, Error> {
+    let feasible_only = !alphabet.is_full();
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
     let limit = opts.max_states;
     let too_large = |stage: &'static str| {
@@ -255,7 +243,7 @@ fn translate_letters(
                 result: Ok(w),
                 tgba_states,
                 dpa_states: None,
-                feasible_only: false,
+                feasible_only,
             });
         }
     }
@@ -298,7 +286,7 @@ fn translate_letters(
             result: Ok(dba),
             tgba_states,
             dpa_states: None,
-            feasible_only: false,
+            feasible_only,
         });
     }
 
@@ -319,7 +307,7 @@ fn translate_letters(
                 result: Ok(dba),
                 tgba_states,
                 dpa_states,
-                feasible_only: false,
+                feasible_only,
             })
         }
         Err(witness) => {
@@ -334,7 +322,7 @@ fn translate_letters(
                 result: Err(witness),
                 tgba_states,
                 dpa_states,
-                feasible_only: false,
+                feasible_only,
             })
         }
     }
@@ -608,7 +596,7 @@ fn split_conjunction(
         // minimal WDBA (unique: the general route's answer).
         let p = product::intersection_weak(&dbas, &proj, alphabet, names, opts.max_states)
             .map_err(product_too_large(opts))?;
-        return wdba_translation(minimal_wdba_of_weak(&p), tgba_states, opts).map(Some);
+        return wdba_translation(minimal_wdba_of_weak(&p), tgba_states, alphabet, opts).map(Some);
     }
     let dtbas: Vec<Dtba> = dbas
         .iter()
@@ -627,7 +615,7 @@ fn split_conjunction(
         // Parts sharing propositions may make an obligation (`G F a & G !a`
         // is empty): then its minimal WDBA, the general route's answer.
         if let Some(w) = minimal_wdba_of_dba(&dba) {
-            return wdba_translation(w, tgba_states, opts).map(Some);
+            return wdba_translation(w, tgba_states, alphabet, opts).map(Some);
         }
     }
     let dba = super::dba::merge::reduce(&dba);
@@ -638,7 +626,7 @@ fn split_conjunction(
         result: Ok(dba),
         tgba_states,
         dpa_states: None,
-        feasible_only: false,
+        feasible_only: !alphabet.is_full(),
     }))
 }
 
@@ -647,6 +635,7 @@ fn split_conjunction(
 fn wdba_translation(
     w: Dba,
     tgba_states: usize,
+    alphabet: &Alphabet,
     opts: TranslateOptions,
 ) -> Result<Translation, Error> {
     check_size(&w, opts.max_states)?;
@@ -656,7 +645,7 @@ fn wdba_translation(
         result: Ok(w),
         tgba_states,
         dpa_states: None,
-        feasible_only: false,
+        feasible_only: !alphabet.is_full(),
     })
 }
 
