@@ -123,11 +123,19 @@ impl Restricted {
 }
 
 /// A(q, σ_h): the atom valuations that keep the run live, as cubes (shared)
-/// and as letter sets.
+/// and as letter sets: `sets[allowed[q][h]]` is the set `cubes[allowed[q][h]]`
+/// covers (a cover is exact, so equal sets share an index).
 struct Constraints {
     cubes: Vec<Vec<[u64; 2]>>,
     allowed: Vec<Vec<u32>>,
-    sets: Vec<Vec<LetterSet>>,
+    sets: Vec<LetterSet>,
+}
+
+impl Constraints {
+    /// A(q, σ_h) as a set of atom valuations.
+    fn set(&self, q: usize, h: usize) -> &LetterSet {
+        &self.sets[self.allowed[q][h] as usize]
+    }
 }
 
 /// The high-level automaton δ_hi, its potentials, and the atoms that change
@@ -354,25 +362,37 @@ fn constraints(rd: &Restricted, a: &Alphabet) -> Constraints {
     let n = rd.dba.num_states();
     let mut cubes: Vec<Vec<[u64; 2]>> = Vec::new();
     let mut allowed: Vec<Vec<u32>> = vec![vec![0; a.hi_count()]; n];
-    let mut sets: Vec<Vec<LetterSet>> = vec![Vec::with_capacity(a.hi_count()); n];
+    let mut sets: Vec<LetterSet> = Vec::new();
+    // Each distinct set once (by its bits), covered once: a state and label
+    // set cost one pass over the atom valuations, with no allocation.
+    let mut index: rustc_hash::FxHashMap<Vec<u64>, u32> = Default::default();
+    let mut bits = vec![0u64; a.lo_count().div_ceil(64)];
     for q in 0..n {
         for h in 0..a.hi_count() {
-            let set = LetterSet::from_fn(a.lo_count(), |lo| {
-                rd.live[rd.succ(q, h, lo as usize) as usize]
-            });
-            let cover: Vec<[u64; 2]> = labels::cover(&set, a.m())
-                .into_iter()
-                .map(|c| [c.care, c.value])
-                .collect();
-            let k = match cubes.iter().position(|c| *c == cover) {
-                Some(k) => k,
+            bits.fill(0);
+            for lo in 0..a.lo_count() {
+                if rd.live[rd.succ(q, h, lo) as usize] {
+                    bits[lo / 64] |= 1 << (lo % 64);
+                }
+            }
+            let k = match index.get(bits.as_slice()) {
+                Some(&k) => k,
                 None => {
+                    let set = LetterSet::from_fn(a.lo_count(), |lo| {
+                        bits[lo as usize / 64] >> (lo % 64) & 1 == 1
+                    });
+                    let cover: Vec<[u64; 2]> = labels::cover(&set, a.m())
+                        .into_iter()
+                        .map(|c| [c.care, c.value])
+                        .collect();
                     cubes.push(cover);
-                    cubes.len() - 1
+                    sets.push(set);
+                    let k = (cubes.len() - 1) as u32;
+                    index.insert(bits.clone(), k);
+                    k
                 }
             };
-            allowed[q][h] = k as u32;
-            sets[q].push(set);
+            allowed[q][h] = k;
         }
     }
     Constraints {
@@ -391,10 +411,11 @@ fn high_level(rd: &Restricted, a: &Alphabet, c: &Constraints, gamma: f64) -> Hig
         .filter(|&q| rd.dba.accepting[q as usize])
         .collect();
     let mut allowed_edges: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for q in 0..n {
+    for (q, edges) in allowed_edges.iter_mut().enumerate() {
+        edges.reserve(a.hi_count());
         for h in 0..a.hi_count() {
-            for lo in c.sets[q][h].iter() {
-                allowed_edges[q].push(rd.succ(q, h, lo as usize));
+            for lo in c.set(q, h).iter() {
+                edges.push(rd.succ(q, h, lo as usize));
             }
         }
     }
@@ -404,17 +425,15 @@ fn high_level(rd: &Restricted, a: &Alphabet, c: &Constraints, gamma: f64) -> Hig
     let mut liveness_atoms: Vec<String> = Vec::new();
     for q in 0..n {
         for h in 0..a.hi_count() {
-            let set = &c.sets[q][h];
-            let candidates: Vec<usize> = if set.is_empty() {
-                (0..a.lo_count()).collect()
+            let set = c.set(q, h);
+            let by_value =
+                |&x: &usize, &y: &usize| value(q, h, x).total_cmp(&value(q, h, y)).then(y.cmp(&x));
+            let best = if set.is_empty() {
+                (0..a.lo_count()).max_by(by_value)
             } else {
-                set.iter().map(|x| x as usize).collect()
-            };
-            let best = candidates
-                .iter()
-                .copied()
-                .max_by(|&x, &y| value(q, h, x).total_cmp(&value(q, h, y)).then(y.cmp(&x)))
-                .unwrap_or(0);
+                set.iter().map(|x| x as usize).max_by(by_value)
+            }
+            .unwrap_or(0);
             delta_hi[q][h] = rd.succ(q, h, best);
             if set.is_empty() {
                 continue;
