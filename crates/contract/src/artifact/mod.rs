@@ -532,11 +532,24 @@ fn check_stl(f: &Stl, path: &str, atoms: usize, labels: usize) -> Result<(), Art
 
 /// v_q = γ^d(q, F) over the edges of `delta_hi` (0 where F is unreachable).
 pub fn potentials(delta_hi: &[Vec<u32>], accepting: &[u32], n: usize, gamma: f64) -> Vec<f64> {
-    let mut rev: Vec<Vec<usize>> = vec![Vec::new(); n];
+    // The reversed edges in compressed rows: predecessors of d are
+    // `pred[start[d]..start[d + 1]]`.
+    let mut start = vec![0usize; n + 1];
+    for &d in delta_hi.iter().flatten() {
+        if (d as usize) < n {
+            start[d as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut pred = vec![0usize; start[n]];
     for (q, row) in delta_hi.iter().enumerate() {
         for &d in row {
             if (d as usize) < n {
-                rev[d as usize].push(q);
+                pred[fill[d as usize]] = q;
+                fill[d as usize] += 1;
             }
         }
     }
@@ -549,7 +562,7 @@ pub fn potentials(delta_hi: &[Vec<u32>], accepting: &[u32], n: usize, gamma: f64
         }
     }
     while let Some(q) = queue.pop_front() {
-        for &p in &rev[q] {
+        for &p in &pred[start[q]..start[q + 1]] {
             if dist[p] == usize::MAX {
                 dist[p] = dist[q] + 1;
                 queue.push_back(p);
