@@ -45,11 +45,14 @@ pub fn roundtrip(data: &[u8]) {
 }
 
 /// If the bytes parse as a formula with at most 4 propositions, the translation
-/// (bounded to 500 states per automaton)
-/// never panics, and a DBA it returns agrees with the evaluator on lasso words
-/// drawn from the input bytes.
+/// (bounded to 500 states per automaton) never panics, over every valuation
+/// and over a listed alphabet drawn from the bytes (as with an env's feasible
+/// letters); a DBA either returns agrees with the evaluator on lasso words
+/// over its letters drawn from the bytes, and the listed one exists wherever
+/// the one over every valuation does.
 pub fn translate(data: &[u8]) {
-    use crate::automata::translate::TranslateOptions;
+    use crate::automata::letters::Alphabet;
+    use crate::automata::translate::{TranslateOptions, translate_over};
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
@@ -59,24 +62,15 @@ pub fn translate(data: &[u8]) {
     if r.atoms.len() > 4 {
         return;
     }
-    let Ok(t) = crate::compile::automaton(
-        &mut r,
-        TranslateOptions {
-            max_states: 500,
-            ..Default::default()
-        },
-    ) else {
+    let opts = TranslateOptions {
+        max_states: 500,
+        ..Default::default()
+    };
+    let Ok(t) = crate::compile::automaton(&mut r, opts) else {
         return;
     };
     let k = r.atoms.len();
     let aps = crate::compile::automaton_aps(&mut r);
-    // Letters over the automaton's propositions, mapped to the arena's AP bits.
-    let to_arena = |l: u64| -> u64 {
-        aps.iter()
-            .enumerate()
-            .filter(|(i, _)| l >> i & 1 == 1)
-            .fold(0, |acc, (_, a)| acc | 1 << a.0)
-    };
     let mut seed = data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
     });
@@ -86,59 +80,55 @@ pub fn translate(data: &[u8]) {
         seed ^= seed << 17;
         seed
     };
-    if let Ok(dba) = &t.result {
+    let all: Vec<u64> = (0..1u64 << k).collect();
+    let mut listed: Vec<u64> = all.iter().copied().filter(|_| next() % 2 == 0).collect();
+    if listed.is_empty() {
+        listed.push(next() % (1u64 << k));
+    }
+    let formula = r.formula;
+    let sigma = Alphabet::listed(k, listed.clone());
+    let over_sigma = translate_over(&mut r.arena, formula, &aps, &sigma, opts);
+    if let Ok(Err(w)) = over_sigma.as_ref().map(|s| &s.result) {
+        assert!(
+            t.result.is_err(),
+            "{text:?}: a DBA over every valuation but none over {listed:?}: {w:?}"
+        );
+    }
+    // Letters over the automaton's propositions, mapped to the arena's AP bits.
+    let to_arena = |l: u64| -> u64 {
+        aps.iter()
+            .enumerate()
+            .filter(|(i, _)| l >> i & 1 == 1)
+            .fold(0, |acc, (_, a)| acc | 1 << a.0)
+    };
+    let runs = [
+        (t.result.as_ref().ok(), &all),
+        (
+            over_sigma
+                .as_ref()
+                .ok()
+                .and_then(|s| s.result.as_ref().ok()),
+            &listed,
+        ),
+    ];
+    for (dba, letters) in runs {
+        let Some(dba) = dba else { continue };
         for _ in 0..8 {
             let m = (next() % 4) as usize;
             let n = 1 + (next() % 4) as usize;
-            let word: Vec<u64> = (0..m + n).map(|_| next() % (1u64 << k)).collect();
+            let word: Vec<u64> = (0..m + n)
+                .map(|_| letters[(next() % letters.len() as u64) as usize])
+                .collect();
             let (u, v) = word.split_at(m);
             let ours = dba.accepts_lasso(u, v).expect("letters of the alphabet");
             let au: Vec<u64> = u.iter().map(|&l| to_arena(l)).collect();
             let av: Vec<u64> = v.iter().map(|&l| to_arena(l)).collect();
             let truth = crate::ltl::eval::holds(&r.arena, r.formula, &au, &av);
-            assert_eq!(ours, truth, "DBA of {text:?} on {u:?}·{v:?}^ω");
+            assert_eq!(
+                ours, truth,
+                "DBA of {text:?} over {letters:?} on {u:?}·{v:?}^ω"
+            );
         }
-    }
-    // Over a listed alphabet drawn from the bytes (as with an env's feasible
-    // letters): the DBA agrees with the evaluator on words over it, and exists
-    // wherever the one over every valuation does.
-    let mut letters: Vec<u64> = (0..1u64 << k).filter(|_| next() % 2 == 0).collect();
-    if letters.is_empty() {
-        letters.push(next() % (1u64 << k));
-    }
-    let sigma = crate::automata::letters::Alphabet::listed(k, letters.clone());
-    let opts = TranslateOptions {
-        max_states: 500,
-        ..Default::default()
-    };
-    let formula = r.formula;
-    let Ok(listed) =
-        crate::automata::translate::translate_over(&mut r.arena, formula, &aps, &sigma, opts)
-    else {
-        return;
-    };
-    match &listed.result {
-        Ok(dba) => {
-            for _ in 0..8 {
-                let m = (next() % 4) as usize;
-                let n = 1 + (next() % 4) as usize;
-                let pick = |x: u64| letters[(x % letters.len() as u64) as usize];
-                let word: Vec<u64> = (0..m + n).map(|_| pick(next())).collect();
-                let (u, v) = word.split_at(m);
-                let ours = dba.accepts_lasso(u, v).expect("letters of the alphabet");
-                let au: Vec<u64> = u.iter().map(|&l| to_arena(l)).collect();
-                let av: Vec<u64> = v.iter().map(|&l| to_arena(l)).collect();
-                let truth = crate::ltl::eval::holds(&r.arena, r.formula, &au, &av);
-                assert_eq!(
-                    ours, truth,
-                    "DBA of {text:?} over {letters:?} on {u:?}·{v:?}^ω"
-                );
-            }
-        }
-        Err(w) => assert!(
-            t.result.is_err(),
-            "{text:?}: a DBA over every valuation but none over {letters:?}: {w:?}"
-        ),
     }
 }
 

@@ -89,7 +89,7 @@ def compile(spec, env=None, gamma=_native.DEFAULT_GAMMA, strict=False,
         env = _os.fspath(env)
     if _is_path(spec):
         art, warnings = _native.compile_file(_os.fspath(spec), env, gamma, strict, max_states,
-                                             letters)
+                                             letters=letters)
     else:
         art, warnings = _native.compile_text(spec, env, gamma, strict, max_states,
                                              letters=letters)

@@ -26,15 +26,10 @@ fn load_env(path: &Path) -> PyResult<(Env, String)> {
 }
 
 fn options(gamma: f64, strict: bool, max_states: usize, letters: &str) -> PyResult<CompileOptions> {
-    let letters = match letters {
-        "auto" => compile::Letters::Auto,
-        "all" => compile::Letters::All,
-        "feasible" => compile::Letters::Feasible,
-        other => {
-            return Err(errors::value(format!(
-                "letters = {other:?} is not one of \"auto\", \"all\", \"feasible\""
-            )));
-        }
+    let Some(letters) = compile::Letters::from_name(letters) else {
+        return Err(errors::value(format!(
+            "letters = {letters:?} is not one of \"auto\", \"all\", \"feasible\""
+        )));
     };
     if !(gamma > 0.0 && gamma <= 1.0) {
         return Err(errors::value(format!(

@@ -259,11 +259,7 @@ fn bench_family(a: &BenchArgs, family: &str) -> Result<(), Failure> {
         timeout: a.timeout,
         env: a.env.as_deref(),
         exclusive: a.exclusive,
-        letters: match a.letters {
-            LettersArg::Auto => "auto",
-            LettersArg::All => "all",
-            LettersArg::Feasible => "feasible",
-        },
+        letters: compile::Letters::from(a.letters).name(),
         max_states: a.max_states,
     })?;
     match &a.out {
@@ -594,8 +590,9 @@ fn atom_json(r: &Resolved) -> Vec<serde_json::Value> {
 pub fn automaton_json(dba: &crate::automata::dba::Dba) -> serde_json::Value {
     use crate::automata::labels::{letters_to_formula, valuations_to_formula};
     let mut edges = Vec::new();
+    let every = dba.reads_every_valuation();
     for q in 0..dba.num_states() {
-        if dba.reads_every_valuation() {
+        if every {
             for (d, set) in dba.edge_sets(q) {
                 edges
                     .push(json!({"src": q, "dst": d, "label": letters_to_formula(&set, &dba.aps)}));

@@ -671,7 +671,8 @@ fn feasible_letters_give_the_restricted_automaton_of_every_spec() {
             "{}: the two alphabets' automata differ over Σ_M",
             spec.display()
         );
-        let (_, r) = compile_spec(&spec, &env);
+        let env_value = Env::from_json(&std::fs::read_to_string(&env).unwrap()).unwrap();
+        let r = compile::front(&std::fs::read_to_string(&spec).unwrap(), Some(&env_value)).unwrap();
         let has_next = hint2::ltl::has_next(&r.arena, r.formula);
         // Over Σ_M only, 2^AP has not been built: unless Σ_M × 2^AP_lo is all
         // of 2^AP, which is the same language.

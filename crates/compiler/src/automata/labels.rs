@@ -252,8 +252,22 @@ pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
 
 /// A readable label over names: `true`, `false`, `a & !b`, `a | !b & c`.
 pub fn letters_to_formula(set: &LetterSet, names: &[String]) -> String {
+    cubes_to_formula(&cover(set, names.len()), names)
+}
+
+/// A readable label of the valuations `letters` over `names`, built with no
+/// table of 2^|names| letters: one full cube per valuation, for the automaton
+/// of a translation over a listed alphabet, whose propositions may be more
+/// than a table can hold. Exact over every valuation.
+pub fn valuations_to_formula(letters: &[Letter], names: &[String]) -> String {
     let k = names.len();
-    let cubes = cover(set, k);
+    let care = if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
+    let cubes: Vec<Cube> = letters.iter().map(|&value| Cube { care, value }).collect();
+    cubes_to_formula(&cubes, names)
+}
+
+/// The disjunction of `cubes` over `names`, readable.
+fn cubes_to_formula(cubes: &[Cube], names: &[String]) -> String {
     if cubes.is_empty() {
         return "false".into();
     }
@@ -266,38 +280,7 @@ pub fn letters_to_formula(set: &LetterSet, names: &[String]) -> String {
     };
     let terms: Vec<String> = cubes
         .iter()
-        .map(|&c| write_cube(c, k, &lit, " & "))
-        .collect();
-    terms.join(" | ")
-}
-
-/// A readable label of the valuations `letters` over `names`, built with no
-/// table of 2^|names| letters: one full cube per valuation, for the automaton
-/// of a translation over a listed alphabet, whose propositions may be more
-/// than a table can hold. Exact over every valuation.
-pub fn valuations_to_formula(letters: &[Letter], names: &[String]) -> String {
-    let k = names.len();
-    if letters.is_empty() {
-        return "false".into();
-    }
-    let all = if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
-    let lit = |i: usize, pos: bool| {
-        let n = crate::ltl::print::atom_name(&names[i]);
-        if pos { n } else { format!("!{n}") }
-    };
-    let terms: Vec<String> = letters
-        .iter()
-        .map(|&v| {
-            write_cube(
-                Cube {
-                    care: all,
-                    value: v,
-                },
-                k,
-                &lit,
-                " & ",
-            )
-        })
+        .map(|&c| write_cube(c, names.len(), &lit, " & "))
         .collect();
     terms.join(" | ")
 }

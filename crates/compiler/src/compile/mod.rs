@@ -35,9 +35,7 @@ pub fn automaton_aps(r: &mut Resolved) -> Vec<Ap> {
 /// Translates the resolved formula over 2^AP. `Ok` holds the translation,
 /// whose result may be a refusal (see [`refusal`]); `Err` is a limit exceeded.
 pub fn automaton(r: &mut Resolved, opts: TranslateOptions) -> Result<Translation, Box<Diagnostic>> {
-    let aps = automaton_aps(r);
-    let t = translate::translate(&mut r.arena, r.formula, &aps, opts);
-    t.map_err(|e| translate_error(r, e))
+    automaton_for(r, None, Letters::All, opts)
 }
 
 /// Which letters the translation reads (`hint2c compile --letters`).
@@ -57,6 +55,29 @@ pub enum Letters {
     /// [`crate::automata::letters::MAX_APS`] propositions; the semantic class
     /// is then relative to the env. Without an env, the same as `All`.
     Feasible,
+}
+
+impl Letters {
+    /// Every choice, by its name (`--letters NAME`, `letters="NAME"`).
+    pub const NAMED: [(&'static str, Letters); 3] = [
+        ("auto", Letters::Auto),
+        ("all", Letters::All),
+        ("feasible", Letters::Feasible),
+    ];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMED
+            .iter()
+            .find(|(_, l)| *l == self)
+            .map_or("auto", |(n, _)| n)
+    }
+
+    pub fn from_name(name: &str) -> Option<Letters> {
+        Self::NAMED
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, l)| *l)
+    }
 }
 
 /// Up to this many propositions, [`Letters::Auto`] translates over every
@@ -81,17 +102,18 @@ pub fn automaton_for(
         (Some(_), Letters::Feasible) => true,
         (Some(_), Letters::Auto) => aps.len() > AUTO_ALL_APS,
     };
-    if !feasible {
-        return automaton(r, opts);
-    }
-    if aps.len() >= 64 {
-        return Err(translate_error(
-            r,
-            translate::Error::TooManyAps { count: aps.len() },
-        ));
-    }
-    let valuations = guidance::feasible_valuations(r, env)?;
-    let alphabet = Alphabet::listed(aps.len(), valuations);
+    let alphabet = if feasible {
+        // Valuations are u64 bit sets.
+        if aps.len() >= 64 {
+            return Err(translate_error(
+                r,
+                translate::Error::TooManyAps { count: aps.len() },
+            ));
+        }
+        Alphabet::listed(aps.len(), guidance::feasible_valuations(r, env)?)
+    } else {
+        Alphabet::full(aps.len())
+    };
     let t = translate::translate_over(&mut r.arena, r.formula, &aps, &alphabet, opts);
     t.map_err(|e| translate_error(r, e))
 }

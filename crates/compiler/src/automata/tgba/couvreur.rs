@@ -101,7 +101,6 @@ pub fn translate_within(
             .enumerate()
             .map(|(i, &a)| (a, i as u32))
             .collect(),
-        n: alphabet.len(),
         alphabet: alphabet.clone(),
         memo: HashMap::default(),
         promise_of: HashMap::default(),
@@ -113,7 +112,6 @@ pub fn translate_within(
 
 struct Fm {
     bit: HashMap<Ap, u32>,
-    n: usize,
     alphabet: Alphabet,
     memo: HashMap<Formula, Vec<Term>>,
     /// Promised formula → acceptance set.
@@ -206,7 +204,7 @@ fn product(a: &[Term], b: &[Term], max_terms: usize) -> Result<Vec<Term>, Limit>
 
 impl Fm {
     fn full(&self) -> LetterSet {
-        LetterSet::full(self.n)
+        LetterSet::full(self.alphabet.len())
     }
 
     fn promise(&mut self, b: Formula) -> u64 {
@@ -328,7 +326,7 @@ impl Fm {
         states.push(init);
         let mut raw: Vec<Vec<(LetterSet, u32, u64)>> = Vec::new();
         let mut next_memo: HashMap<Vec<Formula>, Formula> = HashMap::default();
-        let set_bytes = self.n.div_ceil(64) * 8;
+        let set_bytes = self.alphabet.len().div_ceil(64) * 8;
         let mut bytes = 0usize;
         let mut head = 0;
         while head < states.len() {
