@@ -147,6 +147,19 @@ impl LetterSet {
         LetterSet { bits }
     }
 
+    fn words_mut(&mut self) -> &mut [u64] {
+        self.bits.as_raw_mut_slice()
+    }
+
+    /// Applies `f` word by word to `self` and `o` (same alphabet); `f` keeps
+    /// the bits past the alphabet zero when it maps (0, 0) to 0 or is an
+    /// and-not.
+    fn zip_assign(&mut self, o: &LetterSet, f: impl Fn(u64, u64) -> u64) {
+        for (a, &b) in self.words_mut().iter_mut().zip(o.words()) {
+            *a = f(*a, b);
+        }
+    }
+
     /// The letters of `len` where `pred` holds.
     pub fn from_fn(len: usize, pred: impl Fn(Letter) -> bool) -> LetterSet {
         let mut s = LetterSet::empty(len);
@@ -158,9 +171,41 @@ impl LetterSet {
         s
     }
 
-    /// The letters where AP `ap` is `positive`.
+    /// The letters where AP `ap` is `positive`, built a word at a time.
     pub fn literal(len: usize, ap: u32, positive: bool) -> LetterSet {
-        LetterSet::from_fn(len, |l| (l >> ap & 1 == 1) == positive)
+        // Within a word, letter b (0..64) has AP `ap` < 6 set iff bit `ap` of
+        // b is; past 5, every letter of word w has it iff bit `ap - 6` of w is.
+        const PATTERNS: [u64; 6] = [
+            0xaaaa_aaaa_aaaa_aaaa,
+            0xcccc_cccc_cccc_cccc,
+            0xf0f0_f0f0_f0f0_f0f0,
+            0xff00_ff00_ff00_ff00,
+            0xffff_0000_ffff_0000,
+            0xffff_ffff_0000_0000,
+        ];
+        let mut s = LetterSet::empty(len);
+        for (w, word) in s.words_mut().iter_mut().enumerate() {
+            let set = if ap < 6 {
+                PATTERNS[ap as usize]
+            } else if ap < 70 && (w >> (ap - 6)) & 1 == 1 {
+                u64::MAX
+            } else {
+                0
+            };
+            *word = if positive { set } else { !set };
+        }
+        s.clear_tail();
+        s
+    }
+
+    /// Zeroes the bits past the alphabet in the last word.
+    fn clear_tail(&mut self) {
+        let rem = self.bits.len() % 64;
+        if rem != 0
+            && let Some(last) = self.words_mut().last_mut()
+        {
+            *last &= (1u64 << rem) - 1;
+        }
     }
 
     pub fn single(len: usize, letter: Letter) -> LetterSet {
@@ -189,39 +234,37 @@ impl LetterSet {
     }
 
     pub fn is_empty(&self) -> bool {
-        self.bits.not_any()
+        self.words().iter().all(|&w| w == 0)
     }
 
     pub fn is_full(&self) -> bool {
-        self.bits.all()
+        self.count() == self.bits.len()
     }
 
     pub fn count(&self) -> usize {
-        self.bits.count_ones()
+        self.words().iter().map(|w| w.count_ones() as usize).sum()
     }
 
     pub fn and(&self, o: &LetterSet) -> LetterSet {
         let mut r = self.clone();
-        r.bits &= &o.bits;
+        r.zip_assign(o, |a, b| a & b);
         r
     }
 
     pub fn or(&self, o: &LetterSet) -> LetterSet {
         let mut r = self.clone();
-        r.bits |= &o.bits;
+        r.or_assign(o);
         r
     }
 
     pub fn minus(&self, o: &LetterSet) -> LetterSet {
         let mut r = self.clone();
-        let mut n = o.bits.clone();
-        n = !n;
-        r.bits &= &n;
+        r.zip_assign(o, |a, b| a & !b);
         r
     }
 
     pub fn or_assign(&mut self, o: &LetterSet) {
-        self.bits |= &o.bits;
+        self.zip_assign(o, |a, b| a | b);
     }
 
     pub fn intersects(&self, o: &LetterSet) -> bool {
@@ -240,13 +283,25 @@ impl LetterSet {
             .all(|(a, b)| a & !b == 0)
     }
 
-    /// The letters in the set, increasing.
+    /// The letters in the set, increasing (a word at a time).
     pub fn iter(&self) -> impl Iterator<Item = Letter> + '_ {
-        self.bits.iter_ones().map(|i| i as Letter)
+        self.words().iter().enumerate().flat_map(|(w, &word)| {
+            let mut rest = word;
+            std::iter::from_fn(move || {
+                (rest != 0).then(|| {
+                    let b = rest.trailing_zeros() as u64;
+                    rest &= rest - 1;
+                    (w as u64) << 6 | b
+                })
+            })
+        })
     }
 
     pub fn first(&self) -> Option<Letter> {
-        self.bits.first_one().map(|i| i as Letter)
+        self.words()
+            .iter()
+            .position(|&w| w != 0)
+            .map(|w| (w as u64) << 6 | self.words()[w].trailing_zeros() as u64)
     }
 }
 
@@ -282,6 +337,31 @@ mod tests {
         assert_eq!(f.literal(0, true), LetterSet::literal(4, 0, true));
         assert_eq!(f.index_of(3), Some(3));
         assert_eq!(f.index_of(4), None);
+    }
+
+    #[test]
+    fn word_operations_agree_with_bit_by_bit() {
+        for len in [1usize, 5, 8, 64, 100, 256, 1 << 10] {
+            let aps = len.next_power_of_two().trailing_zeros();
+            for ap in 0..aps + 1 {
+                for positive in [false, true] {
+                    let s = LetterSet::literal(len, ap, positive);
+                    let want: Vec<Letter> = (0..len as Letter)
+                        .filter(|l| (l >> ap & 1 == 1) == positive)
+                        .collect();
+                    assert_eq!(s.iter().collect::<Vec<_>>(), want, "{len} {ap} {positive}");
+                    assert_eq!(s.count(), want.len());
+                    assert_eq!(s.first(), want.first().copied());
+                    assert_eq!(s.is_empty(), want.is_empty());
+                    assert_eq!(s.is_full(), want.len() == len);
+                    let full = LetterSet::full(len);
+                    let c = full.minus(&s);
+                    assert_eq!(c.count(), len - want.len());
+                    assert_eq!(c.or(&s), full);
+                    assert!(c.and(&s).is_empty());
+                }
+            }
+        }
     }
 
     #[test]

@@ -322,10 +322,13 @@ fn coloured_minimum(
 // their set of successors (sorted, deduplicated; the empty set included).
 // Two ways to compute them, with the same result.
 
-/// The atoms, symbolically: refine the full alphabet by each edge's letters, merging atoms
-/// whose successors agree. O(edges · atoms) letter-set operations, so it
-/// gives up (`None`) once that exceeds the letter-by-letter cost, as it does
-/// when the D-state has many successors (`F a0 & … & F a7`).
+/// The atoms, symbolically: refine the full alphabet by each edge's letters,
+/// each atom keeping its successors sorted and deduplicated, and merging
+/// atoms whose successors agree (the partition by successor set is reached
+/// whatever the order of merging, as an edge adds the same successor to every
+/// letter it reads). O(edges · atoms) letter-set operations, so it gives up
+/// (`None`) once that exceeds the letter-by-letter cost, as it does when the
+/// D-state has many successors (`F a0 & … & F a7`).
 fn atoms_symbolic(tgba: &Tgba, set: &[u32], l: usize) -> Option<Vec<(LetterSet, Vec<u32>)>> {
     let words = l.div_ceil(64);
     let budget: usize = l + set
@@ -335,6 +338,18 @@ fn atoms_symbolic(tgba: &Tgba, set: &[u32], l: usize) -> Option<Vec<(LetterSet, 
         .sum::<usize>();
     let mut spent = 0usize;
     let mut atoms: Vec<(LetterSet, Vec<u32>)> = vec![(LetterSet::full(l), Vec::new())];
+    let with = |dsts: &[u32], t: u32| -> Option<Vec<u32>> {
+        match dsts.binary_search(&t) {
+            Ok(_) => None,
+            Err(at) => {
+                let mut d = Vec::with_capacity(dsts.len() + 1);
+                d.extend_from_slice(&dsts[..at]);
+                d.push(t);
+                d.extend_from_slice(&dsts[at..]);
+                Some(d)
+            }
+        }
+    };
     for &s in set {
         for e in &tgba.edges[s as usize] {
             spent += atoms.len() * words;
@@ -342,23 +357,28 @@ fn atoms_symbolic(tgba: &Tgba, set: &[u32], l: usize) -> Option<Vec<(LetterSet, 
                 return None;
             }
             let mut split: Vec<(LetterSet, Vec<u32>)> = Vec::new();
+            let mut changed = false;
             for (a, dsts) in atoms.iter_mut() {
                 if !a.intersects(&e.letters) {
                     continue;
                 }
+                let Some(d) = with(dsts, e.dst) else {
+                    continue;
+                };
+                changed = true;
                 if a.is_subset(&e.letters) {
-                    dsts.push(e.dst);
+                    *dsts = d;
                     continue;
                 }
                 let inside = a.and(&e.letters);
                 *a = a.minus(&e.letters);
-                let mut d = dsts.clone();
-                d.push(e.dst);
                 split.push((inside, d));
             }
+            if !changed {
+                continue;
+            }
             atoms.extend(split);
-            // Atoms that reached the same successors (in the same order, as
-            // every atom sees the edges in one order) are one atom.
+            // Atoms that reached the same successors are one atom.
             let mut at: HashMap<Vec<u32>, usize> = HashMap::default();
             let mut merged: Vec<(LetterSet, Vec<u32>)> = Vec::with_capacity(atoms.len());
             for (a, d) in atoms {
@@ -373,20 +393,7 @@ fn atoms_symbolic(tgba: &Tgba, set: &[u32], l: usize) -> Option<Vec<(LetterSet, 
             atoms = merged;
         }
     }
-    let mut out: HashMap<Vec<u32>, usize> = HashMap::default();
-    let mut res: Vec<(LetterSet, Vec<u32>)> = Vec::with_capacity(atoms.len());
-    for (a, mut d) in atoms {
-        d.sort_unstable();
-        d.dedup();
-        match out.get(&d) {
-            Some(&i) => res[i].0.or_assign(&a),
-            None => {
-                out.insert(d.clone(), res.len());
-                res.push((a, d));
-            }
-        }
-    }
-    Some(res)
+    Some(atoms)
 }
 
 /// The atoms letter by letter: the successors of each letter, then letters grouped by
