@@ -34,26 +34,24 @@ impl Cube {
 /// empty set; one cube with `care == 0` for the full set.
 pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
     let full = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
-    let minterms: Vec<u64> = set.iter().collect();
-    if minterms.is_empty() {
+    let Some((and, or, count)) = and_or_count(set.words()) else {
         return Vec::new();
-    }
-    if set.is_full() {
+    };
+    if count == set.len_alphabet() {
         return vec![Cube { care: 0, value: 0 }];
     }
     // A set that is exactly one cube (the bits all its letters share, and
     // as many letters as that cube has) is its own cover: the only prime,
-    // so the one Quine–McCluskey would choose, found in O(m).
-    let and = minterms.iter().fold(full, |acc, &m| acc & m);
-    let or = minterms.iter().fold(0, |acc, &m| acc | m);
+    // so the one Quine–McCluskey would choose, found in O(|Σ| / 64).
     let care = full & !(and ^ or);
     let free = k as u32 - care.count_ones();
-    if free < 64 && minterms.len() as u64 == 1u64 << free {
+    if free < 64 && count as u64 == 1u64 << free {
         return vec![Cube {
             care,
             value: and & care,
         }];
     }
+    let minterms: Vec<u64> = set.iter().collect();
     // The prime implicants, sorted (the order the choice below relies on).
     let mut primes = prime_implicants(set.words(), k as u32);
     primes.sort_unstable();
@@ -85,6 +83,40 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
     }
     chosen.sort_by_key(|c| (c.care.count_ones(), c.care, c.value));
     chosen
+}
+
+/// The bitwise and and or of the letters of a set given as words (bit `b`
+/// of word `w` is letter 64·w + b), and their number; `None` for the empty
+/// set. A word at a time: a letter's bits above 5 are its word's index, and
+/// its bit j < 6 is set iff it lies in the j-th pattern of alternating runs.
+fn and_or_count(words: &[u64]) -> Option<(u64, u64, usize)> {
+    const PATTERNS: [u64; 6] = [
+        0xaaaa_aaaa_aaaa_aaaa,
+        0xcccc_cccc_cccc_cccc,
+        0xf0f0_f0f0_f0f0_f0f0,
+        0xff00_ff00_ff00_ff00,
+        0xffff_0000_ffff_0000,
+        0xffff_ffff_0000_0000,
+    ];
+    let (mut and, mut or, mut count) = (u64::MAX, 0u64, 0usize);
+    for (w, &x) in words.iter().enumerate() {
+        if x == 0 {
+            continue;
+        }
+        count += x.count_ones() as usize;
+        let (mut lo_and, mut lo_or) = (0u64, 0u64);
+        for (j, &pat) in PATTERNS.iter().enumerate() {
+            if x & !pat == 0 {
+                lo_and |= 1 << j;
+            }
+            if x & pat != 0 {
+                lo_or |= 1 << j;
+            }
+        }
+        and &= (w as u64) << 6 | lo_and;
+        or |= (w as u64) << 6 | lo_or;
+    }
+    (count > 0).then_some((and, or, count))
 }
 
 /// The prime implicants of the function whose truth table is `f` (bit `l`

@@ -126,16 +126,22 @@ impl Dba {
     /// translation over a listed alphabet use [`Self::edges_by_successor`]).
     pub fn edge_sets(&self, q: usize) -> Vec<(u32, LetterSet)> {
         let n_letters = 1usize << self.aps.len();
-        self.edges_by_successor(q)
-            .into_iter()
-            .map(|(d, idx)| {
-                let mut set = LetterSet::empty(n_letters);
-                for i in idx {
-                    set.insert(self.letters[i]);
-                }
-                (d, set)
-            })
-            .collect()
+        let l = self.num_letters();
+        let mut groups: Vec<(u32, LetterSet)> = Vec::new();
+        let mut slot: HashMap<u32, usize> = HashMap::default();
+        let mut last: Option<(u32, usize)> = None;
+        for (i, &d) in self.next[q * l..(q + 1) * l].iter().enumerate() {
+            let g = match last {
+                Some((ld, g)) if ld == d => g,
+                _ => *slot.entry(d).or_insert_with(|| {
+                    groups.push((d, LetterSet::empty(n_letters)));
+                    groups.len() - 1
+                }),
+            };
+            groups[g].1.insert(self.letters[i]);
+            last = Some((d, g));
+        }
+        groups
     }
 
     pub fn step(&self, q: u32, letter: Letter) -> Option<u32> {
