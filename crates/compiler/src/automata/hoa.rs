@@ -14,7 +14,7 @@
 use std::fmt::Write;
 
 use super::dba::Dba;
-use super::labels::letters_to_hoa;
+use super::labels::push_hoa_label;
 use super::letters::{Letter, LetterSet};
 
 /// Writes a DBA whose letters are not plain valuations of `aps` (a restricted
@@ -84,7 +84,9 @@ pub fn write(dba: &Dba, name: Option<&str>) -> String {
         }
         out.push('\n');
         for (d, set) in dba.edge_sets(q) {
-            let _ = writeln!(out, "[{}] {d}", letters_to_hoa(&set, k));
+            out.push('[');
+            push_hoa_label(&mut out, &set, k);
+            let _ = writeln!(out, "] {d}");
         }
     }
     out.push_str("--END--\n");

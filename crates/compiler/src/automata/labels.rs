@@ -243,18 +243,25 @@ fn write_cube(c: Cube, k: usize, lit: &dyn Fn(usize, bool) -> String, and: &str)
     parts.join(and)
 }
 
-/// HOA label syntax over AP indices: `t`, `f`, `0&!1`, `0 | !1&2`. Written
-/// into one string (an automaton with 2^n states prints 3^n labels).
+/// HOA label syntax over AP indices: `t`, `f`, `0&!1`, `0 | !1&2`.
 pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
-    use std::fmt::Write as _;
+    let mut out = String::new();
+    push_hoa_label(&mut out, set, k);
+    out
+}
+
+/// [`letters_to_hoa`] appended to `out` (an automaton with 2^n states
+/// prints 3^n labels: no string per label, no formatting machinery).
+pub fn push_hoa_label(out: &mut String, set: &LetterSet, k: usize) {
     let cubes = cover(set, k);
     if cubes.is_empty() {
-        return "f".into();
+        out.push('f');
+        return;
     }
     if cubes.len() == 1 && cubes[0].care == 0 {
-        return "t".into();
+        out.push('t');
+        return;
     }
-    let mut out = String::new();
     let several = cubes.len() > 1;
     for (j, c) in cubes.iter().enumerate() {
         if j > 0 {
@@ -264,8 +271,11 @@ pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
         if paren {
             out.push('(');
         }
+        let mut care = c.care;
         let mut first = true;
-        for i in (0..k).filter(|&i| c.care >> i & 1 == 1) {
+        while care != 0 {
+            let i = care.trailing_zeros();
+            care &= care - 1;
             if !first {
                 out.push('&');
             }
@@ -273,13 +283,21 @@ pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
             if c.value >> i & 1 == 0 {
                 out.push('!');
             }
-            let _ = write!(out, "{i}");
+            push_index(out, i);
         }
         if paren {
             out.push(')');
         }
     }
-    out
+}
+
+/// Appends `i` < 100 in decimal.
+fn push_index(out: &mut String, i: u32) {
+    debug_assert!(i < 100, "propositions are fewer than 64");
+    if i >= 10 {
+        out.push(char::from(b'0' + (i / 10) as u8));
+    }
+    out.push(char::from(b'0' + (i % 10) as u8));
 }
 
 /// A readable label over names: `true`, `false`, `a & !b`, `a | !b & c`.
