@@ -60,7 +60,7 @@ pub enum Limit {
 
 /// The most bytes of letter sets a tableau's edges may hold (256 MiB: 32,768
 /// edges over 16 propositions; no bench formula's tableau comes near).
-pub const MAX_LETTER_BYTES: usize = 1 << 28;
+pub const MAX_LETTER_BYTES: usize = 1 << 27;
 
 /// Builds the TGBA of the NNF formula `f`, letter bit `i` = `aps[i]`.
 pub fn translate(
