@@ -369,6 +369,30 @@ mod tests {
         }
     }
 
+    #[test]
+    fn word_and_or_count_match_the_letters() {
+        let mut rng = hint2_contract::rng::Rng::new(0x9e37_79b9_7f4a_7c15);
+        for k in 0..=10usize {
+            for round in 0..40 {
+                let a = rng.next_u64();
+                // Sparse sets (one to a few letters) and dense ones.
+                let set = LetterSet::from_fn(1 << k, |l| {
+                    let h = (l ^ a).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58;
+                    if round % 2 == 0 { h == 7 } else { h & 1 == 1 }
+                });
+                let letters: Vec<u64> = set.iter().collect();
+                let want = (!letters.is_empty()).then(|| {
+                    (
+                        letters.iter().fold(u64::MAX, |x, &l| x & l),
+                        letters.iter().fold(0, |x, &l| x | l),
+                        letters.len(),
+                    )
+                });
+                assert_eq!(and_or_count(set.words()), want, "k={k} round={round}");
+            }
+        }
+    }
+
     /// The prime implicants by brute force: every cube (3^k of them) that
     /// lies inside the set and is contained in no larger such cube.
     fn primes_by_brute_force(set: &LetterSet, k: usize) -> Vec<Cube> {
