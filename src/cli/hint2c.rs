@@ -292,15 +292,9 @@ fn looks_like_artifact(text: &str) -> bool {
     text.trim_start().starts_with('{') && text.contains(crate::artifact::FORMAT)
 }
 
-/// Parse, resolve, translate; diagnostics go to stderr.
-fn front_and_translate(
-    name: &str,
-    source: &str,
-    env: Option<&crate::env::Env>,
-    letters: compile::Letters,
-    opts: TranslateOptions,
-) -> Result<(Resolved, Translation), Failure> {
-    let mut resolved = match compile::front(source, env) {
+/// Parse and resolve; diagnostics and warnings go to stderr.
+fn front(name: &str, source: &str, env: Option<&crate::env::Env>) -> Result<Resolved, Failure> {
+    let resolved = match compile::front(source, env) {
         Ok(r) => r,
         Err(diags) => {
             render::to_stderr(name, source, &diags);
@@ -310,6 +304,18 @@ fn front_and_translate(
     if !resolved.warnings.is_empty() {
         render::to_stderr(name, source, &resolved.warnings);
     }
+    Ok(resolved)
+}
+
+/// Translates a resolved spec; diagnostics go to stderr.
+fn translate_resolved(
+    name: &str,
+    source: &str,
+    mut resolved: Resolved,
+    env: Option<&crate::env::Env>,
+    letters: compile::Letters,
+    opts: TranslateOptions,
+) -> Result<(Resolved, Translation), Failure> {
     match compile::automaton_for(&mut resolved, env, letters, opts) {
         Ok(t) => Ok((resolved, t)),
         Err(d) => {
@@ -365,9 +371,33 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         max_states: a.max_states,
         ..Default::default()
     };
-    let (mut resolved, t) = front_and_translate(
+    let mut resolved = front(&name, &source, env.as_ref().map(|e| &e.0))?;
+    // Past 2^16 explicit letters, without an env, the formula's own
+    // automaton (what `--hoa` and `--dot` print) through BDD labels, when it
+    // is a syntactic obligation; otherwise the explicit route says why not.
+    let own_automaton = (a.hoa || a.dot) && matches!(a.part, Part::Formula) && !a.dump;
+    if env.is_none() && own_automaton && resolved.atoms.len() > crate::automata::letters::MAX_APS {
+        match compile::symbolic_automaton(&mut resolved, opts) {
+            Ok(Some(d)) => {
+                let title = ltl_print::readable(&resolved.arena, resolved.formula);
+                if a.hoa {
+                    out!("{}", hoa::write_symbolic(&d, Some(&title)));
+                } else {
+                    out!("{}", dot::write_symbolic(&d, Some(&title)));
+                }
+                return Ok(());
+            }
+            Ok(None) => {}
+            Err(d) => {
+                render::to_stderr(&name, &source, &[*d]);
+                return Err(Failure::rejected());
+            }
+        }
+    }
+    let (mut resolved, t) = translate_resolved(
         &name,
         &source,
+        resolved,
         env.as_ref().map(|e| &e.0),
         a.letters.into(),
         opts,

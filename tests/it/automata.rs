@@ -315,3 +315,51 @@ fn split_parts_sharing_propositions_match_the_general_route() {
     // parts' tableaux, summed, differ in size from the whole one's).
     assert!(split_taken > 100, "the split was taken {split_taken} times");
 }
+
+/// Every syntactic obligation of the bench, and the growth families, give
+/// the same HOA text through the symbolic route (BDD labels) as through the
+/// explicit one: the minimal WDBA is unique and both number it alike.
+#[test]
+fn symbolic_and_explicit_routes_agree() {
+    use hint2::automata::translate::translate_symbolic;
+    let mut formulas: Vec<String> = bench_rows().into_iter().map(|r| r.formula).collect();
+    for n in [1usize, 3, 6] {
+        let names: Vec<String> = (0..n).map(|i| format!("a{i}")).collect();
+        let mut chain = names[n - 1].clone();
+        for a in names[..n - 1].iter().rev() {
+            chain = format!("{a} & X F({chain})");
+        }
+        formulas.push(format!("F({chain})"));
+        formulas.push(
+            names
+                .iter()
+                .map(|a| format!("F {a}"))
+                .collect::<Vec<_>>()
+                .join(" & "),
+        );
+        formulas.push(
+            names
+                .iter()
+                .map(|a| format!("F ({a} & x)"))
+                .collect::<Vec<_>>()
+                .join(" & "),
+        );
+    }
+    let mut compared = 0;
+    for text in &formulas {
+        let mut r = compile::front(text, None).expect("parses");
+        let aps = r.arena.aps_of(r.formula);
+        let mut arena = r.arena.clone();
+        let Some(s) = translate_symbolic(&mut arena, r.formula, &aps, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"))
+        else {
+            continue;
+        };
+        let t = translate(&mut r.arena, r.formula, &aps, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let d = t.result.as_ref().expect("an obligation has a DBA");
+        assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
+        compared += 1;
+    }
+    assert!(compared >= 60, "only {compared} obligations");
+}

@@ -761,3 +761,36 @@ fn many_exclusive_labels_compile_over_the_feasible_letters() {
     assert_eq!(v["states"].as_u64(), Some(states));
     assert_eq!(v["semantic_class"], "R");
 }
+
+#[test]
+fn obligations_over_many_propositions_print_through_symbolic_labels() {
+    let names: Vec<String> = (0..24).map(|i| format!("a{i}")).collect();
+    let mut chain = names[23].clone();
+    for a in names[..23].iter().rev() {
+        chain = format!("{a} & X F({chain})");
+    }
+    let chain = format!("F({chain})");
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &chain, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("States: 25\n"), "{out}");
+    assert!(out.contains("AP: 24 "), "{out}");
+    // Each step state waits on its proposition and moves on with it.
+    assert!(out.contains("[!0] 0\n[0] 1\n"), "{out}");
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &chain, "--dot"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("digraph"), "{out}");
+    // A safety conjunct over the first and last proposition adds the sink.
+    let guarded = format!("{chain} & G !(a0 & a23)");
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &guarded, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("States: 26\n"), "{out}");
+    // A recurrence over as many propositions has no symbolic route yet.
+    let gf = names[..20]
+        .iter()
+        .map(|a| format!("G F {a}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, _, err) = run("hint2c", &["inspect", "-f", &gf, "--hoa"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("at most 16"), "{err}");
+}

@@ -243,3 +243,144 @@ fn listed_alphabets_agree_with_the_full_one_and_the_semantics() {
     assert!(checks >= 10_000, "{checks} checks");
     eprintln!("listed alphabets: {checks} checks, {gained} formulas with a DBA only over Σ");
 }
+
+/// The symbolic route (BDD labels) against the explicit one and the
+/// semantics: on random syntactic obligations over 1–5 propositions the same
+/// HOA text (state for state, label for label), and acceptance of random
+/// lassos as the LTL evaluator says.
+#[test]
+fn symbolic_route_agrees_with_the_explicit_one_and_the_semantics() {
+    use hint2::automata::hoa;
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0x0B1D_D5EE_D000_0014);
+    let mut compared = 0usize;
+    for n in 0..800 {
+        let mut a = Arena::new();
+        let k = 1 + n % 5;
+        let names = ["p", "q", "r", "s", "t"];
+        let aps: Vec<Formula> = names[..k].iter().map(|x| a.ap(x)).collect();
+        let f = random_formula(&mut a, &mut rng, &aps, 4);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let text = hint2::ltl::print::readable(&a, f);
+        let symbolic = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let Some(s) = symbolic else {
+            assert!(!a.flags(f).obligation, "{text}: a syntactic obligation");
+            continue;
+        };
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let d = t.result.as_ref().expect("an obligation has a DBA");
+        assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
+        assert_eq!(s.to_explicit(), *d, "{text}");
+        for _ in 0..20 {
+            let prefix = random_word(&mut rng, k, 3);
+            let mut cycle = random_word(&mut rng, k, 3);
+            if cycle.is_empty() {
+                cycle.push(rng.below(1 << k));
+            }
+            assert_eq!(
+                s.accepts_lasso(&prefix, &cycle),
+                eval::holds(&a, f, &prefix, &cycle),
+                "{text} on {prefix:?} ({cycle:?})^ω"
+            );
+        }
+        compared += 1;
+    }
+    assert!(compared > 150, "only {compared} obligations drawn");
+}
+
+/// Past 16 propositions, where the explicit route refuses: a chain of 24
+/// behaviours, and the same under a safety constraint, against the
+/// evaluator on lassos whose letters use every proposition.
+#[test]
+fn symbolic_route_translates_obligations_over_many_propositions() {
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0x0024_A9B5_5EED_0001);
+    for guarded in [false, true] {
+        let mut a = Arena::new();
+        let k = 24;
+        let ps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("a{i}"))).collect();
+        let mut chain = ps[k - 1];
+        for &p in ps[..k - 1].iter().rev() {
+            let f = a.finally(chain);
+            let x = a.next(f);
+            chain = a.and2(p, x);
+        }
+        let mut f = a.finally(chain);
+        if guarded {
+            // G !(a0 & a23): the first and last behaviours never together.
+            let both = a.and2(ps[0], ps[k - 1]);
+            let never = a.not(both);
+            let g = a.globally(never);
+            f = a.and2(g, f);
+        }
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        assert!(matches!(
+            translate(&mut a.clone(), f, &ap_ids, TranslateOptions::default()),
+            Err(hint2::automata::translate::Error::TooManyAps { count: 24 })
+        ));
+        let s = translate_symbolic(&mut a, f, &ap_ids, TranslateOptions::default())
+            .unwrap()
+            .expect("a syntactic obligation");
+        // k + 1 states, and one more (a sink) with the constraint.
+        assert_eq!(s.num_states(), k + 1 + usize::from(guarded));
+        let mut outcomes = [0usize; 2];
+        for _ in 0..300 {
+            // Letters with few propositions true, so that the chain advances.
+            let mut word = |len: u64| -> Vec<u64> {
+                (0..rng.below(len))
+                    .map(|_| (0..6).fold(0u64, |v, _| v | 1 << rng.below(k as u64)))
+                    .collect()
+            };
+            let prefix = word(40);
+            let mut cycle = word(60);
+            if cycle.is_empty() {
+                cycle.push(1 << rng.below(k as u64));
+            }
+            let holds = eval::holds(&a, f, &prefix, &cycle);
+            assert_eq!(
+                s.accepts_lasso(&prefix, &cycle),
+                holds,
+                "on {prefix:?} ({cycle:?})^ω"
+            );
+            outcomes[usize::from(holds)] += 1;
+        }
+        assert!(
+            outcomes[0] > 0 && outcomes[1] > 0,
+            "both verdicts: {outcomes:?}"
+        );
+    }
+}
+
+#[test]
+fn symbolic_route_stops_at_its_bdd_node_budget() {
+    use hint2::automata::symbolic::wdba::{self, Refused};
+    let mut a = Arena::new();
+    let k = 24;
+    let ps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("a{i}"))).collect();
+    let mut chain = ps[k - 1];
+    for &p in ps[..k - 1].iter().rev() {
+        let f = a.finally(chain);
+        let x = a.next(f);
+        chain = a.and2(p, x);
+    }
+    let f = a.finally(chain);
+    let g = normalize(&mut a, f);
+    let aps: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+    let full = wdba::translate(&mut a, g, &aps, 1000).unwrap();
+    let used = full.manager.size();
+    assert!(used > k, "one node per literal at least: {used}");
+    // Exactly the nodes it needs: built, the same automaton.
+    let tight = wdba::translate_within(&mut a, g, &aps, 1000, used).unwrap();
+    assert_eq!(tight.num_states(), full.num_states());
+    // One node fewer, or far fewer: refused, naming the nodes it had made.
+    for budget in [used - 1, used / 2, 4] {
+        match wdba::translate_within(&mut a, g, &aps, 1000, budget) {
+            Err(Refused::Labels(n)) | Err(Refused::Tableau(couvreur::Limit::Labels(n))) => {
+                assert!(n > budget, "{n} nodes over a budget of {budget}")
+            }
+            other => panic!("budget {budget}: {:?}", other.map(|d| d.num_states())),
+        }
+    }
+}

@@ -64,3 +64,27 @@ pub fn write_with(dba: &Dba, title: Option<&str>, label: &dyn Fn(&[usize]) -> St
     out.push_str("}\n");
     out
 }
+
+/// DOT for a DBA with BDD labels ([`write`]'s layout, labels from
+/// [`super::symbolic::SDba::cubes`]).
+pub fn write_symbolic(dba: &super::symbolic::SDba, title: Option<&str>) -> String {
+    let mut out = String::from("digraph \"\" {\n  rankdir=LR\n");
+    if let Some(t) = title {
+        let _ = writeln!(out, "  label=\"{}\"\n  labelloc=\"t\"", escape(t));
+    }
+    out.push_str("  node [shape=\"circle\"]\n  I [label=\"\", style=invis, width=0]\n");
+    let _ = writeln!(out, "  I -> {}", dba.init);
+    for (q, es) in dba.edges.iter().enumerate() {
+        let _ = write!(out, "  {q} [label=\"{q}\"");
+        if dba.accepting[q] {
+            out.push_str(", peripheries=2");
+        }
+        out.push_str("]\n");
+        for &(b, d) in es {
+            let label = super::labels::cubes_to_formula(&dba.cubes(b), &dba.aps);
+            let _ = writeln!(out, "  {q} -> {d} [label=\"{}\"]", escape(&label));
+        }
+    }
+    out.push_str("}\n");
+    out
+}

@@ -14,7 +14,7 @@
 use std::fmt::Write;
 
 use super::dba::Dba;
-use super::labels::push_hoa_label;
+use super::labels::{push_hoa_cubes, push_hoa_label};
 use super::letters::{Letter, LetterSet};
 
 /// Writes a DBA whose letters are not plain valuations of `aps` (a restricted
@@ -86,6 +86,39 @@ pub fn write(dba: &Dba, name: Option<&str>) -> String {
         for (d, set) in dba.edge_sets(q) {
             out.push('[');
             push_hoa_label(&mut out, &set, k);
+            let _ = writeln!(out, "] {d}");
+        }
+    }
+    out.push_str("--END--\n");
+    out
+}
+
+/// Writes a DBA with BDD labels as HOA v1: the same text as [`write`] of the
+/// same automaton over explicit letters (same header, states and labels).
+pub fn write_symbolic(dba: &super::symbolic::SDba, name: Option<&str>) -> String {
+    let mut out = String::from("HOA: v1\n");
+    if let Some(name) = name {
+        let _ = writeln!(out, "name: {}", quote(name));
+    }
+    let _ = writeln!(out, "States: {}", dba.num_states());
+    let _ = writeln!(out, "Start: {}", dba.init);
+    let _ = write!(out, "AP: {}", dba.aps.len());
+    for a in &dba.aps {
+        let _ = write!(out, " {}", quote(a));
+    }
+    out.push_str("\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n");
+    out.push_str(
+        "properties: trans-labels explicit-labels state-acc deterministic complete\n--BODY--\n",
+    );
+    for (q, es) in dba.edges.iter().enumerate() {
+        let _ = write!(out, "State: {q}");
+        if dba.accepting[q] {
+            out.push_str(" {0}");
+        }
+        out.push('\n');
+        for &(b, d) in es {
+            out.push('[');
+            push_hoa_cubes(&mut out, &dba.cubes(b));
             let _ = writeln!(out, "] {d}");
         }
     }

@@ -253,7 +253,11 @@ pub fn letters_to_hoa(set: &LetterSet, k: usize) -> String {
 /// [`letters_to_hoa`] appended to `out` (an automaton with 2^n states
 /// prints 3^n labels: no string per label, no formatting machinery).
 pub fn push_hoa_label(out: &mut String, set: &LetterSet, k: usize) {
-    let cubes = cover(set, k);
+    push_hoa_cubes(out, &cover(set, k));
+}
+
+/// A sum of products in HOA label syntax, appended to `out`.
+pub fn push_hoa_cubes(out: &mut String, cubes: &[Cube]) {
     if cubes.is_empty() {
         out.push('f');
         return;
@@ -317,7 +321,7 @@ pub fn valuations_to_formula(letters: &[Letter], names: &[String]) -> String {
 }
 
 /// The disjunction of `cubes` over `names`, readable.
-fn cubes_to_formula(cubes: &[Cube], names: &[String]) -> String {
+pub fn cubes_to_formula(cubes: &[Cube], names: &[String]) -> String {
     if cubes.is_empty() {
         return "false".into();
     }

@@ -106,6 +106,52 @@ impl Alphabet {
     }
 }
 
+/// The letter-set operations the tableau needs, over explicit sets (an
+/// [`Alphabet`], labels [`LetterSet`]) or BDDs
+/// ([`crate::automata::symbolic::bdd::Manager`]).
+pub trait LabelAlgebra {
+    type Label: Clone + PartialEq;
+    fn full(&mut self) -> Self::Label;
+    /// The letters where proposition `ap` is `positive`.
+    fn literal(&mut self, ap: u32, positive: bool) -> Self::Label;
+    fn and(&mut self, a: &Self::Label, b: &Self::Label) -> Self::Label;
+    fn or_assign(&mut self, a: &mut Self::Label, b: &Self::Label);
+    fn is_empty(&self, a: &Self::Label) -> bool;
+    fn is_subset(&mut self, a: &Self::Label, b: &Self::Label) -> bool;
+    /// Bytes a label holds (the tableau's memory budget).
+    fn label_bytes(&self) -> usize;
+    /// `Some(size)` once the labels' shared store (a BDD manager's nodes)
+    /// has outgrown its budget; explicit sets have none.
+    fn over_budget(&self) -> Option<usize> {
+        None
+    }
+}
+
+impl LabelAlgebra for Alphabet {
+    type Label = LetterSet;
+    fn full(&mut self) -> LetterSet {
+        LetterSet::full(self.len())
+    }
+    fn literal(&mut self, ap: u32, positive: bool) -> LetterSet {
+        Alphabet::literal(self, ap, positive)
+    }
+    fn and(&mut self, a: &LetterSet, b: &LetterSet) -> LetterSet {
+        a.and(b)
+    }
+    fn or_assign(&mut self, a: &mut LetterSet, b: &LetterSet) {
+        a.or_assign(b)
+    }
+    fn is_empty(&self, a: &LetterSet) -> bool {
+        a.is_empty()
+    }
+    fn is_subset(&mut self, a: &LetterSet, b: &LetterSet) -> bool {
+        a.is_subset(b)
+    }
+    fn label_bytes(&self) -> usize {
+        self.len().div_ceil(64) * 8
+    }
+}
+
 /// A set of letters of an alphabet with `len` letters.
 ///
 /// Equality, order and hashing go by machine words (bitvec hashes bit by

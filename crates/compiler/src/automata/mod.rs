@@ -22,6 +22,7 @@ pub mod hoa;
 pub mod labels;
 pub mod letters;
 pub mod stutter;
+pub mod symbolic;
 pub mod tgba;
 pub mod translate;
 

@@ -205,16 +205,7 @@ pub fn translate_over(
     {
         return Ok(t);
     }
-    let tableau_limit = |e: couvreur::Limit| match e {
-        couvreur::Limit::States(states) => too_large("TGBA")(states),
-        couvreur::Limit::Edges(edges) => Error::TooManyEdges { edges, limit },
-        couvreur::Limit::Bytes(bytes) => Error::TooBig {
-            what: "TGBA's edges",
-            unit: "bytes of letter sets",
-            amount: bytes,
-            limit: couvreur::MAX_LETTER_BYTES,
-        },
-    };
+    let tableau_limit = |e: couvreur::Limit| tableau_error(e, limit);
     let mut tgba =
         couvreur::translate_over(arena, g, aps, alphabet, limit).map_err(tableau_limit)?;
     tgba.reduce();
@@ -628,6 +619,67 @@ fn split_conjunction(
         dpa_states: None,
         feasible_only: !alphabet.is_full(),
     }))
+}
+
+/// Why a tableau was not built, as an error (`limit`: the state limit).
+fn tableau_error(e: couvreur::Limit, limit: usize) -> Error {
+    match e {
+        couvreur::Limit::States(states) => Error::TooLarge {
+            stage: "TGBA",
+            states,
+            limit,
+        },
+        couvreur::Limit::Edges(edges) => Error::TooManyEdges { edges, limit },
+        couvreur::Limit::Bytes(bytes) => Error::TooBig {
+            what: "TGBA's edges",
+            unit: "bytes of letter sets",
+            amount: bytes,
+            limit: couvreur::MAX_LETTER_BYTES,
+        },
+        couvreur::Limit::Labels(nodes) => labels_error(nodes),
+    }
+}
+
+/// The BDD labels' node budget, exceeded, as an error.
+fn labels_error(nodes: usize) -> Error {
+    Error::TooBig {
+        what: "symbolic edge labels",
+        unit: "BDD nodes",
+        amount: nodes,
+        limit: super::symbolic::bdd::MAX_NODES,
+    }
+}
+
+/// The DBA of `f` over the propositions `aps` (at most 64) with BDD edge
+/// labels ([`super::symbolic`]), when `f` is a syntactic obligation; `None`
+/// otherwise (the explicit route decides). It is the automaton
+/// [`translate`] gives (the minimal WDBA, numbered the same way) without a
+/// table of 2^|aps| letters, so it serves formulas over more than
+/// [`MAX_APS`] propositions.
+pub fn translate_symbolic(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    opts: TranslateOptions,
+) -> Result<Option<super::symbolic::SDba>, Error> {
+    use super::symbolic::wdba::{self, Refused};
+    if aps.len() > 64 {
+        return Err(Error::TooManyAps { count: aps.len() });
+    }
+    if !arena.flags(f).obligation {
+        return Ok(None);
+    }
+    let g = normalize(arena, f);
+    match wdba::translate(arena, g, aps, opts.max_states) {
+        Ok(d) => Ok(Some(d)),
+        Err(Refused::Tableau(e)) => Err(tableau_error(e, opts.max_states)),
+        Err(Refused::Powerset(e)) => Err(Error::TooLarge {
+            stage: "powerset automaton",
+            states: e.states,
+            limit: opts.max_states,
+        }),
+        Err(Refused::Labels(nodes)) => Err(labels_error(nodes)),
+    }
 }
 
 /// The translation of an obligation by its minimal WDBA `w`, within the

@@ -118,6 +118,19 @@ pub fn automaton_for(
     t.map_err(|e| translate_error(r, e))
 }
 
+/// The resolved formula's automaton over 2^AP with BDD edge labels
+/// ([`translate::translate_symbolic`]), for formulas over more propositions
+/// than an explicit alphabet holds: `Ok(None)` when it is not a syntactic
+/// obligation.
+pub fn symbolic_automaton(
+    r: &mut Resolved,
+    opts: TranslateOptions,
+) -> Result<Option<crate::automata::symbolic::SDba>, Box<Diagnostic>> {
+    let aps = automaton_aps(r);
+    translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
+        .map_err(|e| translate_error(r, e))
+}
+
 /// A translation limit as a diagnostic on the formula.
 fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
     let hint = match e {

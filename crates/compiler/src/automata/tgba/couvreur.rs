@@ -32,14 +32,14 @@
 use rustc_hash::FxHashMap as HashMap;
 
 use super::{Edge, Tgba};
-use crate::automata::letters::{Alphabet, LetterSet};
+use crate::automata::letters::{Alphabet, LabelAlgebra};
 use crate::ltl::normalize::{simplify, simplify_state};
 use crate::ltl::{Ap, Arena, Formula, Node};
 
 /// A term: letters, conjunction of next obligations, promises (bit set).
 #[derive(Clone)]
-struct Term {
-    letters: LetterSet,
+struct Term<L> {
+    letters: L,
     next: Vec<Formula>,
     promises: u64,
 }
@@ -56,9 +56,11 @@ pub enum Limit {
     States(usize),
     Edges(usize),
     Bytes(usize),
+    /// The labels' shared store outgrew its budget (BDD nodes).
+    Labels(usize),
 }
 
-/// The most bytes of letter sets a tableau's edges may hold (256 MiB: 32,768
+/// The most bytes of letter sets a tableau's edges may hold (128 MiB: 16,384
 /// edges over 16 propositions; no bench formula's tableau comes near).
 pub const MAX_LETTER_BYTES: usize = 1 << 27;
 
@@ -95,13 +97,67 @@ pub fn translate_within(
     max_bytes: usize,
 ) -> Result<Tgba, Limit> {
     assert_eq!(alphabet.num_aps(), aps.len(), "the alphabet's propositions");
+    let t = tableau(arena, f, aps, &mut alphabet.clone(), max_states, max_bytes)?;
+    let all = t.all_marks();
+    let edges: Vec<Vec<Edge>> = t
+        .edges
+        .into_iter()
+        .map(|es| {
+            es.into_iter()
+                .map(|(letters, dst, marks)| Edge {
+                    letters,
+                    dst,
+                    marks: marks & all,
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Tgba {
+        alphabet: alphabet.clone(),
+        num_sets: t.num_sets,
+        init: vec![0],
+        edges,
+        names: t.names,
+    })
+}
+
+/// A tableau over any letter-set algebra (explicit sets or BDDs): its states'
+/// edges (letters, destination, acceptance marks), state 0 initial.
+pub struct Tableau<L> {
+    pub edges: Vec<Vec<(L, u32, u64)>>,
+    pub num_sets: u32,
+    /// Each state's formula, readable.
+    pub names: Vec<String>,
+}
+
+impl<L> Tableau<L> {
+    pub fn all_marks(&self) -> u64 {
+        if self.num_sets == 64 {
+            u64::MAX
+        } else {
+            (1u64 << self.num_sets) - 1
+        }
+    }
+}
+
+/// The tableau of the NNF formula `f` with letter sets of `alg` (letter
+/// bit i = `aps[i]`), within `max_states` states and `max_bytes` bytes of
+/// letter sets.
+pub fn tableau<A: LabelAlgebra>(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    alg: &mut A,
+    max_states: usize,
+    max_bytes: usize,
+) -> Result<Tableau<A::Label>, Limit> {
     let mut fm = Fm {
         bit: aps
             .iter()
             .enumerate()
             .map(|(i, &a)| (a, i as u32))
             .collect(),
-        alphabet: alphabet.clone(),
+        alg,
         memo: HashMap::default(),
         promise_of: HashMap::default(),
         max_states,
@@ -110,10 +166,10 @@ pub fn translate_within(
     fm.build(arena, f)
 }
 
-struct Fm {
+struct Fm<'g, A: LabelAlgebra> {
     bit: HashMap<Ap, u32>,
-    alphabet: Alphabet,
-    memo: HashMap<Formula, Vec<Term>>,
+    alg: &'g mut A,
+    memo: HashMap<Formula, Vec<Term<A::Label>>>,
     /// Promised formula → acceptance set.
     promise_of: HashMap<Formula, u32>,
     /// Most states of the tableau, and most terms (edges) of one expansion.
@@ -129,20 +185,20 @@ fn union_sorted(a: &[Formula], b: &[Formula]) -> Vec<Formula> {
     u
 }
 
-fn tidy(ts: Vec<Term>) -> Vec<Term> {
+fn tidy<A: LabelAlgebra>(alg: &mut A, ts: Vec<Term<A::Label>>) -> Vec<Term<A::Label>> {
     // Terms with the same successor and promises merge (their letters
     // united), found through a map rather than a search: a conjunction of
     // k eventualities expands to 2^k terms.
-    let mut merged: Vec<Term> = Vec::with_capacity(ts.len());
+    let mut merged: Vec<Term<A::Label>> = Vec::with_capacity(ts.len());
     let mut at: rustc_hash::FxHashMap<(Vec<Formula>, u64), usize> =
         rustc_hash::FxHashMap::default();
     for t in ts {
-        if t.letters.is_empty() {
+        if alg.is_empty(&t.letters) {
             continue;
         }
         match at.entry((t.next.clone(), t.promises)) {
             std::collections::hash_map::Entry::Occupied(e) => {
-                merged[*e.get()].letters.or_assign(&t.letters);
+                alg.or_assign(&mut merged[*e.get()].letters, &t.letters);
             }
             std::collections::hash_map::Entry::Vacant(e) => {
                 e.insert(merged.len());
@@ -166,7 +222,7 @@ fn tidy(ts: Vec<Term>) -> Vec<Term> {
                     let o = &merged[j];
                     j != i
                         && o.promises & t.promises == o.promises
-                        && t.letters.is_subset(&o.letters)
+                        && alg.is_subset(&t.letters, &o.letters)
                         && (o.promises != t.promises || o.letters != t.letters || j < i)
                 })
             })
@@ -182,12 +238,17 @@ fn tidy(ts: Vec<Term>) -> Vec<Term> {
 
 /// The conjunction of two expansions; more than `max_terms` terms (before
 /// merging) stop it.
-fn product(a: &[Term], b: &[Term], max_terms: usize) -> Result<Vec<Term>, Limit> {
+fn product<A: LabelAlgebra>(
+    alg: &mut A,
+    a: &[Term<A::Label>],
+    b: &[Term<A::Label>],
+    max_terms: usize,
+) -> Result<Vec<Term<A::Label>>, Limit> {
     let mut out = Vec::with_capacity((a.len() * b.len()).min(max_terms));
     for x in a {
         for y in b {
-            let letters = x.letters.and(&y.letters);
-            if !letters.is_empty() {
+            let letters = alg.and(&x.letters, &y.letters);
+            if !alg.is_empty(&letters) {
                 if out.len() >= max_terms {
                     return Err(Limit::Edges(out.len() + 1));
                 }
@@ -199,12 +260,12 @@ fn product(a: &[Term], b: &[Term], max_terms: usize) -> Result<Vec<Term>, Limit>
             }
         }
     }
-    Ok(tidy(out))
+    Ok(tidy(alg, out))
 }
 
-impl Fm {
-    fn full(&self) -> LetterSet {
-        LetterSet::full(self.alphabet.len())
+impl<A: LabelAlgebra> Fm<'_, A> {
+    fn full(&mut self) -> A::Label {
+        self.alg.full()
     }
 
     fn promise(&mut self, b: Formula) -> u64 {
@@ -213,7 +274,7 @@ impl Fm {
         if id >= 64 { 0 } else { 1 << id }
     }
 
-    fn stay(&self, f: Formula, promises: u64) -> Vec<Term> {
+    fn stay(&mut self, f: Formula, promises: u64) -> Vec<Term<A::Label>> {
         vec![Term {
             letters: self.full(),
             next: vec![f],
@@ -221,7 +282,7 @@ impl Fm {
         }]
     }
 
-    fn expand(&mut self, a: &mut Arena, f: Formula) -> Result<Vec<Term>, Limit> {
+    fn expand(&mut self, a: &mut Arena, f: Formula) -> Result<Vec<Term<A::Label>>, Limit> {
         if let Some(t) = self.memo.get(&f) {
             return Ok(t.clone());
         }
@@ -234,13 +295,13 @@ impl Fm {
             }],
             Node::False => Vec::new(),
             Node::Ap(p) => vec![Term {
-                letters: self.alphabet.literal(self.bit[&p], true),
+                letters: self.alg.literal(self.bit[&p], true),
                 next: Vec::new(),
                 promises: 0,
             }],
             Node::Not(g) => match a.node(g) {
                 Node::Ap(p) => vec![Term {
-                    letters: self.alphabet.literal(self.bit[p], false),
+                    letters: self.alg.literal(self.bit[p], false),
                     next: Vec::new(),
                     promises: 0,
                 }],
@@ -254,7 +315,7 @@ impl Fm {
                 }];
                 for c in ch.iter() {
                     let e = self.expand(a, *c)?;
-                    acc = product(&acc, &e, m)?;
+                    acc = product(self.alg, &acc, &e, m)?;
                     if acc.is_empty() {
                         break;
                     }
@@ -266,7 +327,7 @@ impl Fm {
                 for c in ch.iter() {
                     acc.extend(self.expand(a, *c)?);
                 }
-                tidy(acc)
+                tidy(self.alg, acc)
             }
             Node::Next(g) => vec![Term {
                 letters: self.full(),
@@ -277,37 +338,42 @@ impl Fm {
                 let p = self.promise(b);
                 let mut out = self.expand(a, b)?;
                 let ex = self.expand(a, x)?;
-                out.extend(product(&ex, &self.stay(f, p), m)?);
-                tidy(out)
+                let stay = self.stay(f, p);
+                out.extend(product(self.alg, &ex, &stay, m)?);
+                tidy(self.alg, out)
             }
             Node::Finally(b) => {
                 let p = self.promise(b);
                 let mut out = self.expand(a, b)?;
                 out.extend(self.stay(f, p));
-                tidy(out)
+                tidy(self.alg, out)
             }
             Node::WeakUntil(x, b) => {
                 let mut out = self.expand(a, b)?;
                 let ex = self.expand(a, x)?;
-                out.extend(product(&ex, &self.stay(f, 0), m)?);
-                tidy(out)
+                let stay = self.stay(f, 0);
+                out.extend(product(self.alg, &ex, &stay, m)?);
+                tidy(self.alg, out)
             }
             Node::Release(x, b) => {
                 let eb = self.expand(a, b)?;
                 let mut alt = self.expand(a, x)?;
                 alt.extend(self.stay(f, 0));
-                product(&eb, &tidy(alt), m)?
+                let alt = tidy(self.alg, alt);
+                product(self.alg, &eb, &alt, m)?
             }
             Node::Globally(b) => {
                 let eb = self.expand(a, b)?;
-                product(&eb, &self.stay(f, 0), m)?
+                let stay = self.stay(f, 0);
+                product(self.alg, &eb, &stay, m)?
             }
             Node::StrongRelease(x, b) => {
                 let p = self.promise(x);
                 let eb = self.expand(a, b)?;
                 let mut alt = self.expand(a, x)?;
                 alt.extend(self.stay(f, p));
-                product(&eb, &tidy(alt), m)?
+                let alt = tidy(self.alg, alt);
+                product(self.alg, &eb, &alt, m)?
             }
             Node::Xor(..) | Node::Equiv(..) | Node::Implies(..) => {
                 panic!("translate needs a formula in negation normal form")
@@ -317,16 +383,16 @@ impl Fm {
         Ok(out)
     }
 
-    fn build(&mut self, a: &mut Arena, f: Formula) -> Result<Tgba, Limit> {
+    fn build(&mut self, a: &mut Arena, f: Formula) -> Result<Tableau<A::Label>, Limit> {
         let max_states = self.max_states;
         let mut index: HashMap<Formula, u32> = HashMap::default();
         let mut states: Vec<Formula> = Vec::new();
         let init = simplify(a, f);
         index.insert(init, 0);
         states.push(init);
-        let mut raw: Vec<Vec<(LetterSet, u32, u64)>> = Vec::new();
+        let mut raw: Vec<Vec<(A::Label, u32, u64)>> = Vec::new();
         let mut next_memo: HashMap<Vec<Formula>, Formula> = HashMap::default();
-        let set_bytes = self.alphabet.len().div_ceil(64) * 8;
+        let set_bytes = self.alg.label_bytes();
         let mut bytes = 0usize;
         let mut head = 0;
         while head < states.len() {
@@ -336,6 +402,9 @@ impl Fm {
             bytes = bytes.saturating_add(terms.len().saturating_mul(set_bytes));
             if bytes > self.max_bytes {
                 return Err(Limit::Bytes(bytes));
+            }
+            if let Some(nodes) = self.alg.over_budget() {
+                return Err(Limit::Labels(nodes));
             }
             let mut es = Vec::with_capacity(terms.len());
             for t in terms {
@@ -371,28 +440,18 @@ impl Fm {
         if self.promise_of.len() > 64 {
             return Err(Limit::States(states.len()));
         }
-        let all = if num_sets == 64 {
-            u64::MAX
-        } else {
-            (1u64 << num_sets) - 1
-        };
-        let edges: Vec<Vec<Edge>> = raw
+        // Marks: the sets not promised (masked to `num_sets` by the caller).
+        let edges = raw
             .into_iter()
             .map(|es| {
                 es.into_iter()
-                    .map(|(letters, dst, promises)| Edge {
-                        letters,
-                        dst,
-                        marks: all & !promises,
-                    })
+                    .map(|(letters, dst, promises)| (letters, dst, !promises))
                     .collect()
             })
             .collect();
-        Ok(Tgba {
-            alphabet: self.alphabet.clone(),
-            num_sets,
-            init: vec![0],
+        Ok(Tableau {
             edges,
+            num_sets,
             names: states
                 .iter()
                 .map(|&s| crate::ltl::print::readable(a, s))

@@ -1,0 +1,426 @@
+//! The minimal weak DBA of an obligation with BDD edge labels: the explicit
+//! route's construction ([`crate::automata::dba::wdba`]: Dax, Eisinger &
+//! Klaedtke's powerset, ATVA 2007; Löding's coloring and minimization, IPL
+//! 2001) where every letter set is a BDD, so no stage enumerates the 2^|AP|
+//! letters.
+//!
+//! 1. Couvreur's tableau with BDD labels ([`couvreur::tableau`]).
+//! 2. Powerset: a D-state's atoms are the classes of letters with the same
+//!    set of tableau successors, found by refining `true` with each edge's
+//!    label (atoms with equal successor sets merged as they appear).
+//! 3. Accepting SCCs of D through the product tableau × D; Löding's colors;
+//!    SCCs that reach no accepting SCC into one rejecting sink.
+//! 4. Moore's refinement with signatures (class, ⋃ labels per successor
+//!    class): BDD handles are canonical, so these are equal iff the
+//!    letter-by-letter signatures are.
+//! 5. Breadth-first numbering, edges in the order of their least letter.
+//!
+//! The minimal WDBA is unique (Löding), so for a formula the explicit route
+//! can translate, both give the same automaton, state for state
+//! (`automata::symbolic_and_explicit_routes_agree` in the tests). It is exact when
+//! the formula is an obligation; `translate::translate_symbolic` takes it for
+//! syntactic ones.
+//!
+//! Cost: the powerset is exponential in the tableau in the worst case,
+//! bounded by `max_states`; per D-state, O(edges · atoms) BDD operations.
+
+use rustc_hash::FxHashMap as HashMap;
+
+use super::SDba;
+use super::bdd::{self, Bdd, Manager};
+use crate::automata::TooLarge;
+use crate::automata::graph::sccs;
+use crate::automata::tgba::couvreur::{self, Limit};
+use crate::ltl::{Ap, Arena, Formula};
+
+/// Why no automaton: a state limit, or the BDD nodes' budget
+/// ([`super::bdd::MAX_NODES`]; the tableau's own is in [`Limit::Labels`]).
+#[derive(Debug, PartialEq)]
+pub enum Refused {
+    Tableau(Limit),
+    Powerset(TooLarge),
+    Labels(usize),
+}
+
+/// The minimal WDBA candidate of `f` (in NNF), over the propositions `aps`
+/// (BDD variable i = `aps[i]`, at most 64): a superset of L(f), equal to it
+/// when L(f) is an obligation (as when `f` is a syntactic one; the caller
+/// decides).
+pub fn translate(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    max_states: usize,
+) -> Result<SDba, Refused> {
+    translate_within(arena, f, aps, max_states, bdd::MAX_NODES)
+}
+
+/// [`translate`] with at most about `max_nodes` BDD nodes.
+pub fn translate_within(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    max_states: usize,
+    max_nodes: usize,
+) -> Result<SDba, Refused> {
+    let mut m = Manager::with_max_nodes(aps.len(), max_nodes);
+    let t = couvreur::tableau(
+        arena,
+        f,
+        aps,
+        &mut m,
+        max_states,
+        couvreur::MAX_LETTER_BYTES,
+    )
+    .map_err(Refused::Tableau)?;
+    let all = t.all_marks();
+    let tedges: Vec<Vec<(Bdd, u32, u64)>> = t
+        .edges
+        .into_iter()
+        .map(|es| es.into_iter().map(|(b, d, mk)| (b, d, mk & all)).collect())
+        .collect();
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    let (sets, dedges) = powerset(&mut m, &tedges, max_states)?;
+    let dacc = accepting_sccs(&mut m, &tedges, all, &sets, &dedges);
+    let raw = coloured(&mut m, &dedges, &dacc);
+    let d = minimize(m, names, raw);
+    match d.manager.exhausted() {
+        true => Err(Refused::Labels(d.manager.size())),
+        false => Ok(d),
+    }
+}
+
+/// D-states (sorted sets of tableau states, the first initial) and their
+/// edges: per atom, its letters and the successor D-state.
+type Powerset = (Vec<Vec<u32>>, Vec<Vec<(Bdd, u32)>>);
+
+fn powerset(
+    m: &mut Manager,
+    tedges: &[Vec<(Bdd, u32, u64)>],
+    max_states: usize,
+) -> Result<Powerset, Refused> {
+    let mut index: HashMap<Vec<u32>, u32> = HashMap::default();
+    let mut sets: Vec<Vec<u32>> = vec![vec![0]];
+    index.insert(vec![0], 0);
+    let mut dedges: Vec<Vec<(Bdd, u32)>> = Vec::new();
+    let mut head = 0;
+    while head < sets.len() {
+        let atoms = atoms(m, tedges, &sets[head])?;
+        head += 1;
+        let mut es = Vec::with_capacity(atoms.len());
+        for (b, d) in atoms {
+            let id = match index.get(&d) {
+                Some(&id) => id,
+                None => {
+                    if sets.len() >= max_states {
+                        return Err(Refused::Powerset(TooLarge {
+                            states: sets.len() + 1,
+                        }));
+                    }
+                    let id = sets.len() as u32;
+                    index.insert(d.clone(), id);
+                    sets.push(d);
+                    id
+                }
+            };
+            es.push((b, id));
+        }
+        dedges.push(es);
+    }
+    Ok((sets, dedges))
+}
+
+/// The letters of a D-state grouped by their set of successors (sorted,
+/// the empty set included); refused once the manager is exhausted.
+fn atoms(
+    m: &mut Manager,
+    tedges: &[Vec<(Bdd, u32, u64)>],
+    set: &[u32],
+) -> Result<Vec<(Bdd, Vec<u32>)>, Refused> {
+    let mut atoms: Vec<(Bdd, Vec<u32>)> = vec![(Bdd::TRUE, Vec::new())];
+    for &s in set {
+        for &(label, dst, _) in &tedges[s as usize] {
+            let mut split: Vec<(Bdd, Vec<u32>)> = Vec::new();
+            let mut changed = false;
+            for (a, dsts) in atoms.iter_mut() {
+                let Err(at) = dsts.binary_search(&dst) else {
+                    continue;
+                };
+                let inside = m.and(*a, label);
+                if inside == Bdd::FALSE {
+                    continue;
+                }
+                changed = true;
+                let mut d = dsts.clone();
+                d.insert(at, dst);
+                if inside == *a {
+                    *dsts = d;
+                } else {
+                    *a = m.and_not(*a, label);
+                    split.push((inside, d));
+                }
+            }
+            if !changed {
+                continue;
+            }
+            atoms.extend(split);
+            let mut at: HashMap<Vec<u32>, usize> = HashMap::default();
+            let mut merged: Vec<(Bdd, Vec<u32>)> = Vec::with_capacity(atoms.len());
+            for (a, d) in atoms {
+                match at.get(&d) {
+                    Some(&i) => merged[i].0 = m.or(merged[i].0, a),
+                    None => {
+                        at.insert(d.clone(), merged.len());
+                        merged.push((a, d));
+                    }
+                }
+            }
+            atoms = merged;
+            if m.exhausted() {
+                return Err(Refused::Labels(m.size()));
+            }
+        }
+    }
+    Ok(atoms)
+}
+
+/// Per SCC of D (in the order of `sccs`), whether it is accepting: some SCC
+/// of the product tableau × D inside it is a cycle that carries every
+/// acceptance set. Returns the SCCs of D with it.
+struct DSccs {
+    comp: Vec<u32>,
+    comps: Vec<Vec<u32>>,
+    accepting: Vec<bool>,
+}
+
+fn accepting_sccs(
+    m: &mut Manager,
+    tedges: &[Vec<(Bdd, u32, u64)>],
+    all: u64,
+    sets: &[Vec<u32>],
+    dedges: &[Vec<(Bdd, u32)>],
+) -> DSccs {
+    let (dcomp, dcomps) = sccs(sets.len(), |d| {
+        dedges[d as usize].iter().map(|e| e.1).collect::<Vec<_>>()
+    });
+    let mut offset = Vec::with_capacity(sets.len());
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for (d, set) in sets.iter().enumerate() {
+        offset.push(pairs.len() as u32);
+        pairs.extend(set.iter().map(|&t| (t, d as u32)));
+    }
+    let pair_id = |t: u32, d: u32| -> u32 {
+        let pos = sets[d as usize]
+            .binary_search(&t)
+            .expect("t in its D-state");
+        offset[d as usize] + pos as u32
+    };
+    let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.len()];
+    for (p, &(t, d)) in pairs.iter().enumerate() {
+        for &(label, dst, marks) in &tedges[t as usize] {
+            for &(dl, dn) in &dedges[d as usize] {
+                if m.intersects(label, dl) {
+                    padj[p].push((pair_id(dst, dn), marks));
+                }
+            }
+        }
+    }
+    let (pcomp, pcomps) = sccs(pairs.len(), |p| {
+        padj[p as usize].iter().map(|x| x.0).collect::<Vec<_>>()
+    });
+    let mut pmarks = vec![0u64; pcomps.len()];
+    let mut pinternal = vec![false; pcomps.len()];
+    for (p, es) in padj.iter().enumerate() {
+        for &(q, mk) in es {
+            if pcomp[p] == pcomp[q as usize] {
+                pinternal[pcomp[p] as usize] = true;
+                pmarks[pcomp[p] as usize] |= mk;
+            }
+        }
+    }
+    let mut accepting = vec![false; dcomps.len()];
+    for (c, states) in pcomps.iter().enumerate() {
+        if pinternal[c] && pmarks[c] & all == all {
+            let d = pairs[states[0] as usize].1;
+            accepting[dcomp[d as usize] as usize] = true;
+        }
+    }
+    DSccs {
+        comp: dcomp,
+        comps: dcomps,
+        accepting,
+    }
+}
+
+/// D with Löding's coloring as acceptance (even colors accepting) and the
+/// states that reach no accepting SCC merged into a rejecting sink (the
+/// last state); initial state 0 (or the sink).
+struct Coloured {
+    init: u32,
+    edges: Vec<Vec<(Bdd, u32)>>,
+    accepting: Vec<bool>,
+}
+
+fn coloured(m: &mut Manager, dedges: &[Vec<(Bdd, u32)>], g: &DSccs) -> Coloured {
+    let n = dedges.len();
+    let k = 2 * (g.comps.len() as u32 + 1);
+    let mut color = vec![0u32; g.comps.len()];
+    let mut useful = vec![false; g.comps.len()];
+    for (c, states) in g.comps.iter().enumerate() {
+        let mut low = k + 1;
+        let mut any_useful_succ = false;
+        let mut trivial = states.len() == 1;
+        for &d in states {
+            for &(_, dn) in &dedges[d as usize] {
+                let cn = g.comp[dn as usize] as usize;
+                if cn == c {
+                    trivial = false;
+                } else {
+                    low = low.min(color[cn]);
+                    any_useful_succ |= useful[cn];
+                }
+            }
+        }
+        useful[c] = g.accepting[c] || any_useful_succ;
+        color[c] = if trivial {
+            low
+        } else if g.accepting[c] {
+            if low % 2 == 0 { low } else { low - 1 }
+        } else if low % 2 == 1 {
+            low
+        } else {
+            low - 1
+        };
+    }
+    let sink = n as u32;
+    let is_useful = |d: u32| useful[g.comp[d as usize] as usize];
+    let mut edges = Vec::with_capacity(n + 1);
+    let mut accepting = Vec::with_capacity(n + 1);
+    for (d, es) in dedges.iter().enumerate() {
+        if !is_useful(d as u32) {
+            edges.push(vec![(Bdd::TRUE, sink)]);
+            accepting.push(false);
+            continue;
+        }
+        let mut out: Vec<(Bdd, u32)> = Vec::with_capacity(es.len());
+        for &(b, dn) in es {
+            let t = if is_useful(dn) { dn } else { sink };
+            match out.iter_mut().find(|(_, x)| *x == t) {
+                Some(e) => e.0 = m.or(e.0, b),
+                None => out.push((b, t)),
+            }
+        }
+        edges.push(out);
+        accepting.push(color[g.comp[d] as usize] % 2 == 0);
+    }
+    edges.push(vec![(Bdd::TRUE, sink)]);
+    accepting.push(false);
+    Coloured {
+        init: if is_useful(0) { 0 } else { sink },
+        edges,
+        accepting,
+    }
+}
+
+/// Moore's coarsest stable partition of the reachable states (signatures
+/// per successor class, see the module docs), the quotient, numbered
+/// breadth-first with edges in the order of their least letter.
+fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
+    let n = a.edges.len();
+    let reach = crate::automata::graph::reachable(n, [a.init], |q| {
+        a.edges[q as usize].iter().map(|e| e.1).collect::<Vec<_>>()
+    });
+    let states: Vec<usize> = (0..n).filter(|&q| reach[q]).collect();
+    let mut class = vec![u32::MAX; n];
+    for &q in &states {
+        class[q] = u32::from(a.accepting[q]);
+    }
+    let mut count = {
+        let mut c: Vec<u32> = states.iter().map(|&q| class[q]).collect();
+        c.sort_unstable();
+        c.dedup();
+        c.len()
+    };
+    // The signature of q under `class`: its class, then per successor class
+    // the union of the labels into it, sorted by class.
+    let signature = |m: &mut Manager, class: &[u32], q: usize| {
+        let mut sig: Vec<(u32, Bdd)> = Vec::with_capacity(a.edges[q].len());
+        for &(b, d) in &a.edges[q] {
+            let c = class[d as usize];
+            match sig.iter_mut().find(|(x, _)| *x == c) {
+                Some(e) => e.1 = m.or(e.1, b),
+                None => sig.push((c, b)),
+            }
+        }
+        sig.sort_unstable();
+        (class[q], sig)
+    };
+    loop {
+        let mut ids: HashMap<(u32, Vec<(u32, Bdd)>), u32> = HashMap::default();
+        let mut next = vec![u32::MAX; n];
+        for &q in &states {
+            let k = ids.len() as u32;
+            let s = signature(&mut m, &class, q);
+            next[q] = *ids.entry(s).or_insert(k);
+        }
+        let new_count = ids.len();
+        class = next;
+        if new_count == count {
+            break;
+        }
+        count = new_count;
+    }
+    // One representative per class; its edges grouped by successor class.
+    let mut rep = vec![usize::MAX; count];
+    for &q in &states {
+        if rep[class[q] as usize] == usize::MAX {
+            rep[class[q] as usize] = q;
+        }
+    }
+    let quotient: Vec<Vec<(Bdd, u32)>> = rep
+        .iter()
+        .map(|&q| {
+            let (_, sig) = signature(&mut m, &class, q);
+            sig.into_iter().map(|(c, b)| (b, c)).collect()
+        })
+        .collect();
+    // Breadth-first numbering, each state's edges by least letter.
+    let least = |m: &Manager, b: Bdd| m.min_letter(b).expect("edge labels are nonempty");
+    let start = class[a.init as usize];
+    let mut map = vec![u32::MAX; count];
+    let mut order = vec![start];
+    map[start as usize] = 0;
+    let mut edges: Vec<Vec<(Bdd, u32)>> = Vec::with_capacity(count);
+    let mut head = 0;
+    while head < order.len() {
+        let c = order[head] as usize;
+        head += 1;
+        let mut es: Vec<(u64, Bdd, u32)> = quotient[c]
+            .iter()
+            .map(|&(b, d)| (least(&m, b), b, d))
+            .collect();
+        es.sort_unstable_by_key(|e| e.0);
+        for &(_, _, d) in &es {
+            if map[d as usize] == u32::MAX {
+                map[d as usize] = order.len() as u32;
+                order.push(d);
+            }
+        }
+        edges.push(
+            es.into_iter()
+                .map(|(_, b, d)| (b, map[d as usize]))
+                .collect(),
+        );
+    }
+    let accepting = order
+        .iter()
+        .map(|&c| a.accepting[rep[c as usize]])
+        .collect();
+    SDba {
+        aps,
+        manager: m,
+        init: 0,
+        edges,
+        accepting,
+    }
+}
