@@ -372,11 +372,13 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         ..Default::default()
     };
     let mut resolved = front(&name, &source, env.as_ref().map(|e| &e.0))?;
-    // Past 2^16 explicit letters, without an env, the formula's own
-    // automaton (what `--hoa` and `--dot` print) through BDD labels, when it
-    // is a syntactic obligation; otherwise the explicit route says why not.
+    // Without an env, the formula's own automaton (what `--hoa` and `--dot`
+    // print) through BDD labels when it is a syntactic obligation: the same
+    // automaton as the explicit route's (the minimal WDBA, numbered alike),
+    // with no table of 2^|AP| letters, so past 16 propositions too. Other
+    // formulas go the explicit route, which says why when it cannot.
     let own_automaton = (a.hoa || a.dot) && matches!(a.part, Part::Formula) && !a.dump;
-    if env.is_none() && own_automaton && resolved.atoms.len() > crate::automata::letters::MAX_APS {
+    if env.is_none() && own_automaton {
         match compile::symbolic_automaton(&mut resolved, opts) {
             Ok(Some(d)) => {
                 let title = ltl_print::readable(&resolved.arena, resolved.formula);

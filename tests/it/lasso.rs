@@ -318,7 +318,10 @@ fn symbolic_route_translates_obligations_over_many_propositions() {
         let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
         assert!(matches!(
             translate(&mut a.clone(), f, &ap_ids, TranslateOptions::default()),
-            Err(hint2::automata::translate::Error::TooManyAps { count: 24 })
+            Err(hint2::automata::translate::Error::TooManyAps {
+                count: 24,
+                limit: 16
+            })
         ));
         let s = translate_symbolic(&mut a, f, &ap_ids, TranslateOptions::default())
             .unwrap()
@@ -359,28 +362,41 @@ fn symbolic_route_stops_at_its_bdd_node_budget() {
     let mut a = Arena::new();
     let k = 24;
     let ps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("a{i}"))).collect();
+    // A chain of 24 (tableau and powerset), and F (a_i & a23) for i < 6 (a
+    // weak product of six automata).
     let mut chain = ps[k - 1];
     for &p in ps[..k - 1].iter().rev() {
         let f = a.finally(chain);
         let x = a.next(f);
         chain = a.and2(p, x);
     }
-    let f = a.finally(chain);
-    let g = normalize(&mut a, f);
+    let chain = a.finally(chain);
+    let parts: Vec<Formula> = (0..6)
+        .map(|i| {
+            let both = a.and2(ps[i], ps[k - 1]);
+            a.finally(both)
+        })
+        .collect();
+    let conj = a.and(parts);
     let aps: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
-    let full = wdba::translate(&mut a, g, &aps, 1000).unwrap();
-    let used = full.manager.size();
-    assert!(used > k, "one node per literal at least: {used}");
-    // Exactly the nodes it needs: built, the same automaton.
-    let tight = wdba::translate_within(&mut a, g, &aps, 1000, used).unwrap();
-    assert_eq!(tight.num_states(), full.num_states());
-    // One node fewer, or far fewer: refused, naming the nodes it had made.
-    for budget in [used - 1, used / 2, 4] {
-        match wdba::translate_within(&mut a, g, &aps, 1000, budget) {
-            Err(Refused::Labels(n)) | Err(Refused::Tableau(couvreur::Limit::Labels(n))) => {
-                assert!(n > budget, "{n} nodes over a budget of {budget}")
+    for (f, states) in [(chain, k + 1), (conj, 64)] {
+        let g = normalize(&mut a, f);
+        let full = wdba::translate(&mut a, g, &aps, 1000).unwrap();
+        assert_eq!(full.num_states(), states);
+        let used = full.manager.size();
+        assert!(used > 6, "one node per literal at least: {used}");
+        // Exactly the nodes it needs: built, the same automaton.
+        let tight = wdba::translate_within(&mut a, g, &aps, 1000, used).unwrap();
+        assert_eq!(tight.num_states(), states);
+        assert_eq!(tight.edges.len(), full.edges.len());
+        // One node fewer, or far fewer: refused, naming the nodes it had made.
+        for budget in [used - 1, used / 2, 4] {
+            match wdba::translate_within(&mut a, g, &aps, 1000, budget) {
+                Err(Refused::Labels(n)) | Err(Refused::Tableau(couvreur::Limit::Labels(n))) => {
+                    assert!(n > budget, "{n} nodes over a budget of {budget}")
+                }
+                other => panic!("budget {budget}: {:?}", other.map(|d| d.num_states())),
             }
-            other => panic!("budget {budget}: {:?}", other.map(|d| d.num_states())),
         }
     }
 }

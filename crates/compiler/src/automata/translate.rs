@@ -104,35 +104,34 @@ pub struct Translation {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Error {
-    TooManyAps {
-        count: usize,
-    },
+    /// More propositions than the route supports (`limit`: [`MAX_APS`] for
+    /// explicit letters, 64 for BDD labels).
+    TooManyAps { count: usize, limit: usize },
     TooLarge {
         stage: &'static str,
         states: usize,
         limit: usize,
     },
     /// One state of the tableau would have more than `limit` edges.
-    TooManyEdges {
-        edges: usize,
-        limit: usize,
-    },
+    TooManyEdges { edges: usize, limit: usize },
     /// The automaton would not fit in memory: its `what` would need `amount`
-    /// `unit`s, more than `limit` (letters are explicit, 2^|AP| of them).
+    /// `unit`s, more than `limit`; `why` says what grows (explicit letters,
+    /// 2^|AP| of them, or the distinct edge labels).
     TooBig {
         what: &'static str,
         unit: &'static str,
         amount: usize,
         limit: usize,
+        why: &'static str,
     },
 }
 
 impl std::fmt::Display for Error {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Error::TooManyAps { count } => write!(
+            Error::TooManyAps { count, limit } => write!(
                 f,
-                "the formula has {count} atomic propositions; at most {MAX_APS} are supported"
+                "the formula has {count} atomic propositions; at most {limit} are supported"
             ),
             Error::TooLarge {
                 stage,
@@ -151,9 +150,10 @@ impl std::fmt::Display for Error {
                 unit,
                 amount,
                 limit,
+                why,
             } => write!(
                 f,
-                "the {what} would need more than {limit} {unit} (reached {amount}): letters are explicit, 2^|AP| of them"
+                "the {what} would need more than {limit} {unit} (reached {amount}): {why}"
             ),
         }
     }
@@ -186,7 +186,10 @@ pub fn translate_over(
     assert_eq!(alphabet.num_aps(), aps.len(), "the alphabet's propositions");
     // Every valuation is a letter: at most 2^MAX_APS of them.
     if alphabet.is_full() && aps.len() > MAX_APS {
-        return Err(Error::TooManyAps { count: aps.len() });
+        return Err(Error::TooManyAps {
+            count: aps.len(),
+            limit: MAX_APS,
+        });
     }
     let feasible_only = !alphabet.is_full();
     let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
@@ -580,6 +583,7 @@ fn split_conjunction(
                 unit: "entries (states × letters)",
                 amount: states.saturating_mul(alphabet.len()),
                 limit: MAX_PRODUCT_TABLE,
+                why: EXPLICIT,
             });
         }
         // Obligations: the weak product of the operands' minimal WDBAs (the
@@ -621,6 +625,12 @@ fn split_conjunction(
     }))
 }
 
+/// What grows on the explicit route.
+const EXPLICIT: &str = "letters are explicit, 2^|AP| of them";
+
+/// What grows on the symbolic route.
+const LABELS: &str = "the automaton has that many distinct edge labels";
+
 /// Why a tableau was not built, as an error (`limit`: the state limit).
 fn tableau_error(e: couvreur::Limit, limit: usize) -> Error {
     match e {
@@ -635,6 +645,7 @@ fn tableau_error(e: couvreur::Limit, limit: usize) -> Error {
             unit: "bytes of letter sets",
             amount: bytes,
             limit: couvreur::MAX_LETTER_BYTES,
+            why: EXPLICIT,
         },
         couvreur::Limit::Labels(nodes) => labels_error(nodes),
     }
@@ -647,6 +658,7 @@ fn labels_error(nodes: usize) -> Error {
         unit: "BDD nodes",
         amount: nodes,
         limit: super::symbolic::bdd::MAX_NODES,
+        why: LABELS,
     }
 }
 
@@ -664,7 +676,10 @@ pub fn translate_symbolic(
 ) -> Result<Option<super::symbolic::SDba>, Error> {
     use super::symbolic::wdba::{self, Refused};
     if aps.len() > 64 {
-        return Err(Error::TooManyAps { count: aps.len() });
+        return Err(Error::TooManyAps {
+            count: aps.len(),
+            limit: 64,
+        });
     }
     if !arena.flags(f).obligation {
         return Ok(None);
@@ -679,6 +694,13 @@ pub fn translate_symbolic(
             limit: opts.max_states,
         }),
         Err(Refused::Labels(nodes)) => Err(labels_error(nodes)),
+        Err(Refused::Edges(edges)) => Err(Error::TooBig {
+            what: "weak product's edges",
+            unit: "edges",
+            amount: edges,
+            limit: wdba::MAX_PRODUCT_EDGES,
+            why: LABELS,
+        }),
     }
 }
 

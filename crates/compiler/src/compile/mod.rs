@@ -107,7 +107,10 @@ pub fn automaton_for(
         if aps.len() >= 64 {
             return Err(translate_error(
                 r,
-                translate::Error::TooManyAps { count: aps.len() },
+                translate::Error::TooManyAps {
+                    count: aps.len(),
+                    limit: 63,
+                },
             ));
         }
         Alphabet::listed(aps.len(), guidance::feasible_valuations(r, env)?)
@@ -119,8 +122,9 @@ pub fn automaton_for(
 }
 
 /// The resolved formula's automaton over 2^AP with BDD edge labels
-/// ([`translate::translate_symbolic`]), for formulas over more propositions
-/// than an explicit alphabet holds: `Ok(None)` when it is not a syntactic
+/// ([`translate::translate_symbolic`]; the explicit route's automaton
+/// without its 2^|AP| letters, so also for formulas over more propositions
+/// than an explicit alphabet holds): `Ok(None)` when it is not a syntactic
 /// obligation.
 pub fn symbolic_automaton(
     r: &mut Resolved,

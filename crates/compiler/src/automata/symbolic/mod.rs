@@ -3,9 +3,11 @@
 //! so the number of propositions is bounded by 64, not by
 //! [`crate::automata::letters::MAX_APS`].
 //!
-//! Files: [`bdd`] the decision diagrams; [`wdba`] the minimal weak DBA of a
-//! syntactic obligation (tableau, powerset, Löding's coloring, Moore), the
-//! explicit route's [`crate::automata::dba::wdba`] with labels as BDDs.
+//! Files: [`bdd`] the decision diagrams; [`simulation`] the tableau's
+//! reduction by direct simulation; [`wdba`] the minimal weak DBA of a
+//! syntactic obligation (tableau, powerset, Löding's coloring, Moore; a
+//! conjunction by the weak product of its operands'), the explicit route's
+//! [`crate::automata::dba::wdba`] with labels as BDDs.
 //!
 //! Invariants of an [`SDba`]: each state's edge labels are nonempty,
 //! pairwise disjoint, cover every letter (complete and deterministic), and
@@ -15,6 +17,7 @@
 //! automaton, so both print the same HOA (`hoa::write_symbolic`).
 
 pub mod bdd;
+pub mod simulation;
 pub mod wdba;
 
 use bdd::{Bdd, Manager};

@@ -4,7 +4,8 @@
 //! 2001) where every letter set is a BDD, so no stage enumerates the 2^|AP|
 //! letters.
 //!
-//! 1. Couvreur's tableau with BDD labels ([`couvreur::tableau`]).
+//! 1. Couvreur's tableau with BDD labels ([`couvreur::tableau`]), reduced
+//!    by direct simulation ([`simulation`]).
 //! 2. Powerset: a D-state's atoms are the classes of letters with the same
 //!    set of tableau successors, found by refining `true` with each edge's
 //!    label (atoms with equal successor sets merged as they appear).
@@ -15,6 +16,14 @@
 //!    letter-by-letter signatures are.
 //! 5. Breadth-first numbering, edges in the order of their least letter.
 //!
+//! A conjunction of obligations (`G (ψ1 & ψ2)` read as `G ψ1 & G ψ2`) is
+//! split as the explicit route splits it (Spot's `ltl-split`): each
+//! operand's minimal WDBA over the one manager, their weak product (a tuple
+//! accepts when every component does), then steps 3–5 on the product. The
+//! tableau of `F a0 & … & F a(n−1)` has 2^n states whose powerset, without
+//! the explicit route's simulation reduction, is far larger; the product of
+//! n two-state automata is the 2^n-state answer itself.
+//!
 //! The minimal WDBA is unique (Löding), so for a formula the explicit route
 //! can translate, both give the same automaton, state for state
 //! (`automata::symbolic_and_explicit_routes_agree` in the tests). It is exact when
@@ -23,15 +32,18 @@
 //!
 //! Cost: the powerset is exponential in the tableau in the worst case,
 //! bounded by `max_states`; per D-state, O(edges · atoms) BDD operations.
+//! The weak product: one BDD conjunction per pair of a partial tuple and a
+//! component edge, at most [`MAX_PRODUCT_EDGES`] edges in all. Moore: per
+//! round, one sort and one BDD disjunction per edge.
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::SDba;
 use super::bdd::{self, Bdd, Manager};
+use super::{SDba, simulation};
 use crate::automata::TooLarge;
 use crate::automata::graph::sccs;
 use crate::automata::tgba::couvreur::{self, Limit};
-use crate::ltl::{Ap, Arena, Formula};
+use crate::ltl::{Ap, Arena, Formula, Node};
 
 /// Why no automaton: a state limit, or the BDD nodes' budget
 /// ([`super::bdd::MAX_NODES`]; the tableau's own is in [`Limit::Labels`]).
@@ -40,6 +52,8 @@ pub enum Refused {
     Tableau(Limit),
     Powerset(TooLarge),
     Labels(usize),
+    /// A weak product past [`MAX_PRODUCT_EDGES`] edges.
+    Edges(usize),
 }
 
 /// The minimal WDBA candidate of `f` (in NNF), over the propositions `aps`
@@ -64,29 +78,178 @@ pub fn translate_within(
     max_nodes: usize,
 ) -> Result<SDba, Refused> {
     let mut m = Manager::with_max_nodes(aps.len(), max_nodes);
-    let t = couvreur::tableau(
-        arena,
-        f,
-        aps,
-        &mut m,
-        max_states,
-        couvreur::MAX_LETTER_BYTES,
-    )
-    .map_err(Refused::Tableau)?;
+    let w = weak(arena, f, aps, &mut m, max_states)?;
+    if m.exhausted() {
+        return Err(Refused::Labels(m.size()));
+    }
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    Ok(SDba {
+        aps: names,
+        manager: m,
+        init: w.init,
+        edges: w.edges,
+        accepting: w.accepting,
+    })
+}
+
+/// The minimal WDBA of `f` (numbered, see [`minimal`]): a conjunction of
+/// obligations as the minimal WDBA of the weak product of its operands'
+/// (as the explicit route splits them), anything else through the tableau
+/// and the powerset.
+fn weak(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    m: &mut Manager,
+    max_states: usize,
+) -> Result<Coloured, Refused> {
+    let parts = conjuncts(arena, f);
+    if parts.len() >= 2 {
+        let mut ws = Vec::with_capacity(parts.len());
+        for p in parts {
+            ws.push(weak(arena, p, aps, m, max_states)?);
+        }
+        let (edges, accepting) = product(m, &ws, max_states)?;
+        let g = weak_sccs(&edges, &accepting);
+        let c = coloured(m, &edges, &g);
+        return Ok(minimal(m, &c));
+    }
+    let t = couvreur::tableau(arena, f, aps, m, max_states, couvreur::MAX_LETTER_BYTES)
+        .map_err(Refused::Tableau)?;
     let all = t.all_marks();
     let tedges: Vec<Vec<(Bdd, u32, u64)>> = t
         .edges
         .into_iter()
         .map(|es| es.into_iter().map(|(b, d, mk)| (b, d, mk & all)).collect())
         .collect();
-    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
-    let (sets, dedges) = powerset(&mut m, &tedges, max_states)?;
-    let dacc = accepting_sccs(&mut m, &tedges, all, &sets, &dedges);
-    let raw = coloured(&mut m, &dedges, &dacc);
-    let d = minimize(m, names, raw);
-    match d.manager.exhausted() {
-        true => Err(Refused::Labels(d.manager.size())),
-        false => Ok(d),
+    let tedges = simulation::reduce(m, tedges, all);
+    if m.exhausted() {
+        return Err(Refused::Labels(m.size()));
+    }
+    let (sets, dedges) = powerset(m, &tedges, max_states)?;
+    let dacc = accepting_sccs(m, &tedges, all, &sets, &dedges);
+    let c = coloured(m, &dedges, &dacc);
+    Ok(minimal(m, &c))
+}
+
+/// The operands of a top-level `&` that are syntactic obligations, with `G
+/// (ψ1 & ψ2)` read as `G ψ1 & G ψ2` where both are; one operand (`f`
+/// itself) when it is no conjunction or an operand is no obligation.
+fn conjuncts(arena: &mut Arena, f: Formula) -> Vec<Formula> {
+    let top: Vec<Formula> = match arena.node(f).clone() {
+        Node::And(ch) => ch.to_vec(),
+        _ => vec![f],
+    };
+    let mut parts = Vec::with_capacity(top.len());
+    for c in top {
+        if let Node::Globally(body) = arena.node(c).clone()
+            && let Node::And(inner) = arena.node(body).clone()
+        {
+            let gs: Vec<Formula> = inner.iter().map(|&p| arena.globally(p)).collect();
+            if gs.iter().all(|&g| arena.flags(g).obligation) {
+                parts.extend(gs);
+                continue;
+            }
+        }
+        parts.push(c);
+    }
+    if parts.len() < 2 || !parts.iter().all(|&p| arena.flags(p).obligation) {
+        return vec![f];
+    }
+    parts
+}
+
+/// The most edges a weak product may hold (2^24: 128 MiB of labels and
+/// successors).
+pub const MAX_PRODUCT_EDGES: usize = 1 << 24;
+
+/// The product of complete weak DBAs, reachable part, state 0 the initial
+/// tuple: a tuple accepts when every component does (for a nontrivial SCC of
+/// the product, each component stays in one of its own, of one acceptance,
+/// so the product is weak and accepts their intersection).
+fn product(
+    m: &mut Manager,
+    ws: &[Coloured],
+    max_states: usize,
+) -> Result<(Vec<Vec<(Bdd, u32)>>, Vec<bool>), Refused> {
+    let start: Vec<u32> = ws.iter().map(|w| w.init).collect();
+    let mut index: HashMap<Vec<u32>, u32> = HashMap::default();
+    index.insert(start.clone(), 0);
+    let mut tuples = vec![start];
+    let mut edges: Vec<Vec<(Bdd, u32)>> = Vec::new();
+    let mut total = 0usize;
+    let mut head = 0;
+    while head < tuples.len() {
+        let tuple = tuples[head].clone();
+        head += 1;
+        // The letters component by component: each is complete, so every
+        // partial label extends, and deterministic, so the tuples differ.
+        let mut partial: Vec<(Bdd, Vec<u32>)> = vec![(Bdd::TRUE, Vec::new())];
+        for (w, &q) in ws.iter().zip(&tuple) {
+            let mut next = Vec::with_capacity(partial.len() * w.edges[q as usize].len());
+            for (b, t) in &partial {
+                for &(l, d) in &w.edges[q as usize] {
+                    let x = m.and(*b, l);
+                    if x != Bdd::FALSE {
+                        let mut t = t.clone();
+                        t.push(d);
+                        next.push((x, t));
+                    }
+                }
+            }
+            partial = next;
+            if m.exhausted() {
+                return Err(Refused::Labels(m.size()));
+            }
+        }
+        total += partial.len();
+        if total > MAX_PRODUCT_EDGES {
+            return Err(Refused::Edges(total));
+        }
+        let mut es = Vec::with_capacity(partial.len());
+        for (b, t) in partial {
+            let id = match index.get(&t) {
+                Some(&id) => id,
+                None => {
+                    if tuples.len() >= max_states {
+                        return Err(Refused::Powerset(TooLarge {
+                            states: tuples.len() + 1,
+                        }));
+                    }
+                    let id = tuples.len() as u32;
+                    index.insert(t.clone(), id);
+                    tuples.push(t);
+                    id
+                }
+            };
+            es.push((b, id));
+        }
+        edges.push(es);
+    }
+    let accepting = tuples
+        .iter()
+        .map(|t| t.iter().zip(ws).all(|(&q, w)| w.accepting[q as usize]))
+        .collect();
+    Ok((edges, accepting))
+}
+
+/// The SCCs of a weak DBA, accepting when nontrivial with accepting states.
+fn weak_sccs(edges: &[Vec<(Bdd, u32)>], accepting: &[bool]) -> DSccs {
+    let (comp, comps) = sccs(edges.len(), |d| {
+        edges[d as usize].iter().map(|e| e.1).collect::<Vec<_>>()
+    });
+    let accepting = comps
+        .iter()
+        .map(|states| {
+            let q = states[0] as usize;
+            let cyclic = states.len() > 1 || edges[q].iter().any(|e| e.1 == q as u32);
+            cyclic && accepting[q]
+        })
+        .collect();
+    DSccs {
+        comp,
+        comps,
+        accepting,
     }
 }
 
@@ -302,13 +465,19 @@ fn coloured(m: &mut Manager, dedges: &[Vec<(Bdd, u32)>], g: &DSccs) -> Coloured 
             accepting.push(false);
             continue;
         }
+        // Successors are distinct (deterministic edges grouped by
+        // destination); only those into the sink merge.
         let mut out: Vec<(Bdd, u32)> = Vec::with_capacity(es.len());
+        let mut to_sink = Bdd::FALSE;
         for &(b, dn) in es {
-            let t = if is_useful(dn) { dn } else { sink };
-            match out.iter_mut().find(|(_, x)| *x == t) {
-                Some(e) => e.0 = m.or(e.0, b),
-                None => out.push((b, t)),
+            if is_useful(dn) {
+                out.push((b, dn));
+            } else {
+                to_sink = m.or(to_sink, b);
             }
+        }
+        if to_sink != Bdd::FALSE {
+            out.push((to_sink, sink));
         }
         edges.push(out);
         accepting.push(color[g.comp[d] as usize] % 2 == 0);
@@ -324,8 +493,8 @@ fn coloured(m: &mut Manager, dedges: &[Vec<(Bdd, u32)>], g: &DSccs) -> Coloured 
 
 /// Moore's coarsest stable partition of the reachable states (signatures
 /// per successor class, see the module docs), the quotient, numbered
-/// breadth-first with edges in the order of their least letter.
-fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
+/// breadth-first from 0 with edges in the order of their least letter.
+fn minimal(m: &mut Manager, a: &Coloured) -> Coloured {
     let n = a.edges.len();
     let reach = crate::automata::graph::reachable(n, [a.init], |q| {
         a.edges[q as usize].iter().map(|e| e.1).collect::<Vec<_>>()
@@ -344,15 +513,18 @@ fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
     // The signature of q under `class`: its class, then per successor class
     // the union of the labels into it, sorted by class.
     let signature = |m: &mut Manager, class: &[u32], q: usize| {
-        let mut sig: Vec<(u32, Bdd)> = Vec::with_capacity(a.edges[q].len());
-        for &(b, d) in &a.edges[q] {
-            let c = class[d as usize];
-            match sig.iter_mut().find(|(x, _)| *x == c) {
-                Some(e) => e.1 = m.or(e.1, b),
-                None => sig.push((c, b)),
+        let mut by_class: Vec<(u32, Bdd)> = a.edges[q]
+            .iter()
+            .map(|&(b, d)| (class[d as usize], b))
+            .collect();
+        by_class.sort_unstable_by_key(|e| e.0);
+        let mut sig: Vec<(u32, Bdd)> = Vec::with_capacity(by_class.len());
+        for (c, b) in by_class {
+            match sig.last_mut() {
+                Some(e) if e.0 == c => e.1 = m.or(e.1, b),
+                _ => sig.push((c, b)),
             }
         }
-        sig.sort_unstable();
         (class[q], sig)
     };
     loop {
@@ -360,7 +532,7 @@ fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
         let mut next = vec![u32::MAX; n];
         for &q in &states {
             let k = ids.len() as u32;
-            let s = signature(&mut m, &class, q);
+            let s = signature(m, &class, q);
             next[q] = *ids.entry(s).or_insert(k);
         }
         let new_count = ids.len();
@@ -380,7 +552,7 @@ fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
     let quotient: Vec<Vec<(Bdd, u32)>> = rep
         .iter()
         .map(|&q| {
-            let (_, sig) = signature(&mut m, &class, q);
+            let (_, sig) = signature(m, &class, q);
             sig.into_iter().map(|(c, b)| (b, c)).collect()
         })
         .collect();
@@ -397,7 +569,7 @@ fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
         head += 1;
         let mut es: Vec<(u64, Bdd, u32)> = quotient[c]
             .iter()
-            .map(|&(b, d)| (least(&m, b), b, d))
+            .map(|&(b, d)| (least(m, b), b, d))
             .collect();
         es.sort_unstable_by_key(|e| e.0);
         for &(_, _, d) in &es {
@@ -416,9 +588,7 @@ fn minimize(mut m: Manager, aps: Vec<String>, a: Coloured) -> SDba {
         .iter()
         .map(|&c| a.accepting[rep[c as usize]])
         .collect();
-    SDba {
-        aps,
-        manager: m,
+    Coloured {
         init: 0,
         edges,
         accepting,
