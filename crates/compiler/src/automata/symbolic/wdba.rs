@@ -163,6 +163,9 @@ fn conjuncts(arena: &mut Arena, f: Formula) -> Vec<Formula> {
 /// successors).
 pub const MAX_PRODUCT_EDGES: usize = 1 << 24;
 
+/// A weak product's edges per state and its accepting states.
+type WeakProduct = (Vec<Vec<(Bdd, u32)>>, Vec<bool>);
+
 /// The product of complete weak DBAs, reachable part, state 0 the initial
 /// tuple: a tuple accepts when every component does (for a nontrivial SCC of
 /// the product, each component stays in one of its own, of one acceptance,
@@ -171,7 +174,7 @@ fn product(
     m: &mut Manager,
     ws: &[Coloured],
     max_states: usize,
-) -> Result<(Vec<Vec<(Bdd, u32)>>, Vec<bool>), Refused> {
+) -> Result<WeakProduct, Refused> {
     let start: Vec<u32> = ws.iter().map(|w| w.init).collect();
     let mut index: HashMap<Vec<u32>, u32> = HashMap::default();
     index.insert(start.clone(), 0);
