@@ -693,13 +693,18 @@ pub fn translate_symbolic(
             states: e.states,
             limit: opts.max_states,
         }),
+        Err(Refused::Product(e)) => Err(Error::TooLarge {
+            stage: "product of the conjunction's parts",
+            states: e.states,
+            limit: opts.max_states,
+        }),
         Err(Refused::Labels(nodes)) => Err(labels_error(nodes)),
         Err(Refused::Edges(edges)) => Err(Error::TooBig {
-            what: "weak product's edges",
+            what: "product of the conjunction's parts",
             unit: "edges",
             amount: edges,
             limit: wdba::MAX_PRODUCT_EDGES,
-            why: LABELS,
+            why: "each of its states has an edge per combination of its parts' edges",
         }),
     }
 }

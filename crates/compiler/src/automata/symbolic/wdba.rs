@@ -33,7 +33,8 @@
 //! Cost: the powerset is exponential in the tableau in the worst case,
 //! bounded by `max_states`; per D-state, O(edges · atoms) BDD operations.
 //! The weak product: one BDD conjunction per pair of a partial tuple and a
-//! component edge, at most [`MAX_PRODUCT_EDGES`] edges in all. Moore: per
+//! component edge, at most [`MAX_PRODUCT_EDGES`] edges in all (known before
+//! the product when the operands' propositions are disjoint). Moore: per
 //! round, one sort and one BDD disjunction per edge.
 
 use rustc_hash::FxHashMap as HashMap;
@@ -51,6 +52,8 @@ use crate::ltl::{Ap, Arena, Formula, Node};
 pub enum Refused {
     Tableau(Limit),
     Powerset(TooLarge),
+    /// A weak product of a conjunction's parts past the state limit.
+    Product(TooLarge),
     Labels(usize),
     /// A weak product past [`MAX_PRODUCT_EDGES`] edges.
     Edges(usize),
@@ -105,9 +108,31 @@ fn weak(
 ) -> Result<Coloured, Refused> {
     let parts = conjuncts(arena, f);
     if parts.len() >= 2 {
+        let supports: Vec<Vec<Ap>> = parts.iter().map(|&p| arena.aps_of(p)).collect();
         let mut ws = Vec::with_capacity(parts.len());
         for p in parts {
             ws.push(weak(arena, p, aps, m, max_states)?);
+        }
+        let mut seen = std::collections::HashSet::new();
+        if supports.iter().flatten().all(|&a| seen.insert(a)) {
+            // Independent parts: every tuple is reachable and its edges are
+            // the products of its components', so both sizes are known now.
+            let states = ws
+                .iter()
+                .try_fold(1usize, |n, w| n.checked_mul(w.edges.len()))
+                .unwrap_or(usize::MAX);
+            let edges = ws
+                .iter()
+                .try_fold(1usize, |n, w| {
+                    n.checked_mul(w.edges.iter().map(Vec::len).sum::<usize>())
+                })
+                .unwrap_or(usize::MAX);
+            if states > max_states {
+                return Err(Refused::Product(TooLarge { states }));
+            }
+            if edges > MAX_PRODUCT_EDGES {
+                return Err(Refused::Edges(edges));
+            }
         }
         let (edges, accepting) = product(m, &ws, max_states)?;
         let g = weak_sccs(&edges, &accepting);
@@ -159,9 +184,11 @@ fn conjuncts(arena: &mut Arena, f: Formula) -> Vec<Formula> {
     parts
 }
 
-/// The most edges a weak product may hold (2^24: 128 MiB of labels and
-/// successors).
-pub const MAX_PRODUCT_EDGES: usize = 1 << 24;
+/// The most edges a weak product may hold (2^22: 32 MiB of labels and
+/// successors, and about as many distinct labels as the BDD nodes allow:
+/// `F a0 & … & F a12` has 3^13 = 1.6 M edges, and is built in 3 s; `F a0 &
+/// … & F a13`, 3^14 = 4.8 M, is refused at once).
+pub const MAX_PRODUCT_EDGES: usize = 1 << 22;
 
 /// A weak product's edges per state and its accepting states.
 type WeakProduct = (Vec<Vec<(Bdd, u32)>>, Vec<bool>);
@@ -170,11 +197,7 @@ type WeakProduct = (Vec<Vec<(Bdd, u32)>>, Vec<bool>);
 /// tuple: a tuple accepts when every component does (for a nontrivial SCC of
 /// the product, each component stays in one of its own, of one acceptance,
 /// so the product is weak and accepts their intersection).
-fn product(
-    m: &mut Manager,
-    ws: &[Coloured],
-    max_states: usize,
-) -> Result<WeakProduct, Refused> {
+fn product(m: &mut Manager, ws: &[Coloured], max_states: usize) -> Result<WeakProduct, Refused> {
     let start: Vec<u32> = ws.iter().map(|w| w.init).collect();
     let mut index: HashMap<Vec<u32>, u32> = HashMap::default();
     index.insert(start.clone(), 0);
@@ -204,6 +227,10 @@ fn product(
             if m.exhausted() {
                 return Err(Refused::Labels(m.size()));
             }
+            // Each partial edge extends to at least one edge (completeness).
+            if total + partial.len() > MAX_PRODUCT_EDGES {
+                return Err(Refused::Edges(total + partial.len()));
+            }
         }
         total += partial.len();
         if total > MAX_PRODUCT_EDGES {
@@ -215,7 +242,7 @@ fn product(
                 Some(&id) => id,
                 None => {
                     if tuples.len() >= max_states {
-                        return Err(Refused::Powerset(TooLarge {
+                        return Err(Refused::Product(TooLarge {
                             states: tuples.len() + 1,
                         }));
                     }
