@@ -784,13 +784,23 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     let (code, out, err) = run("hint2c", &["inspect", "-f", &guarded, "--hoa"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("States: 26\n"), "{out}");
-    // A recurrence over as many propositions has no symbolic route yet.
+    // A conjunction of G F over as many: the level counter, one state per
+    // proposition and the accepting one.
     let gf = names[..20]
         .iter()
         .map(|a| format!("G F {a}"))
         .collect::<Vec<_>>()
         .join(" & ");
-    let (code, _, err) = run("hint2c", &["inspect", "-f", &gf, "--hoa"]);
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &gf, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("States: 21\n"), "{out}");
+    // Recurrences sharing propositions have no symbolic route.
+    let shared = names[..19]
+        .iter()
+        .map(|a| format!("G F ({a} & a23)"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, _, err) = run("hint2c", &["inspect", "-f", &shared, "--hoa"]);
     assert_eq!(code, 1);
     assert!(err.contains("at most 16"), "{err}");
 }

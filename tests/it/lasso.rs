@@ -400,3 +400,68 @@ fn symbolic_route_stops_at_its_bdd_node_budget() {
         }
     }
 }
+
+/// Conjunctions of `G F ψ` (ψ propositional, over disjoint propositions)
+/// through the symbolic level counter against the explicit route's
+/// generalized product: the same HOA text, and lassos as the evaluator says.
+#[test]
+fn symbolic_recurrence_conjunctions_agree_with_the_explicit_route() {
+    use hint2::automata::hoa;
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0x6F00_0D5E_ED00_0014);
+    let mut compared = 0usize;
+    for round in 0..150 {
+        let mut a = Arena::new();
+        let parts = 2 + round % 4;
+        let mut ps: Vec<Formula> = Vec::new();
+        let mut gfs: Vec<Formula> = Vec::new();
+        for i in 0..parts {
+            // One or two propositions of its own, in a random Boolean shape.
+            let x = a.ap(&format!("x{i}"));
+            let y = a.ap(&format!("y{i}"));
+            ps.extend([x, y]);
+            let nx = a.not(x);
+            let ny = a.not(y);
+            let psi = match rng.below(6) {
+                0 => x,
+                1 => nx,
+                2 => a.and2(x, ny),
+                3 => a.or2(nx, y),
+                4 => {
+                    let both = a.and2(x, y);
+                    let neither = a.and2(nx, ny);
+                    a.or2(both, neither)
+                }
+                _ => a.or2(x, y),
+            };
+            let fpsi = a.finally(psi);
+            gfs.push(a.globally(fpsi));
+        }
+        let f = a.and(gfs);
+        let text = hint2::ltl::print::readable(&a, f);
+        // Letter bit i is proposition i (x0 y0 x1 y1 …, used or not).
+        let k = 2 * parts;
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"))
+            .unwrap_or_else(|| panic!("{text}: a recurrence conjunction"));
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let d = t.result.as_ref().expect("a recurrence has a DBA");
+        assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
+        for _ in 0..20 {
+            let prefix = random_word(&mut rng, k, 3);
+            let mut cycle = random_word(&mut rng, k, 4);
+            if cycle.is_empty() {
+                cycle.push(rng.below(1 << k));
+            }
+            assert_eq!(
+                s.accepts_lasso(&prefix, &cycle),
+                eval::holds(&a, f, &prefix, &cycle),
+                "{text} on {prefix:?} ({cycle:?})^ω"
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 150);
+}

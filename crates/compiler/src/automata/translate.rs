@@ -663,11 +663,12 @@ fn labels_error(nodes: usize) -> Error {
 }
 
 /// The DBA of `f` over the propositions `aps` (at most 64) with BDD edge
-/// labels ([`super::symbolic`]), when `f` is a syntactic obligation; `None`
-/// otherwise (the explicit route decides). It is the automaton
-/// [`translate`] gives (the minimal WDBA, numbered the same way) without a
-/// table of 2^|aps| letters, so it serves formulas over more than
-/// [`MAX_APS`] propositions.
+/// labels ([`super::symbolic`]), when `f` is a syntactic obligation or a
+/// conjunction of `G F ψ` over disjoint propositions (ψ propositional);
+/// `None` otherwise (the explicit route decides). It is the automaton
+/// [`translate`] gives (for obligations the minimal WDBA, numbered the same
+/// way) without a table of 2^|aps| letters, so it serves formulas over more
+/// than [`MAX_APS`] propositions.
 pub fn translate_symbolic(
     arena: &mut Arena,
     f: Formula,
@@ -681,10 +682,10 @@ pub fn translate_symbolic(
             limit: 64,
         });
     }
-    if !arena.flags(f).obligation {
-        return Ok(None);
-    }
     let g = normalize(arena, f);
+    if !arena.flags(f).obligation {
+        return Ok(super::symbolic::recurrence::translate(arena, g, aps));
+    }
     match wdba::translate(arena, g, aps, opts.max_states) {
         Ok(d) => Ok(Some(d)),
         Err(Refused::Tableau(e)) => Err(tableau_error(e, opts.max_states)),

@@ -7,7 +7,8 @@
 //! reduction by direct simulation; [`wdba`] the minimal weak DBA of a
 //! syntactic obligation (tableau, powerset, Löding's coloring, Moore; a
 //! conjunction by the weak product of its operands'), the explicit route's
-//! [`crate::automata::dba::wdba`] with labels as BDDs.
+//! [`crate::automata::dba::wdba`] with labels as BDDs; [`recurrence`] the
+//! level counter of `G F ψ1 & … & G F ψm` over disjoint propositions.
 //!
 //! Invariants of an [`SDba`]: each state's edge labels are nonempty,
 //! pairwise disjoint, cover every letter (complete and deterministic), and
@@ -17,6 +18,7 @@
 //! automaton, so both print the same HOA (`hoa::write_symbolic`).
 
 pub mod bdd;
+pub mod recurrence;
 pub mod simulation;
 pub mod wdba;
 

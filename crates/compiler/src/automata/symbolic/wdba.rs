@@ -448,10 +448,10 @@ fn accepting_sccs(
 /// D with Löding's coloring as acceptance (even colors accepting) and the
 /// states that reach no accepting SCC merged into a rejecting sink (the
 /// last state); initial state 0 (or the sink).
-struct Coloured {
-    init: u32,
-    edges: Vec<Vec<(Bdd, u32)>>,
-    accepting: Vec<bool>,
+pub(super) struct Coloured {
+    pub(super) init: u32,
+    pub(super) edges: Vec<Vec<(Bdd, u32)>>,
+    pub(super) accepting: Vec<bool>,
 }
 
 fn coloured(m: &mut Manager, dedges: &[Vec<(Bdd, u32)>], g: &DSccs) -> Coloured {
@@ -524,7 +524,7 @@ fn coloured(m: &mut Manager, dedges: &[Vec<(Bdd, u32)>], g: &DSccs) -> Coloured 
 /// Moore's coarsest stable partition of the reachable states (signatures
 /// per successor class, see the module docs), the quotient, numbered
 /// breadth-first from 0 with edges in the order of their least letter.
-fn minimal(m: &mut Manager, a: &Coloured) -> Coloured {
+pub(super) fn minimal(m: &mut Manager, a: &Coloured) -> Coloured {
     let n = a.edges.len();
     let reach = crate::automata::graph::reachable(n, [a.init], |q| {
         a.edges[q as usize].iter().map(|e| e.1).collect::<Vec<_>>()
