@@ -244,6 +244,31 @@ fn listed_alphabets_agree_with_the_full_one_and_the_semantics() {
     eprintln!("listed alphabets: {checks} checks, {gained} formulas with a DBA only over Σ");
 }
 
+/// Twenty random lassos over `k` propositions (cycles of at most `max`
+/// letters): the symbolic automaton accepts those the evaluator says hold.
+fn symbolic_lassos_agree(
+    a: &Arena,
+    f: Formula,
+    s: &hint2::automata::symbolic::SDba,
+    rng: &mut Rng,
+    k: usize,
+    max: u64,
+    text: &str,
+) {
+    for _ in 0..20 {
+        let prefix = random_word(rng, k, 3);
+        let mut cycle = random_word(rng, k, max);
+        if cycle.is_empty() {
+            cycle.push(rng.below(1 << k));
+        }
+        assert_eq!(
+            s.accepts_lasso(&prefix, &cycle),
+            eval::holds(a, f, &prefix, &cycle),
+            "{text} on {prefix:?} ({cycle:?})^ω"
+        );
+    }
+}
+
 /// The symbolic route (BDD labels) against the explicit one and the
 /// semantics: on random syntactic obligations over 1–5 propositions the same
 /// HOA text (state for state, label for label), and acceptance of random
@@ -273,18 +298,7 @@ fn symbolic_route_agrees_with_the_explicit_one_and_the_semantics() {
         let d = t.result.as_ref().expect("an obligation has a DBA");
         assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
         assert_eq!(s.to_explicit(), *d, "{text}");
-        for _ in 0..20 {
-            let prefix = random_word(&mut rng, k, 3);
-            let mut cycle = random_word(&mut rng, k, 3);
-            if cycle.is_empty() {
-                cycle.push(rng.below(1 << k));
-            }
-            assert_eq!(
-                s.accepts_lasso(&prefix, &cycle),
-                eval::holds(&a, f, &prefix, &cycle),
-                "{text} on {prefix:?} ({cycle:?})^ω"
-            );
-        }
+        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 3, &text);
         compared += 1;
     }
     assert!(compared > 150, "only {compared} obligations drawn");
@@ -449,18 +463,7 @@ fn symbolic_recurrence_conjunctions_agree_with_the_explicit_route() {
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         let d = t.result.as_ref().expect("a recurrence has a DBA");
         assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
-        for _ in 0..20 {
-            let prefix = random_word(&mut rng, k, 3);
-            let mut cycle = random_word(&mut rng, k, 4);
-            if cycle.is_empty() {
-                cycle.push(rng.below(1 << k));
-            }
-            assert_eq!(
-                s.accepts_lasso(&prefix, &cycle),
-                eval::holds(&a, f, &prefix, &cycle),
-                "{text} on {prefix:?} ({cycle:?})^ω"
-            );
-        }
+        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 4, &text);
         compared += 1;
     }
     assert_eq!(compared, 150);

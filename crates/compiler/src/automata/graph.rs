@@ -103,6 +103,30 @@ pub fn sccs<I: IntoIterator<Item = u32>>(
     (comp, comps)
 }
 
+/// The SCCs of the graph with marked edges `adj[v]` = (successor, marks),
+/// as [`sccs`] gives them, and per SCC whether it is accepting: it has an
+/// internal edge and its internal edges carry every mark of `all`
+/// (generalized Büchi). Cost O(n + edges).
+pub fn accepting_sccs(adj: &[Vec<(u32, u64)>], all: u64) -> (Vec<u32>, Vec<Vec<u32>>, Vec<bool>) {
+    let (comp, comps) = sccs(adj.len(), |v| {
+        adj[v as usize].iter().map(|x| x.0).collect::<Vec<_>>()
+    });
+    let mut marks = vec![0u64; comps.len()];
+    let mut internal = vec![false; comps.len()];
+    for (v, es) in adj.iter().enumerate() {
+        for &(w, mk) in es {
+            if comp[v] == comp[w as usize] {
+                internal[comp[v] as usize] = true;
+                marks[comp[v] as usize] |= mk;
+            }
+        }
+    }
+    let accepting = (0..comps.len())
+        .map(|c| internal[c] && marks[c] & all == all)
+        .collect();
+    (comp, comps, accepting)
+}
+
 /// The reverse of a graph in compressed rows (node v's successors are
 /// `succs[off[v]..off[v + 1]]`): `(roff, rev)` with w's predecessors at
 /// `rev[roff[w]..roff[w + 1]]`, by decreasing source. Cost O(n + edges).

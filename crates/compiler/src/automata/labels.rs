@@ -90,14 +90,7 @@ pub fn cover(set: &LetterSet, k: usize) -> Vec<Cube> {
 /// set. A word at a time: a letter's bits above 5 are its word's index, and
 /// its bit j < 6 is set iff it lies in the j-th pattern of alternating runs.
 fn and_or_count(words: &[u64]) -> Option<(u64, u64, usize)> {
-    const PATTERNS: [u64; 6] = [
-        0xaaaa_aaaa_aaaa_aaaa,
-        0xcccc_cccc_cccc_cccc,
-        0xf0f0_f0f0_f0f0_f0f0,
-        0xff00_ff00_ff00_ff00,
-        0xffff_0000_ffff_0000,
-        0xffff_ffff_0000_0000,
-    ];
+    use crate::automata::letters::PATTERNS;
     let (mut and, mut or, mut count) = (u64::MAX, 0u64, 0usize);
     for (w, &x) in words.iter().enumerate() {
         if x == 0 {

@@ -152,6 +152,17 @@ impl LabelAlgebra for Alphabet {
     }
 }
 
+/// Bit j of letter b within a 64-letter word, for j < 6: `PATTERNS[j]` has
+/// bit b set iff bit j of b is (alternating runs of 2^j letters).
+pub const PATTERNS: [u64; 6] = [
+    0xaaaa_aaaa_aaaa_aaaa,
+    0xcccc_cccc_cccc_cccc,
+    0xf0f0_f0f0_f0f0_f0f0,
+    0xff00_ff00_ff00_ff00,
+    0xffff_0000_ffff_0000,
+    0xffff_ffff_0000_0000,
+];
+
 /// A set of letters of an alphabet with `len` letters.
 ///
 /// Equality, order and hashing go by machine words (bitvec hashes bit by
@@ -217,18 +228,11 @@ impl LetterSet {
         s
     }
 
-    /// The letters where AP `ap` is `positive`, built a word at a time.
+    /// The letters where AP `ap` is `positive`, built a word at a time
+    /// (with [`PATTERNS`]).
     pub fn literal(len: usize, ap: u32, positive: bool) -> LetterSet {
         // Within a word, letter b (0..64) has AP `ap` < 6 set iff bit `ap` of
         // b is; past 5, every letter of word w has it iff bit `ap - 6` of w is.
-        const PATTERNS: [u64; 6] = [
-            0xaaaa_aaaa_aaaa_aaaa,
-            0xcccc_cccc_cccc_cccc,
-            0xf0f0_f0f0_f0f0_f0f0,
-            0xff00_ff00_ff00_ff00,
-            0xffff_0000_ffff_0000,
-            0xffff_ffff_0000_0000,
-        ];
         let mut s = LetterSet::empty(len);
         for (w, word) in s.words_mut().iter_mut().enumerate() {
             let set = if ap < 6 {

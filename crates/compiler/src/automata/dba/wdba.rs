@@ -93,21 +93,10 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
             .map(move |i| nx[d as usize * l + i])
             .collect::<Vec<_>>()
     });
-    // Product pairs (t, d) with t ∈ sets[d], numbered by offset[d] + position.
-    let mut offset = Vec::with_capacity(n + 1);
-    let mut pairs: Vec<(u32, u32)> = Vec::new();
-    for (d, set) in sets.iter().enumerate() {
-        offset.push(pairs.len() as u32);
-        pairs.extend(set.iter().map(|&t| (t, d as u32)));
-    }
-    let pair_id = |t: u32, d: u32| -> u32 {
-        let pos = sets[d as usize]
-            .binary_search(&t)
-            .expect("t in its D-state");
-        offset[d as usize] + pos as u32
-    };
-    let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.len()];
-    for (p, &(t, d)) in pairs.iter().enumerate() {
+    let pairs = Pairs::of(&sets);
+    let pair_id = |t: u32, d: u32| pairs.id(&sets, t, d);
+    let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.pairs.len()];
+    for (p, &(t, d)) in pairs.pairs.iter().enumerate() {
         for e in &tgba.edges[t as usize] {
             for (dn, set) in &classes[d as usize] {
                 if e.letters.intersects(set) {
@@ -116,24 +105,11 @@ pub fn minimal_wdba(tgba: &Tgba, aps: Vec<String>, max_states: usize) -> Result<
             }
         }
     }
-    let (pcomp, pcomps) = sccs(pairs.len(), |p| {
-        padj[p as usize].iter().map(|x| x.0).collect::<Vec<_>>()
-    });
-    let all = tgba.all_marks();
-    let mut pmarks = vec![0u64; pcomps.len()];
-    let mut pinternal = vec![false; pcomps.len()];
-    for (p, es) in padj.iter().enumerate() {
-        for &(q, m) in es {
-            if pcomp[p] == pcomp[q as usize] {
-                pinternal[pcomp[p] as usize] = true;
-                pmarks[pcomp[p] as usize] |= m;
-            }
-        }
-    }
+    let (_, pcomps, pacc) = crate::automata::graph::accepting_sccs(&padj, tgba.all_marks());
     let mut dacc = vec![false; dcomps.len()];
-    for (c, states) in pcomps.iter().enumerate() {
-        if pinternal[c] && pmarks[c] & all == all {
-            let d = pairs[states[0] as usize].1;
+    for (states, acc) in pcomps.iter().zip(pacc) {
+        if acc {
+            let d = pairs.pairs[states[0] as usize].1;
             dacc[dcomp[d as usize] as usize] = true;
         }
     }
@@ -156,6 +132,33 @@ struct Sccs {
     init: u32,
     comp: Vec<u32>,
     comps: Vec<Vec<u32>>,
+}
+
+/// The pairs (t, d) of the product tableau × powerset with t ∈ sets[d]
+/// (sorted sets), numbered by offset[d] + t's position in sets[d].
+pub(crate) struct Pairs {
+    pub(crate) pairs: Vec<(u32, u32)>,
+    offset: Vec<u32>,
+}
+
+impl Pairs {
+    pub(crate) fn of(sets: &[Vec<u32>]) -> Pairs {
+        let mut offset = Vec::with_capacity(sets.len());
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        for (d, set) in sets.iter().enumerate() {
+            offset.push(pairs.len() as u32);
+            pairs.extend(set.iter().map(|&t| (t, d as u32)));
+        }
+        Pairs { pairs, offset }
+    }
+
+    /// The number of (t, d); `t` must be in `sets[d]`.
+    pub(crate) fn id(&self, sets: &[Vec<u32>], t: u32, d: u32) -> u32 {
+        let pos = sets[d as usize]
+            .binary_search(&t)
+            .expect("t in its D-state");
+        self.offset[d as usize] + pos as u32
+    }
 }
 
 /// The minimal WDBA of a complete *weak* DBA (every SCC's states all

@@ -22,7 +22,7 @@
 //! of 2.
 
 use super::bdd::{Bdd, Manager};
-use crate::automata::graph::sccs;
+use crate::automata::graph::{accepting_sccs, sccs};
 
 /// Edges per state: (label, successor, marks).
 pub type Edges = Vec<Vec<(Bdd, u32, u64)>>;
@@ -165,21 +165,12 @@ fn set_transient_marks(e: &mut Edges, marks: u64) {
 /// successor and marks) merged in the order of their first appearance.
 fn trim(m: &mut Manager, e: Edges, init: u32, all: u64) -> Edges {
     let n = e.len();
-    let (comp, comps) = sccs(n, |q| e[q as usize].iter().map(|x| x.1).collect::<Vec<_>>());
-    // Successor SCCs come first in `comps`.
-    let mut marks = vec![0u64; comps.len()];
-    let mut internal = vec![false; comps.len()];
-    for (q, es) in e.iter().enumerate() {
-        for x in es {
-            if comp[q] == comp[x.1 as usize] {
-                internal[comp[q] as usize] = true;
-                marks[comp[q] as usize] |= x.2;
-            }
-        }
-    }
-    let accepting: Vec<bool> = (0..comps.len())
-        .map(|c| internal[c] && marks[c] & all == all)
+    let adj: Vec<Vec<(u32, u64)>> = e
+        .iter()
+        .map(|es| es.iter().map(|x| (x.1, x.2)).collect())
         .collect();
+    // Successor SCCs come first in `comps`.
+    let (comp, comps, accepting) = accepting_sccs(&adj, all);
     let mut useful = vec![false; comps.len()];
     for (c, states) in comps.iter().enumerate() {
         useful[c] = accepting[c]

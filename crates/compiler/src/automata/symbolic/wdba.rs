@@ -42,7 +42,7 @@ use rustc_hash::FxHashMap as HashMap;
 use super::bdd::{self, Bdd, Manager};
 use super::{SDba, simulation};
 use crate::automata::TooLarge;
-use crate::automata::graph::sccs;
+use crate::automata::graph::{self, sccs};
 use crate::automata::tgba::couvreur::{self, Limit};
 use crate::ltl::{Ap, Arena, Formula, Node};
 
@@ -396,20 +396,10 @@ fn accepting_sccs(
     let (dcomp, dcomps) = sccs(sets.len(), |d| {
         dedges[d as usize].iter().map(|e| e.1).collect::<Vec<_>>()
     });
-    let mut offset = Vec::with_capacity(sets.len());
-    let mut pairs: Vec<(u32, u32)> = Vec::new();
-    for (d, set) in sets.iter().enumerate() {
-        offset.push(pairs.len() as u32);
-        pairs.extend(set.iter().map(|&t| (t, d as u32)));
-    }
-    let pair_id = |t: u32, d: u32| -> u32 {
-        let pos = sets[d as usize]
-            .binary_search(&t)
-            .expect("t in its D-state");
-        offset[d as usize] + pos as u32
-    };
-    let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.len()];
-    for (p, &(t, d)) in pairs.iter().enumerate() {
+    let pairs = crate::automata::dba::wdba::Pairs::of(sets);
+    let pair_id = |t: u32, d: u32| pairs.id(sets, t, d);
+    let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.pairs.len()];
+    for (p, &(t, d)) in pairs.pairs.iter().enumerate() {
         for &(label, dst, marks) in &tedges[t as usize] {
             for &(dl, dn) in &dedges[d as usize] {
                 if m.intersects(label, dl) {
@@ -418,23 +408,11 @@ fn accepting_sccs(
             }
         }
     }
-    let (pcomp, pcomps) = sccs(pairs.len(), |p| {
-        padj[p as usize].iter().map(|x| x.0).collect::<Vec<_>>()
-    });
-    let mut pmarks = vec![0u64; pcomps.len()];
-    let mut pinternal = vec![false; pcomps.len()];
-    for (p, es) in padj.iter().enumerate() {
-        for &(q, mk) in es {
-            if pcomp[p] == pcomp[q as usize] {
-                pinternal[pcomp[p] as usize] = true;
-                pmarks[pcomp[p] as usize] |= mk;
-            }
-        }
-    }
+    let (_, pcomps, pacc) = graph::accepting_sccs(&padj, all);
     let mut accepting = vec![false; dcomps.len()];
-    for (c, states) in pcomps.iter().enumerate() {
-        if pinternal[c] && pmarks[c] & all == all {
-            let d = pairs[states[0] as usize].1;
+    for (states, acc) in pcomps.iter().zip(pacc) {
+        if acc {
+            let d = pairs.pairs[states[0] as usize].1;
             accepting[dcomp[d as usize] as usize] = true;
         }
     }
