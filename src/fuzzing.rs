@@ -48,8 +48,9 @@ pub fn roundtrip(data: &[u8]) {
 /// (bounded to 500 states per automaton) never panics, over every valuation
 /// and over a listed alphabet drawn from the bytes (as with an env's feasible
 /// letters); a DBA either returns agrees with the evaluator on lasso words
-/// over its letters drawn from the bytes, and the listed one exists wherever
-/// the one over every valuation does.
+/// over its letters drawn from the bytes, the listed one exists wherever
+/// the one over every valuation does, and the symbolic route's automaton,
+/// where that route applies, is the explicit one.
 pub fn translate(data: &[u8]) {
     use crate::automata::letters::Alphabet;
     use crate::automata::translate::{TranslateOptions, translate_over};
@@ -86,6 +87,18 @@ pub fn translate(data: &[u8]) {
         listed.push(next() % (1u64 << k));
     }
     let formula = r.formula;
+    // Where the symbolic route (BDD labels) applies, it gives the explicit
+    // route's automaton.
+    if let Ok(Some(s)) =
+        crate::automata::translate::translate_symbolic(&mut r.arena.clone(), formula, &aps, opts)
+        && let Ok(d) = &t.result
+    {
+        assert_eq!(
+            s.to_explicit(),
+            *d,
+            "{text:?}: symbolic and explicit routes"
+        );
+    }
     let sigma = Alphabet::listed(k, listed.clone());
     let over_sigma = translate_over(&mut r.arena, formula, &aps, &sigma, opts);
     if let Ok(Err(w)) = over_sigma.as_ref().map(|s| &s.result) {
