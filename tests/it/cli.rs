@@ -794,6 +794,19 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     let (code, out, err) = run("hint2c", &["inspect", "-f", &gf, "--hoa"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("States: 21\n"), "{out}");
+    // A parity over 40 propositions is a small BDD but 2^39 cubes of HOA:
+    // refused before anything is printed.
+    let parity = (0..40)
+        .map(|i| format!("a{i}"))
+        .collect::<Vec<_>>()
+        .join(" ^ ");
+    let (code, out, err) = run(
+        "hint2c",
+        &["inspect", "-f", &format!("F({parity})"), "--hoa"],
+    );
+    assert_eq!(code, 1);
+    assert!(out.is_empty(), "{out}");
+    assert!(err.contains("cubes to print"), "{err}");
     // Recurrences sharing propositions have no symbolic route.
     let shared = names[..19]
         .iter()

@@ -131,9 +131,29 @@ pub fn symbolic_automaton(
     opts: TranslateOptions,
 ) -> Result<Option<crate::automata::symbolic::SDba>, Box<Diagnostic>> {
     let aps = automaton_aps(r);
-    translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
-        .map_err(|e| translate_error(r, e))
+    let d = translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
+        .map_err(|e| translate_error(r, e))?;
+    if let Some(d) = &d {
+        let cubes = d.printed_cubes();
+        if cubes > MAX_PRINTED_CUBES as u64 {
+            return Err(translate_error(
+                r,
+                translate::Error::TooBig {
+                    what: "automaton's edge labels",
+                    unit: "cubes to print",
+                    amount: usize::try_from(cubes).unwrap_or(usize::MAX),
+                    limit: MAX_PRINTED_CUBES,
+                    why: "past 16 propositions a label prints as its BDD's paths",
+                },
+            ));
+        }
+    }
+    Ok(d)
 }
+
+/// The most cubes [`symbolic_automaton`] lets the HOA or DOT text hold
+/// (2^20: about a hundred MB of labels).
+pub const MAX_PRINTED_CUBES: usize = 1 << 20;
 
 /// A translation limit as a diagnostic on the formula.
 fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {

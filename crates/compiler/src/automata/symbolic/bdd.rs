@@ -278,6 +278,27 @@ impl Manager {
         Some(c)
     }
 
+    /// The number of paths of `f` to TRUE (what [`Manager::paths`] lists),
+    /// saturating; O(nodes of `f`).
+    pub fn count_paths(&self, f: Bdd) -> u64 {
+        fn go(m: &Manager, f: Bdd, memo: &mut HashMap<Bdd, u64>) -> u64 {
+            if f == Bdd::FALSE {
+                return 0;
+            }
+            if f == Bdd::TRUE {
+                return 1;
+            }
+            if let Some(&n) = memo.get(&f) {
+                return n;
+            }
+            let (_, lo, hi) = m.nodes[f.0 as usize];
+            let n = go(m, lo, memo).saturating_add(go(m, hi, memo));
+            memo.insert(f, n);
+            n
+        }
+        go(self, f, &mut HashMap::default())
+    }
+
     /// The paths of `f` to TRUE, as disjoint cubes whose union is `f`.
     pub fn paths(&self, f: Bdd) -> Vec<Cube> {
         let mut out = Vec::new();

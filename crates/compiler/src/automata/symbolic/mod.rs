@@ -94,6 +94,24 @@ impl SDba {
         self.manager.paths(b)
     }
 
+    /// How many cubes [`SDba::cubes`] gives over all edges (saturating): the
+    /// size of the HOA or DOT text, which a caller bounds before printing
+    /// (a parity over 40 propositions is a small BDD with 2^39 paths).
+    pub fn printed_cubes(&self) -> u64 {
+        self.edges
+            .iter()
+            .flatten()
+            .map(|&(b, _)| {
+                if self.aps.len() <= crate::automata::letters::MAX_APS {
+                    // A prime cover of at most 2^16 letters.
+                    1
+                } else {
+                    self.manager.count_paths(b)
+                }
+            })
+            .fold(0u64, u64::saturating_add)
+    }
+
     /// Whether the lasso word prefix · cycle^ω is accepted (letters are
     /// valuations, bit i = proposition i).
     pub fn accepts_lasso(
