@@ -677,6 +677,11 @@ pub fn translate_symbolic(
 ) -> Result<Option<super::symbolic::SDba>, Error> {
     use super::symbolic::wdba::{self, Refused};
     if aps.len() > 64 {
+        // BDD variables are a letter's 64 bits; other formulas are the
+        // explicit route's to refuse.
+        if !arena.flags(f).obligation {
+            return Ok(None);
+        }
         return Err(Error::TooManyAps {
             count: aps.len(),
             limit: 64,
