@@ -376,7 +376,8 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     // print) through BDD labels when it is a syntactic obligation: the same
     // automaton as the explicit route's (the minimal WDBA, numbered alike),
     // with no table of 2^|AP| letters, so past 16 propositions too. Other
-    // formulas go the explicit route, which says why when it cannot.
+    // formulas, and those it refuses within 16 propositions, go the explicit
+    // route, which says why when it cannot.
     let own_automaton = (a.hoa || a.dot) && matches!(a.part, Part::Formula) && !a.dump;
     if env.is_none() && own_automaton {
         match compile::symbolic_automaton(&mut resolved, opts) {
@@ -390,6 +391,9 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
                 return Ok(());
             }
             Ok(None) => {}
+            // Within 2^16 letters, a symbolic limit (its simulation stops at
+            // smaller tableaux) leaves the explicit route to try.
+            Err(_) if resolved.atoms.len() <= crate::automata::letters::MAX_APS => {}
             Err(d) => {
                 render::to_stderr(&name, &source, &[*d]);
                 return Err(Failure::rejected());
