@@ -427,13 +427,11 @@ fn symbolic_recurrence_conjunctions_agree_with_the_explicit_route() {
     for round in 0..150 {
         let mut a = Arena::new();
         let parts = 2 + round % 4;
-        let mut ps: Vec<Formula> = Vec::new();
         let mut gfs: Vec<Formula> = Vec::new();
         for i in 0..parts {
             // One or two propositions of its own, in a random Boolean shape.
             let x = a.ap(&format!("x{i}"));
             let y = a.ap(&format!("y{i}"));
-            ps.extend([x, y]);
             let nx = a.not(x);
             let ny = a.not(y);
             let psi = match rng.below(6) {

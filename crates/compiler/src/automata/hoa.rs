@@ -17,6 +17,45 @@ use super::dba::Dba;
 use super::labels::{push_hoa_cubes, push_hoa_label};
 use super::letters::{Letter, LetterSet};
 
+/// The HOA text of a state-based deterministic Büchi automaton: the
+/// header (`complete` adds that property), then per state its line and the
+/// edges `edges(out, q)` appends, each as `[label] successor`.
+fn emit(
+    name: Option<&str>,
+    (states, init): (usize, u32),
+    aps: &[String],
+    complete: bool,
+    accepting: &[bool],
+    mut edges: impl FnMut(&mut String, usize),
+) -> String {
+    let mut out = String::from("HOA: v1\n");
+    if let Some(name) = name {
+        let _ = writeln!(out, "name: {}", quote(name));
+    }
+    let _ = writeln!(out, "States: {states}");
+    let _ = writeln!(out, "Start: {init}");
+    let _ = write!(out, "AP: {}", aps.len());
+    for a in aps {
+        let _ = write!(out, " {}", quote(a));
+    }
+    out.push_str("\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n");
+    out.push_str("properties: trans-labels explicit-labels state-acc deterministic");
+    if complete {
+        out.push_str(" complete");
+    }
+    out.push_str("\n--BODY--\n");
+    for q in 0..states {
+        let _ = write!(out, "State: {q}");
+        if accepting[q] {
+            out.push_str(" {0}");
+        }
+        out.push('\n');
+        edges(&mut out, q);
+    }
+    out.push_str("--END--\n");
+    out
+}
+
 /// Writes a DBA whose letters are not plain valuations of `aps` (a restricted
 /// alphabet): `label(letters)` gives the HOA label (over AP indices) of a group of
 /// letter indices with the same destination. Claims `deterministic`, not
@@ -27,103 +66,39 @@ pub fn write_with(
     aps: &[String],
     label: &dyn Fn(&[usize]) -> String,
 ) -> String {
-    let mut out = String::from("HOA: v1\n");
-    if let Some(name) = name {
-        let _ = writeln!(out, "name: {}", quote(name));
-    }
-    let _ = writeln!(out, "States: {}", dba.num_states());
-    let _ = writeln!(out, "Start: {}", dba.init);
-    let _ = write!(out, "AP: {}", aps.len());
-    for a in aps {
-        let _ = write!(out, " {}", quote(a));
-    }
-    out.push_str("\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n");
-    out.push_str("properties: trans-labels explicit-labels state-acc deterministic\n--BODY--\n");
-    for q in 0..dba.num_states() {
-        let _ = write!(out, "State: {q}");
-        if dba.accepting[q] {
-            out.push_str(" {0}");
-        }
-        out.push('\n');
+    let size = (dba.num_states(), dba.init);
+    emit(name, size, aps, false, &dba.accepting, |out, q| {
         for (d, letters) in dba.edges_by_successor(q) {
             let _ = writeln!(out, "[{}] {d}", label(&letters));
         }
-    }
-    out.push_str("--END--\n");
-    out
+    })
 }
 
 /// Writes `dba` as HOA v1. `name` goes in the `name:` header if given.
 pub fn write(dba: &Dba, name: Option<&str>) -> String {
     let k = dba.aps.len();
-    let n_letters = 1usize << k;
-    let mut out = String::new();
-    out.push_str("HOA: v1\n");
-    if let Some(name) = name {
-        let _ = writeln!(out, "name: {}", quote(name));
-    }
-    let _ = writeln!(out, "States: {}", dba.num_states());
-    let _ = writeln!(out, "Start: {}", dba.init);
-    let _ = write!(out, "AP: {}", k);
-    for a in &dba.aps {
-        let _ = write!(out, " {}", quote(a));
-    }
-    out.push('\n');
-    out.push_str("acc-name: Buchi\nAcceptance: 1 Inf(0)\n");
-    let complete = dba.letters.len() == n_letters;
-    out.push_str("properties: trans-labels explicit-labels state-acc deterministic");
-    if complete {
-        out.push_str(" complete");
-    }
-    out.push('\n');
-    out.push_str("--BODY--\n");
-    for q in 0..dba.num_states() {
-        let _ = write!(out, "State: {q}");
-        if dba.accepting[q] {
-            out.push_str(" {0}");
-        }
-        out.push('\n');
+    let complete = dba.letters.len() == 1usize << k;
+    let size = (dba.num_states(), dba.init);
+    emit(name, size, &dba.aps, complete, &dba.accepting, |out, q| {
         for (d, set) in dba.edge_sets(q) {
             out.push('[');
-            push_hoa_label(&mut out, &set, k);
+            push_hoa_label(out, &set, k);
             let _ = writeln!(out, "] {d}");
         }
-    }
-    out.push_str("--END--\n");
-    out
+    })
 }
 
 /// Writes a DBA with BDD labels as HOA v1: the same text as [`write`] of the
 /// same automaton over explicit letters (same header, states and labels).
 pub fn write_symbolic(dba: &super::symbolic::SDba, name: Option<&str>) -> String {
-    let mut out = String::from("HOA: v1\n");
-    if let Some(name) = name {
-        let _ = writeln!(out, "name: {}", quote(name));
-    }
-    let _ = writeln!(out, "States: {}", dba.num_states());
-    let _ = writeln!(out, "Start: {}", dba.init);
-    let _ = write!(out, "AP: {}", dba.aps.len());
-    for a in &dba.aps {
-        let _ = write!(out, " {}", quote(a));
-    }
-    out.push_str("\nacc-name: Buchi\nAcceptance: 1 Inf(0)\n");
-    out.push_str(
-        "properties: trans-labels explicit-labels state-acc deterministic complete\n--BODY--\n",
-    );
-    for (q, es) in dba.edges.iter().enumerate() {
-        let _ = write!(out, "State: {q}");
-        if dba.accepting[q] {
-            out.push_str(" {0}");
-        }
-        out.push('\n');
-        for &(b, d) in es {
+    let size = (dba.num_states(), dba.init);
+    emit(name, size, &dba.aps, true, &dba.accepting, |out, q| {
+        for &(b, d) in &dba.edges[q] {
             out.push('[');
-            push_hoa_cubes(&mut out, &dba.cubes(b));
+            push_hoa_cubes(out, &dba.cubes(b));
             let _ = writeln!(out, "] {d}");
         }
-    }
-    out.push_str("--END--\n");
-    out
+    })
 }
 
 fn quote(s: &str) -> String {

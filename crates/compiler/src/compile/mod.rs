@@ -124,8 +124,9 @@ pub fn automaton_for(
 /// The resolved formula's automaton over 2^AP with BDD edge labels
 /// ([`translate::translate_symbolic`]; the explicit route's automaton
 /// without its 2^|AP| letters, so also for formulas over more propositions
-/// than an explicit alphabet holds): `Ok(None)` when it is not a syntactic
-/// obligation.
+/// than an explicit alphabet holds): `Ok(None)` when that route does not
+/// apply (see [`translate::translate_symbolic`]). A label that would print
+/// as more than [`MAX_PRINTED_CUBES`] cubes is refused here.
 pub fn symbolic_automaton(
     r: &mut Resolved,
     opts: TranslateOptions,

@@ -151,38 +151,9 @@ impl Dba {
     /// Does the DBA accept `prefix · cycle^ω`? `None` if a letter is not in the
     /// alphabet.
     pub fn accepts_lasso(&self, prefix: &[Letter], cycle: &[Letter]) -> Option<bool> {
-        let mut q = self.init;
-        for &l in prefix {
-            q = self.step(q, l)?;
-        }
-        // Iterate the cycle until the state at its start repeats: `starts`
-        // lists the states at each round's start (searched linearly while
-        // short, through a map once long).
-        let mut starts: Vec<u32> = Vec::new();
-        let mut seen: HashMap<u32, usize> = HashMap::default();
-        let mut visits: Vec<bool> = Vec::new();
-        loop {
-            let again = if starts.len() <= 32 {
-                starts.iter().position(|&s| s == q)
-            } else {
-                seen.get(&q).copied()
-            };
-            if let Some(r) = again {
-                return Some(visits[r..].iter().any(|&b| b));
-            }
-            starts.push(q);
-            if starts.len() == 33 {
-                seen.extend(starts.iter().enumerate().map(|(i, &s)| (s, i)));
-            } else if starts.len() > 33 {
-                seen.insert(q, starts.len() - 1);
-            }
-            let mut acc = false;
-            for &l in cycle {
-                q = self.step(q, l)?;
-                acc |= self.accepting[q as usize];
-            }
-            visits.push(acc);
-        }
+        lasso_accepted(self.init, &self.accepting, prefix, cycle, |q, l| {
+            self.step(q, l)
+        })
     }
 
     /// States reachable from the initial state.
@@ -490,6 +461,50 @@ impl Dtba {
             next,
             accepting: pairs.iter().map(|&(q, b)| q != NONE && b).collect(),
         }
+    }
+}
+
+/// Whether a deterministic automaton with state-based acceptance, started in
+/// `init` and moved by `step` (`None`: a letter it does not read), accepts
+/// `prefix · cycle^ω`: the cycle is iterated until the state at a round's
+/// start repeats (those states searched linearly while few, through a map
+/// once many), and a round from that repeat on visiting an accepting state
+/// decides.
+pub fn lasso_accepted(
+    init: u32,
+    accepting: &[bool],
+    prefix: &[Letter],
+    cycle: &[Letter],
+    step: impl Fn(u32, Letter) -> Option<u32>,
+) -> Option<bool> {
+    let mut q = init;
+    for &l in prefix {
+        q = step(q, l)?;
+    }
+    let mut starts: Vec<u32> = Vec::new();
+    let mut seen: HashMap<u32, usize> = HashMap::default();
+    let mut visits: Vec<bool> = Vec::new();
+    loop {
+        let again = if starts.len() <= 32 {
+            starts.iter().position(|&s| s == q)
+        } else {
+            seen.get(&q).copied()
+        };
+        if let Some(r) = again {
+            return Some(visits[r..].iter().any(|&b| b));
+        }
+        starts.push(q);
+        if starts.len() == 33 {
+            seen.extend(starts.iter().enumerate().map(|(i, &s)| (s, i)));
+        } else if starts.len() > 33 {
+            seen.insert(q, starts.len() - 1);
+        }
+        let mut acc = false;
+        for &l in cycle {
+            q = step(q, l)?;
+            acc |= accepting[q as usize];
+        }
+        visits.push(acc);
     }
 }
 

@@ -235,6 +235,50 @@ pub fn minimal_wdba_of_dba(d: &Dba) -> Option<Dba> {
     Some(coloured_minimum_of(d, comp, comps, &dacc))
 }
 
+/// Löding's coloring of a deterministic automaton (IPL 2001) by its SCCs
+/// `comps` (successors first; `comp[q]` the SCC of q), `accepting` saying
+/// which are: per SCC its color (even when accepting, the least of its
+/// successors' adjusted to its parity, a trivial SCC taking its successors'
+/// least) and whether it can reach an accepting SCC. `succs(q)` lists q's
+/// successors. O(states + edges).
+pub(crate) fn loding_colors<I: IntoIterator<Item = u32>>(
+    comp: &[u32],
+    comps: &[Vec<u32>],
+    accepting: &[bool],
+    succs: impl Fn(u32) -> I,
+) -> (Vec<u32>, Vec<bool>) {
+    let k = 2 * (comps.len() as u32 + 1);
+    let mut color = vec![0u32; comps.len()];
+    let mut useful = vec![false; comps.len()];
+    for (c, states) in comps.iter().enumerate() {
+        let mut low = k + 1;
+        let mut any_useful_succ = false;
+        let mut trivial = states.len() == 1;
+        for &d in states {
+            for dn in succs(d) {
+                let cn = comp[dn as usize] as usize;
+                if cn == c {
+                    trivial = false;
+                } else {
+                    low = low.min(color[cn]);
+                    any_useful_succ |= useful[cn];
+                }
+            }
+        }
+        useful[c] = accepting[c] || any_useful_succ;
+        color[c] = if trivial {
+            low
+        } else if accepting[c] {
+            if low % 2 == 0 { low } else { low - 1 }
+        } else if low % 2 == 1 {
+            low
+        } else {
+            low - 1
+        };
+    }
+    (color, useful)
+}
+
 /// Steps 3 and 4: Löding's coloring of a complete deterministic automaton
 /// (`next`, `l` letters) whose accepting SCCs are `dacc`, then Moore
 /// minimization.
@@ -252,37 +296,10 @@ fn coloured_minimum(
         comps: dcomps,
     } = g;
     let n = dcomp.len();
-    // 3. Löding's coloring (dcomps is successors first).
-    let k = 2 * (dcomps.len() as u32 + 1);
-    let mut color = vec![0u32; dcomps.len()];
-    let mut useful = vec![false; dcomps.len()];
-    for (c, states) in dcomps.iter().enumerate() {
-        let mut low = k + 1;
-        let mut any_useful_succ = false;
-        let mut trivial = states.len() == 1;
-        for &d in states {
-            for i in 0..l {
-                let dn = next[d as usize * l + i];
-                let cn = dcomp[dn as usize] as usize;
-                if cn == c {
-                    trivial = false;
-                } else {
-                    low = low.min(color[cn]);
-                    any_useful_succ |= useful[cn];
-                }
-            }
-        }
-        useful[c] = dacc[c] || any_useful_succ;
-        color[c] = if trivial {
-            low
-        } else if dacc[c] {
-            if low % 2 == 0 { low } else { low - 1 }
-        } else if low % 2 == 1 {
-            low
-        } else {
-            low - 1
-        };
-    }
+    // 3. Löding's coloring.
+    let (color, useful) = loding_colors(&dcomp, &dcomps, dacc, |d| {
+        (0..l).map(move |i| next[d as usize * l + i])
+    });
     // 4. Useless states into one sink, then Moore minimization.
     let sink = n as u32;
     let mut table: Vec<u32> = Vec::with_capacity((n + 1) * l);

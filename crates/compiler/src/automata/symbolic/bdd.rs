@@ -74,10 +74,6 @@ impl Manager {
         }
     }
 
-    pub fn num_vars(&self) -> usize {
-        self.vars as usize
-    }
-
     /// Nodes created so far (terminals included).
     pub fn size(&self) -> usize {
         self.nodes.len()
@@ -118,7 +114,8 @@ impl Manager {
     }
 
     /// The letters of the cube: propositions in `care` at their `value`.
-    pub fn cube(&mut self, c: Cube) -> Bdd {
+    #[cfg(test)]
+    fn cube(&mut self, c: Cube) -> Bdd {
         let mut f = Bdd::TRUE;
         for v in (0..self.vars).rev() {
             if c.care >> v & 1 == 1 {
@@ -354,8 +351,10 @@ impl Manager {
         set
     }
 
-    /// The function of an explicit set over 2^vars letters.
-    pub fn from_letter_set(&mut self, set: &LetterSet) -> Bdd {
+    /// The function of an explicit set over 2^vars letters (the tests'
+    /// check that handles are canonical).
+    #[cfg(test)]
+    fn of_letter_set(&mut self, set: &LetterSet) -> Bdd {
         let mut f = Bdd::FALSE;
         let all = if self.vars == 64 {
             u64::MAX
@@ -414,7 +413,7 @@ mod tests {
             let pool = random_pairs(&mut m, &mut rng, k);
             for (f, set) in &pool {
                 assert_eq!(m.to_letter_set(*f), *set, "k={k}");
-                assert_eq!(m.from_letter_set(set), *f, "one handle per function");
+                assert_eq!(m.of_letter_set(set), *f, "one handle per function");
                 for l in 0..1u64 << k {
                     assert_eq!(m.contains(*f, l), set.contains(l));
                 }

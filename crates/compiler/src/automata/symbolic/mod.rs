@@ -119,25 +119,10 @@ impl SDba {
         prefix: &[crate::automata::letters::Letter],
         cycle: &[crate::automata::letters::Letter],
     ) -> bool {
-        let mut q = self.init;
-        for &l in prefix {
-            q = self.succ(q, l);
-        }
-        // Rounds of the cycle until the state at a round's start repeats.
-        let mut at: rustc_hash::FxHashMap<u32, usize> = rustc_hash::FxHashMap::default();
-        let mut visits: Vec<bool> = Vec::new();
-        loop {
-            if let Some(&r) = at.get(&q) {
-                return visits[r..].iter().any(|&b| b);
-            }
-            at.insert(q, visits.len());
-            let mut acc = false;
-            for &l in cycle {
-                q = self.succ(q, l);
-                acc |= self.accepting[q as usize];
-            }
-            visits.push(acc);
-        }
+        crate::automata::dba::lasso_accepted(self.init, &self.accepting, prefix, cycle, |q, l| {
+            Some(self.succ(q, l))
+        })
+        .expect("a complete automaton reads every letter")
     }
 
     /// The explicit automaton over all 2^|aps| letters (|aps| ≤

@@ -42,6 +42,7 @@ use rustc_hash::FxHashMap as HashMap;
 use super::bdd::{self, Bdd, Manager};
 use super::{SDba, simulation};
 use crate::automata::TooLarge;
+use crate::automata::dba::wdba::{Pairs, loding_colors};
 use crate::automata::graph::{self, sccs};
 use crate::automata::tgba::couvreur::{self, Limit};
 use crate::ltl::{Ap, Arena, Formula, Node};
@@ -142,12 +143,7 @@ fn weak(
     let t = couvreur::tableau(arena, f, aps, m, max_states, couvreur::MAX_LETTER_BYTES)
         .map_err(Refused::Tableau)?;
     let all = t.all_marks();
-    let tedges: Vec<Vec<(Bdd, u32, u64)>> = t
-        .edges
-        .into_iter()
-        .map(|es| es.into_iter().map(|(b, d, mk)| (b, d, mk & all)).collect())
-        .collect();
-    let tedges = simulation::reduce(m, tedges, all);
+    let tedges = simulation::reduce(m, t.edges, all);
     if m.exhausted() {
         return Err(Refused::Labels(m.size()));
     }
@@ -233,25 +229,9 @@ fn product(m: &mut Manager, ws: &[Coloured], max_states: usize) -> Result<WeakPr
             }
         }
         total += partial.len();
-        if total > MAX_PRODUCT_EDGES {
-            return Err(Refused::Edges(total));
-        }
         let mut es = Vec::with_capacity(partial.len());
         for (b, t) in partial {
-            let id = match index.get(&t) {
-                Some(&id) => id,
-                None => {
-                    if tuples.len() >= max_states {
-                        return Err(Refused::Product(TooLarge {
-                            states: tuples.len() + 1,
-                        }));
-                    }
-                    let id = tuples.len() as u32;
-                    index.insert(t.clone(), id);
-                    tuples.push(t);
-                    id
-                }
-            };
+            let id = intern(&mut index, &mut tuples, t, max_states).map_err(Refused::Product)?;
             es.push((b, id));
         }
         edges.push(es);
@@ -283,6 +263,28 @@ fn weak_sccs(edges: &[Vec<(Bdd, u32)>], accepting: &[bool]) -> DSccs {
     }
 }
 
+/// The number of `key` among `keys` (indexed by `index`), a new one past
+/// the last when it is not there yet; more than `max_states` keys refuse.
+fn intern(
+    index: &mut HashMap<Vec<u32>, u32>,
+    keys: &mut Vec<Vec<u32>>,
+    key: Vec<u32>,
+    max_states: usize,
+) -> Result<u32, TooLarge> {
+    if let Some(&id) = index.get(&key) {
+        return Ok(id);
+    }
+    if keys.len() >= max_states {
+        return Err(TooLarge {
+            states: keys.len() + 1,
+        });
+    }
+    let id = keys.len() as u32;
+    index.insert(key.clone(), id);
+    keys.push(key);
+    Ok(id)
+}
+
 /// D-states (sorted sets of tableau states, the first initial) and their
 /// edges: per atom, its letters and the successor D-state.
 type Powerset = (Vec<Vec<u32>>, Vec<Vec<(Bdd, u32)>>);
@@ -302,20 +304,7 @@ fn powerset(
         head += 1;
         let mut es = Vec::with_capacity(atoms.len());
         for (b, d) in atoms {
-            let id = match index.get(&d) {
-                Some(&id) => id,
-                None => {
-                    if sets.len() >= max_states {
-                        return Err(Refused::Powerset(TooLarge {
-                            states: sets.len() + 1,
-                        }));
-                    }
-                    let id = sets.len() as u32;
-                    index.insert(d.clone(), id);
-                    sets.push(d);
-                    id
-                }
-            };
+            let id = intern(&mut index, &mut sets, d, max_states).map_err(Refused::Powerset)?;
             es.push((b, id));
         }
         dedges.push(es);
@@ -396,7 +385,7 @@ fn accepting_sccs(
     let (dcomp, dcomps) = sccs(sets.len(), |d| {
         dedges[d as usize].iter().map(|e| e.1).collect::<Vec<_>>()
     });
-    let pairs = crate::automata::dba::wdba::Pairs::of(sets);
+    let pairs = Pairs::of(sets);
     let pair_id = |t: u32, d: u32| pairs.id(sets, t, d);
     let mut padj: Vec<Vec<(u32, u64)>> = vec![Vec::new(); pairs.pairs.len()];
     for (p, &(t, d)) in pairs.pairs.iter().enumerate() {
@@ -434,35 +423,9 @@ pub(super) struct Coloured {
 
 fn coloured(m: &mut Manager, dedges: &[Vec<(Bdd, u32)>], g: &DSccs) -> Coloured {
     let n = dedges.len();
-    let k = 2 * (g.comps.len() as u32 + 1);
-    let mut color = vec![0u32; g.comps.len()];
-    let mut useful = vec![false; g.comps.len()];
-    for (c, states) in g.comps.iter().enumerate() {
-        let mut low = k + 1;
-        let mut any_useful_succ = false;
-        let mut trivial = states.len() == 1;
-        for &d in states {
-            for &(_, dn) in &dedges[d as usize] {
-                let cn = g.comp[dn as usize] as usize;
-                if cn == c {
-                    trivial = false;
-                } else {
-                    low = low.min(color[cn]);
-                    any_useful_succ |= useful[cn];
-                }
-            }
-        }
-        useful[c] = g.accepting[c] || any_useful_succ;
-        color[c] = if trivial {
-            low
-        } else if g.accepting[c] {
-            if low % 2 == 0 { low } else { low - 1 }
-        } else if low % 2 == 1 {
-            low
-        } else {
-            low - 1
-        };
-    }
+    let (color, useful) = loding_colors(&g.comp, &g.comps, &g.accepting, |d| {
+        dedges[d as usize].iter().map(|e| e.1)
+    });
     let sink = n as u32;
     let is_useful = |d: u32| useful[g.comp[d as usize] as usize];
     let mut edges = Vec::with_capacity(n + 1);

@@ -97,8 +97,8 @@ pub fn translate_within(
     max_bytes: usize,
 ) -> Result<Tgba, Limit> {
     assert_eq!(alphabet.num_aps(), aps.len(), "the alphabet's propositions");
-    let t = tableau(arena, f, aps, &mut alphabet.clone(), max_states, max_bytes)?;
-    let all = t.all_marks();
+    let mut alphabet = alphabet.clone();
+    let t = tableau(arena, f, aps, &mut alphabet, max_states, max_bytes)?;
     let edges: Vec<Vec<Edge>> = t
         .edges
         .into_iter()
@@ -107,13 +107,13 @@ pub fn translate_within(
                 .map(|(letters, dst, marks)| Edge {
                     letters,
                     dst,
-                    marks: marks & all,
+                    marks,
                 })
                 .collect()
         })
         .collect();
     Ok(Tgba {
-        alphabet: alphabet.clone(),
+        alphabet,
         num_sets: t.num_sets,
         init: vec![0],
         edges,
@@ -122,7 +122,8 @@ pub fn translate_within(
 }
 
 /// A tableau over any letter-set algebra (explicit sets or BDDs): its states'
-/// edges (letters, destination, acceptance marks), state 0 initial.
+/// edges (letters, destination, acceptance marks within
+/// [`Tableau::all_marks`]), state 0 initial.
 pub struct Tableau<L> {
     pub edges: Vec<Vec<(L, u32, u64)>>,
     pub num_sets: u32,
@@ -440,23 +441,25 @@ impl<A: LabelAlgebra> Fm<'_, A> {
         if self.promise_of.len() > 64 {
             return Err(Limit::States(states.len()));
         }
-        // Marks: the sets not promised (masked to `num_sets` by the caller).
-        let edges = raw
-            .into_iter()
-            .map(|es| {
-                es.into_iter()
-                    .map(|(letters, dst, promises)| (letters, dst, !promises))
-                    .collect()
-            })
-            .collect();
-        Ok(Tableau {
-            edges,
+        let mut t = Tableau {
+            edges: Vec::new(),
             num_sets,
             names: states
                 .iter()
                 .map(|&s| crate::ltl::print::readable(a, s))
                 .collect(),
-        })
+        };
+        // Marks: the sets not promised.
+        let all = t.all_marks();
+        t.edges = raw
+            .into_iter()
+            .map(|es| {
+                es.into_iter()
+                    .map(|(letters, dst, promises)| (letters, dst, all & !promises))
+                    .collect()
+            })
+            .collect();
+        Ok(t)
     }
 }
 
