@@ -215,6 +215,8 @@ pub struct FamilyArgs<'a> {
     pub letters: &'a str,
     /// `--max-states` of each hint2c process.
     pub max_states: usize,
+    /// `inspect --max-cubes` of each hint2c process printing HOA.
+    pub max_cubes: usize,
 }
 
 /// The env of `--exclusive` for the propositions of `n` members of `family`:
@@ -295,6 +297,8 @@ pub(crate) fn run(a: &FamilyArgs<'_>) -> Result<(String, String), Failure> {
                 "--hoa".into(),
                 "--max-states".into(),
                 a.max_states.to_string(),
+                "--max-cubes".into(),
+                a.max_cubes.to_string(),
             ],
         };
         let ours = if ours_timed_out {

@@ -142,12 +142,25 @@ struct BenchArgs {
     /// `compile --letters`).
     #[arg(long, value_enum, default_value_t = LettersArg::Auto, requires = "family")]
     letters: LettersArg,
+    /// `inspect --max-cubes` of each family member printed without an env.
+    #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_CUBES, value_parser = parse_max_cubes, requires = "family")]
+    max_cubes: usize,
 }
 
 fn parse_timeout(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(t) if t > 0.0 && t <= 3600.0 => Ok(t),
         _ => Err(format!("`{s}` is not a number of seconds in (0, 3600]")),
+    }
+}
+
+fn parse_max_cubes(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if translate::MAX_CUBES_RANGE.contains(&n) => Ok(n),
+        _ => Err(format!(
+            "`{s}` is not a number of cubes from 1 to {}",
+            translate::MAX_CUBES_RANGE.end()
+        )),
     }
 }
 
@@ -195,6 +208,11 @@ struct InspectArgs {
     /// The letters the translation reads (as `compile --letters`).
     #[arg(long, value_enum, default_value_t = LettersArg::Auto)]
     letters: LettersArg,
+    /// Most cubes (conjunctions of literals) the --hoa or --dot labels may
+    /// print as, in all; each edge prints one at least. Beyond it the spec is
+    /// refused before anything is printed.
+    #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_CUBES, value_parser = parse_max_cubes)]
+    max_cubes: usize,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -261,6 +279,7 @@ fn bench_family(a: &BenchArgs, family: &str) -> Result<(), Failure> {
         exclusive: a.exclusive,
         letters: compile::Letters::from(a.letters).name(),
         max_states: a.max_states,
+        max_cubes: a.max_cubes,
     })?;
     match &a.out {
         Some(p) => super::write_atomic(p, csv.as_bytes())?,
@@ -369,6 +388,7 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     }
     let opts = TranslateOptions {
         max_states: a.max_states,
+        max_cubes: a.max_cubes,
         ..Default::default()
     };
     let mut resolved = front(&name, &source, env.as_ref().map(|e| &e.0))?;
@@ -381,21 +401,25 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     let own_automaton = (a.hoa || a.dot) && matches!(a.part, Part::Formula) && !a.dump;
     if env.is_none() && own_automaton {
         match compile::symbolic_automaton(&mut resolved, opts) {
-            Ok(Some(d)) => {
+            Ok(Some(mut d)) => {
                 let title = ltl_print::readable(&resolved.arena, resolved.formula);
-                if a.hoa {
-                    out!("{}", hoa::write_symbolic(&d, Some(&title)));
+                // Streamed: millions of edges are never held as one text.
+                let mut stdout = std::io::stdout().lock();
+                let written = if a.hoa {
+                    hoa::write_symbolic_to(d.as_mut(), Some(&title), &mut stdout)
                 } else {
-                    out!("{}", dot::write_symbolic(&d, Some(&title)));
-                }
-                return Ok(());
+                    dot::write_symbolic_to(d.as_mut(), Some(&title), &mut stdout)
+                };
+                return written.map_err(Failure::stdout);
             }
             Ok(None) => {}
             // Within 2^16 letters, a symbolic limit (its simulation stops at
             // smaller tableaux) leaves the explicit route to try.
-            Err(_) if resolved.atoms.len() <= crate::automata::letters::MAX_APS => {}
-            Err(d) => {
-                render::to_stderr(&name, &source, &[*d]);
+            Err(e)
+                if e.explicit_may_succeed
+                    && resolved.atoms.len() <= crate::automata::letters::MAX_APS => {}
+            Err(e) => {
+                render::to_stderr(&name, &source, &[*e.diagnostic]);
                 return Err(Failure::rejected());
             }
         }

@@ -350,15 +350,20 @@ fn symbolic_and_explicit_routes_agree() {
         let mut r = compile::front(text, None).expect("parses");
         let aps = r.arena.aps_of(r.formula);
         let mut arena = r.arena.clone();
-        let Some(s) = translate_symbolic(&mut arena, r.formula, &aps, TranslateOptions::default())
-            .unwrap_or_else(|e| panic!("{text}: {e}"))
+        let Some(mut s) =
+            translate_symbolic(&mut arena, r.formula, &aps, TranslateOptions::default())
+                .unwrap_or_else(|e| panic!("{text}: {e}"))
         else {
             continue;
         };
         let t = translate(&mut r.arena, r.formula, &aps, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         let d = t.result.as_ref().expect("an obligation has a DBA");
-        assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
+        assert_eq!(
+            hoa::write_symbolic(s.as_mut(), None),
+            hoa::write(d, None),
+            "{text}"
+        );
         compared += 1;
     }
     assert!(compared >= 60, "only {compared} obligations");

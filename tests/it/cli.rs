@@ -817,3 +817,57 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     assert_eq!(code, 1);
     assert!(err.contains("at most 16"), "{err}");
 }
+
+/// A conjunction over disjoint propositions prints through the enumerated
+/// product, and `--max-cubes` bounds its text: `F a0 & … & F a5` has 3^6 =
+/// 729 edges, each one cube; 728 cubes refuse it before anything is
+/// printed (the explicit route is not tried: its automaton is the same),
+/// 729 print it. Past 16 propositions, `G (x_i -> X y_i)` over nine pairs
+/// is 2^9 live tuples and a sink.
+#[test]
+fn conjunctions_over_disjoint_propositions_print_within_max_cubes() {
+    let f = (0..6)
+        .map(|i| format!("F a{i}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, out, err) = run(
+        "hint2c",
+        &["inspect", "-f", &f, "--hoa", "--max-cubes", "728"],
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("more than 728 cubes to print") && err.contains("--max-cubes"),
+        "{err}"
+    );
+    let (code, out, err) = run(
+        "hint2c",
+        &["inspect", "-f", &f, "--hoa", "--max-cubes", "729"],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("States: 64\n"), "{out}");
+    assert_eq!(out.lines().filter(|l| l.starts_with('[')).count(), 729);
+    let (code, _, err) = run(
+        "hint2c",
+        &["inspect", "-f", &f, "--hoa", "--max-cubes", "0"],
+    );
+    assert_eq!(code, 2, "{err}");
+    let pairs = (0..9)
+        .map(|i| format!("G (x{i} -> X y{i})"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &pairs, "--dot"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        out.matches("peripheries=2").count(),
+        512,
+        "every live tuple accepts"
+    );
+    // Edges: 2^9 per tuple, one into the sink from the 511 tuples owing a
+    // y, and the sink's loop.
+    let edges = out
+        .lines()
+        .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()) && l.contains(" -> "))
+        .count();
+    assert_eq!(edges, (1 << 18) + 511 + 1);
+}

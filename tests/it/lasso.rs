@@ -249,7 +249,7 @@ fn listed_alphabets_agree_with_the_full_one_and_the_semantics() {
 fn symbolic_lassos_agree(
     a: &Arena,
     f: Formula,
-    s: &hint2::automata::symbolic::SDba,
+    s: &dyn hint2::automata::symbolic::Symbolic,
     rng: &mut Rng,
     k: usize,
     max: u64,
@@ -289,19 +289,170 @@ fn symbolic_route_agrees_with_the_explicit_one_and_the_semantics() {
         let text = hint2::ltl::print::readable(&a, f);
         let symbolic = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
-        let Some(s) = symbolic else {
+        let Some(mut s) = symbolic else {
             assert!(!a.flags(f).obligation, "{text}: a syntactic obligation");
             continue;
         };
         let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         let d = t.result.as_ref().expect("an obligation has a DBA");
-        assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
+        assert_eq!(
+            hoa::write_symbolic(s.as_mut(), None),
+            hoa::write(d, None),
+            "{text}"
+        );
         assert_eq!(s.to_explicit(), *d, "{text}");
-        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 3, &text);
+        symbolic_lassos_agree(&a, f, s.as_ref(), &mut rng, k, 3, &text);
         compared += 1;
     }
     assert!(compared > 150, "only {compared} obligations drawn");
+}
+
+/// `rounds` lassos from `draw`, each accepted by `s` as the evaluator says;
+/// how many fail and how many hold.
+fn lassos_agree(
+    a: &Arena,
+    f: Formula,
+    s: &dyn hint2::automata::symbolic::Symbolic,
+    rounds: usize,
+    mut draw: impl FnMut() -> (Vec<u64>, Vec<u64>),
+) -> [usize; 2] {
+    let mut outcomes = [0usize; 2];
+    for _ in 0..rounds {
+        let (prefix, cycle) = draw();
+        let holds = eval::holds(a, f, &prefix, &cycle);
+        assert_eq!(
+            s.accepts_lasso(&prefix, &cycle),
+            holds,
+            "on {prefix:?} ({cycle:?})^ω"
+        );
+        outcomes[usize::from(holds)] += 1;
+    }
+    outcomes
+}
+
+/// Conjunctions of random obligations in groups over disjoint propositions
+/// (a group's operands share theirs), where the symbolic route enumerates
+/// the weak product of the groups' automata instead of storing it: the same
+/// HOA text as the explicit route's product (states, acceptance of the
+/// transient ones, labels into the sink), the same explicit automaton, and
+/// lassos as the evaluator says.
+#[test]
+fn symbolic_products_of_independent_obligations_agree_with_the_explicit_route() {
+    use hint2::automata::hoa;
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0x1D3B_E4D3_0B11_0014);
+    let mut compared = 0usize;
+    let mut with_sink = 0usize;
+    for round in 0..300 {
+        let mut a = Arena::new();
+        let groups = 2 + round % 3;
+        let mut parts: Vec<Formula> = Vec::new();
+        let mut k = 0;
+        for g in 0..groups {
+            let width = 1 + rng.below(2) as usize;
+            let props: Vec<Formula> = (0..width).map(|j| a.ap(&format!("g{g}p{j}"))).collect();
+            k += width;
+            for _ in 0..1 + rng.below(2) {
+                let mut part = a.finally(props[0]);
+                for _ in 0..50 {
+                    let f = random_formula(&mut a, &mut rng, &props, 3);
+                    if a.flags(f).obligation {
+                        part = f;
+                        break;
+                    }
+                }
+                parts.push(part);
+            }
+        }
+        let f = a.and(parts);
+        let text = hint2::ltl::print::readable(&a, f);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let mut s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"))
+            .unwrap_or_else(|| panic!("{text}: a syntactic obligation"));
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let d = t.result.as_ref().expect("an obligation has a DBA");
+        let hoa_text = hoa::write_symbolic(s.as_mut(), None);
+        assert_eq!(hoa_text, hoa::write(d, None), "{text}");
+        assert_eq!(s.to_explicit(), *d, "{text}");
+        symbolic_lassos_agree(&a, f, s.as_ref(), &mut rng, k, 4, &text);
+        with_sink += usize::from(hoa_text.contains("|"));
+        compared += 1;
+    }
+    assert_eq!(compared, 300);
+    assert!(
+        with_sink > 30,
+        "labels of several cubes in {with_sink} only"
+    );
+}
+
+/// The enumerated product past 16 propositions, where its labels into the
+/// sink print as BDD paths: `G (x_i -> X y_i)` for ten disjoint pairs is
+/// 2^10 live tuples and a sink, and accepts the lassos the evaluator says.
+#[test]
+fn symbolic_products_over_many_propositions_agree_with_the_semantics() {
+    use hint2::automata::hoa;
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0x5EED_0020_0B11_0014);
+    let mut a = Arena::new();
+    let pairs = 10;
+    let mut parts = Vec::new();
+    for i in 0..pairs {
+        let x = a.ap(&format!("x{i}"));
+        let y = a.ap(&format!("y{i}"));
+        let next = a.next(y);
+        let nx = a.not(x);
+        let body = a.or2(nx, next);
+        parts.push(a.globally(body));
+    }
+    let f = a.and(parts);
+    let k = 2 * pairs;
+    let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+    let mut s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+        .unwrap()
+        .expect("a syntactic obligation");
+    assert_eq!(s.num_states(), (1 << pairs) + 1);
+    // Per tuple, one edge per choice of x's (each part's two live edges),
+    // and one into the sink from the 1023 tuples that owe some y, labelled
+    // "some owed y missing": a BDD, printed as its paths.
+    let text = hoa::write_symbolic(s.as_mut(), None);
+    let edges = text.lines().filter(|l| l.starts_with('[')).count();
+    assert_eq!(edges, (1 << (2 * pairs)) + (1 << pairs) - 1 + 1);
+    assert!(text.contains("] 1024\n") && text.contains(" | "));
+    // The cubes counted before printing are the cubes printed.
+    let printed: usize = text
+        .lines()
+        .filter(|l| l.starts_with('['))
+        .map(|l| l.matches(" | ").count() + 1)
+        .sum();
+    assert_eq!(s.printed_cubes(), printed as u64);
+    // x bits at random, y bits mostly set: violations are rare enough for
+    // both verdicts.
+    let outcomes = lassos_agree(&a, f, s.as_ref(), 400, || {
+        let mut word = |len: u64| -> Vec<u64> {
+            (0..rng.below(len))
+                .map(|_| {
+                    (0..pairs).fold(0u64, |v, i| {
+                        let x = rng.below(2) << (2 * i);
+                        let y = u64::from(rng.below(25) != 0) << (2 * i + 1);
+                        v | x | y
+                    })
+                })
+                .collect()
+        };
+        let prefix = word(6);
+        let mut cycle = word(6);
+        if cycle.is_empty() {
+            cycle.push(0);
+        }
+        (prefix, cycle)
+    });
+    assert!(
+        outcomes[0] > 20 && outcomes[1] > 20,
+        "both verdicts: {outcomes:?}"
+    );
 }
 
 /// Past 16 propositions, where the explicit route refuses: a chain of 24
@@ -342,9 +493,8 @@ fn symbolic_route_translates_obligations_over_many_propositions() {
             .expect("a syntactic obligation");
         // k + 1 states, and one more (a sink) with the constraint.
         assert_eq!(s.num_states(), k + 1 + usize::from(guarded));
-        let mut outcomes = [0usize; 2];
-        for _ in 0..300 {
-            // Letters with few propositions true, so that the chain advances.
+        // Letters with few propositions true, so that the chain advances.
+        let outcomes = lassos_agree(&a, f, s.as_ref(), 300, || {
             let mut word = |len: u64| -> Vec<u64> {
                 (0..rng.below(len))
                     .map(|_| (0..6).fold(0u64, |v, _| v | 1 << rng.below(k as u64)))
@@ -355,14 +505,8 @@ fn symbolic_route_translates_obligations_over_many_propositions() {
             if cycle.is_empty() {
                 cycle.push(1 << rng.below(k as u64));
             }
-            let holds = eval::holds(&a, f, &prefix, &cycle);
-            assert_eq!(
-                s.accepts_lasso(&prefix, &cycle),
-                holds,
-                "on {prefix:?} ({cycle:?})^ω"
-            );
-            outcomes[usize::from(holds)] += 1;
-        }
+            (prefix, cycle)
+        });
         assert!(
             outcomes[0] > 0 && outcomes[1] > 0,
             "both verdicts: {outcomes:?}"
@@ -372,6 +516,7 @@ fn symbolic_route_translates_obligations_over_many_propositions() {
 
 #[test]
 fn symbolic_route_stops_at_its_bdd_node_budget() {
+    use hint2::automata::hoa;
     use hint2::automata::symbolic::wdba::{self, Refused};
     let mut a = Arena::new();
     let k = 24;
@@ -395,17 +540,19 @@ fn symbolic_route_stops_at_its_bdd_node_budget() {
     let aps: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
     for (f, states) in [(chain, k + 1), (conj, 64)] {
         let g = normalize(&mut a, f);
-        let full = wdba::translate(&mut a, g, &aps, 1000).unwrap();
+        let mut full = wdba::translate(&mut a, g, &aps, 1000).unwrap();
         assert_eq!(full.num_states(), states);
-        let used = full.manager.size();
+        let used = full.manager().size();
         assert!(used > 6, "one node per literal at least: {used}");
         // Exactly the nodes it needs: built, the same automaton.
-        let tight = wdba::translate_within(&mut a, g, &aps, 1000, used).unwrap();
-        assert_eq!(tight.num_states(), states);
-        assert_eq!(tight.edges.len(), full.edges.len());
+        let mut tight = wdba::translate_within(&mut a, g, &aps, 1000, used, u64::MAX).unwrap();
+        assert_eq!(
+            hoa::write_symbolic(tight.as_mut(), None),
+            hoa::write_symbolic(full.as_mut(), None)
+        );
         // One node fewer, or far fewer: refused, naming the nodes it had made.
         for budget in [used - 1, used / 2, 4] {
-            match wdba::translate_within(&mut a, g, &aps, 1000, budget) {
+            match wdba::translate_within(&mut a, g, &aps, 1000, budget, u64::MAX) {
                 Err(Refused::Labels(n)) | Err(Refused::Tableau(couvreur::Limit::Labels(n))) => {
                     assert!(n > budget, "{n} nodes over a budget of {budget}")
                 }
@@ -454,14 +601,18 @@ fn symbolic_recurrence_conjunctions_agree_with_the_explicit_route() {
         // Letter bit i is proposition i (x0 y0 x1 y1 …, used or not).
         let k = 2 * parts;
         let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
-        let s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+        let mut s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"))
             .unwrap_or_else(|| panic!("{text}: a recurrence conjunction"));
         let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"));
         let d = t.result.as_ref().expect("a recurrence has a DBA");
-        assert_eq!(hoa::write_symbolic(&s, None), hoa::write(d, None), "{text}");
-        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 4, &text);
+        assert_eq!(
+            hoa::write_symbolic(s.as_mut(), None),
+            hoa::write(d, None),
+            "{text}"
+        );
+        symbolic_lassos_agree(&a, f, s.as_ref(), &mut rng, k, 4, &text);
         compared += 1;
     }
     assert_eq!(compared, 150);

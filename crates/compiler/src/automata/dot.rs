@@ -11,15 +11,17 @@ fn escape(s: &str) -> String {
     s.replace('\\', "\\\\").replace('"', "\\\"")
 }
 
-/// The DOT text of a DBA: `state(q)` labels state q, and `edges(out, q)`
-/// appends its edges, each from [`edge`].
-fn emit(
+/// Writes the DOT text of a DBA to `w`: `state(q)` labels state q, and
+/// `edges(out, q)` appends its edges, each from [`edge`]; in chunks of
+/// about 64 KiB.
+fn emit_to(
+    w: &mut dyn std::io::Write,
     title: Option<&str>,
     init: u32,
     accepting: &[bool],
     state: impl Fn(usize) -> String,
     mut edges: impl FnMut(&mut String, usize),
-) -> String {
+) -> std::io::Result<()> {
     let mut out = String::from("digraph \"\" {\n  rankdir=LR\n");
     if let Some(t) = title {
         let _ = writeln!(out, "  label=\"{}\"\n  labelloc=\"t\"", escape(t));
@@ -33,9 +35,27 @@ fn emit(
         }
         out.push_str("]\n");
         edges(&mut out, q);
+        if out.len() >= 1 << 16 {
+            w.write_all(out.as_bytes())?;
+            out.clear();
+        }
     }
     out.push_str("}\n");
-    out
+    w.write_all(out.as_bytes())
+}
+
+/// [`emit_to`] into a string.
+fn emit(
+    title: Option<&str>,
+    init: u32,
+    accepting: &[bool],
+    state: impl Fn(usize) -> String,
+    edges: impl FnMut(&mut String, usize),
+) -> String {
+    let mut out = Vec::new();
+    emit_to(&mut out, title, init, accepting, state, edges)
+        .expect("writing to memory does not fail");
+    String::from_utf8(out).expect("the text is UTF-8")
 }
 
 /// One edge line, its label escaped.
@@ -74,22 +94,32 @@ pub fn write_with(dba: &Dba, title: Option<&str>, label: &dyn Fn(&[usize]) -> St
 }
 
 /// DOT for a DBA with BDD labels ([`write`]'s layout, labels from
-/// [`super::symbolic::SDba::cubes`]).
-pub fn write_symbolic(dba: &super::symbolic::SDba, title: Option<&str>) -> String {
-    emit(
+/// [`super::symbolic::cubes`]), to `w`.
+pub fn write_symbolic_to(
+    dba: &mut dyn super::symbolic::Symbolic,
+    title: Option<&str>,
+    w: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
+    let aps = dba.aps().to_vec();
+    let accepting = dba.accepting().to_vec();
+    let init = dba.init();
+    emit_to(
+        w,
         title,
-        dba.init,
-        &dba.accepting,
+        init,
+        &accepting,
         |q| q.to_string(),
         |out, q| {
-            for &(b, d) in &dba.edges[q] {
-                edge(
-                    out,
-                    q,
-                    d,
-                    &super::labels::cubes_to_formula(&dba.cubes(b), &dba.aps),
-                );
-            }
+            dba.edges(q as u32, &mut |cubes, d| {
+                edge(out, q, d, &super::labels::cubes_to_formula(cubes, &aps));
+            })
         },
     )
+}
+
+/// [`write_symbolic_to`] into a string.
+pub fn write_symbolic(dba: &mut dyn super::symbolic::Symbolic, title: Option<&str>) -> String {
+    let mut out = Vec::new();
+    write_symbolic_to(dba, title, &mut out).expect("writing to memory does not fail");
+    String::from_utf8(out).expect("the text is UTF-8")
 }

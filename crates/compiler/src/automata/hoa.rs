@@ -17,17 +17,20 @@ use super::dba::Dba;
 use super::labels::{push_hoa_cubes, push_hoa_label};
 use super::letters::{Letter, LetterSet};
 
-/// The HOA text of a state-based deterministic Büchi automaton: the
-/// header (`complete` adds that property), then per state its line and the
-/// edges `edges(out, q)` appends, each as `[label] successor`.
-fn emit(
+/// Writes the HOA text of a state-based deterministic Büchi automaton to
+/// `w`: the header (`complete` adds that property), then per state its line
+/// and the edges `edges(out, q)` appends, each as `[label] successor`. The
+/// text goes out in chunks of about 64 KiB, so an automaton of millions of
+/// edges is never held whole.
+fn emit_to(
+    w: &mut dyn std::io::Write,
     name: Option<&str>,
     (states, init): (usize, u32),
     aps: &[String],
     complete: bool,
     accepting: &[bool],
     mut edges: impl FnMut(&mut String, usize),
-) -> String {
+) -> std::io::Result<()> {
     let mut out = String::from("HOA: v1\n");
     if let Some(name) = name {
         let _ = writeln!(out, "name: {}", quote(name));
@@ -51,9 +54,31 @@ fn emit(
         }
         out.push('\n');
         edges(&mut out, q);
+        if out.len() >= CHUNK {
+            w.write_all(out.as_bytes())?;
+            out.clear();
+        }
     }
     out.push_str("--END--\n");
-    out
+    w.write_all(out.as_bytes())
+}
+
+/// How much text [`emit_to`] gathers before writing it.
+const CHUNK: usize = 1 << 16;
+
+/// [`emit_to`] into a string.
+fn emit(
+    name: Option<&str>,
+    size: (usize, u32),
+    aps: &[String],
+    complete: bool,
+    accepting: &[bool],
+    edges: impl FnMut(&mut String, usize),
+) -> String {
+    let mut out = Vec::new();
+    emit_to(&mut out, name, size, aps, complete, accepting, edges)
+        .expect("writing to memory does not fail");
+    String::from_utf8(out).expect("the text is UTF-8")
 }
 
 /// Writes a DBA whose letters are not plain valuations of `aps` (a restricted
@@ -88,17 +113,31 @@ pub fn write(dba: &Dba, name: Option<&str>) -> String {
     })
 }
 
-/// Writes a DBA with BDD labels as HOA v1: the same text as [`write`] of the
-/// same automaton over explicit letters (same header, states and labels).
-pub fn write_symbolic(dba: &super::symbolic::SDba, name: Option<&str>) -> String {
-    let size = (dba.num_states(), dba.init);
-    emit(name, size, &dba.aps, true, &dba.accepting, |out, q| {
-        for &(b, d) in &dba.edges[q] {
+/// Writes a DBA with BDD labels as HOA v1 to `w`: the same text as
+/// [`write`] of the same automaton over explicit letters (same header,
+/// states and labels).
+pub fn write_symbolic_to(
+    dba: &mut dyn super::symbolic::Symbolic,
+    name: Option<&str>,
+    w: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
+    let size = (dba.num_states(), dba.init());
+    let aps = dba.aps().to_vec();
+    let accepting = dba.accepting().to_vec();
+    emit_to(w, name, size, &aps, true, &accepting, |out, q| {
+        dba.edges(q as u32, &mut |cubes, d| {
             out.push('[');
-            push_hoa_cubes(out, &dba.cubes(b));
+            push_hoa_cubes(out, cubes);
             let _ = writeln!(out, "] {d}");
-        }
+        })
     })
+}
+
+/// [`write_symbolic_to`] into a string.
+pub fn write_symbolic(dba: &mut dyn super::symbolic::Symbolic, name: Option<&str>) -> String {
+    let mut out = Vec::new();
+    write_symbolic_to(dba, name, &mut out).expect("writing to memory does not fail");
+    String::from_utf8(out).expect("the text is UTF-8")
 }
 
 fn quote(s: &str) -> String {

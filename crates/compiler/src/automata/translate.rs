@@ -40,9 +40,19 @@ pub struct TranslateOptions {
     /// Translate a conjunction of independent parts part by part (on by
     /// default; off only to check that route against the general one).
     pub split: bool,
+    /// The most cubes the symbolic route's edge labels may print as, in all
+    /// (`inspect --max-cubes`; each edge prints one at least).
+    pub max_cubes: usize,
 }
 
 pub const DEFAULT_MAX_STATES: usize = 20_000;
+
+/// The default of [`TranslateOptions::max_cubes`]: 2^24, about a gigabyte
+/// of HOA text over 16 propositions.
+pub const DEFAULT_MAX_CUBES: usize = 1 << 24;
+
+/// The cube limits a user may set (`--max-cubes`): up to 2^32.
+pub const MAX_CUBES_RANGE: std::ops::RangeInclusive<usize> = 1..=1 << 32;
 
 /// The state limits a user may set (`--max-states`, the Python package's
 /// `max_states`).
@@ -53,6 +63,7 @@ impl Default for TranslateOptions {
         TranslateOptions {
             max_states: DEFAULT_MAX_STATES,
             split: true,
+            max_cubes: DEFAULT_MAX_CUBES,
         }
     }
 }
@@ -674,7 +685,7 @@ pub fn translate_symbolic(
     f: Formula,
     aps: &[Ap],
     opts: TranslateOptions,
-) -> Result<Option<super::symbolic::SDba>, Error> {
+) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
     use super::symbolic::wdba::{self, Refused};
     if aps.len() > 64 {
         // BDD variables are a letter's 64 bits; other formulas are the
@@ -689,9 +700,12 @@ pub fn translate_symbolic(
     }
     let g = normalize(arena, f);
     if !arena.flags(f).obligation {
-        return Ok(super::symbolic::recurrence::translate(arena, g, aps));
+        return Ok(super::symbolic::recurrence::translate(arena, g, aps)
+            .map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>));
     }
-    match wdba::translate(arena, g, aps, opts.max_states) {
+    let nodes = super::symbolic::bdd::MAX_NODES;
+    let cubes = opts.max_cubes as u64;
+    match wdba::translate_within(arena, g, aps, opts.max_states, nodes, cubes) {
         Ok(d) => Ok(Some(d)),
         Err(Refused::Tableau(e)) => Err(tableau_error(e, opts.max_states)),
         Err(Refused::Powerset(e)) => Err(Error::TooLarge {
@@ -712,8 +726,30 @@ pub fn translate_symbolic(
             limit: wdba::MAX_PRODUCT_EDGES,
             why: "each of its states has an edge per combination of its parts' edges",
         }),
+        Err(Refused::Cubes(cubes)) => Err(cubes_error(cubes, opts.max_cubes)),
+        Err(Refused::StateEdges(edges)) => Err(Error::TooBig {
+            what: "product of the conjunction's parts",
+            unit: "edges out of one state",
+            amount: edges,
+            limit: super::symbolic::product::MAX_STATE_EDGES,
+            why: "a state has an edge per combination of its parts' edges",
+        }),
     }
 }
+
+/// Edge labels that would print as more than `limit` cubes, as an error.
+pub fn cubes_error(cubes: u64, limit: usize) -> Error {
+    Error::TooBig {
+        what: "automaton's edge labels",
+        unit: CUBES,
+        amount: usize::try_from(cubes).unwrap_or(usize::MAX),
+        limit,
+        why: "each edge prints as one cube or more (past 16 propositions, its label's BDD paths)",
+    }
+}
+
+/// The unit of [`cubes_error`].
+pub const CUBES: &str = "cubes to print";
 
 /// The translation of an obligation by its minimal WDBA `w`, within the
 /// state limit.

@@ -125,36 +125,46 @@ pub fn automaton_for(
 /// ([`translate::translate_symbolic`]; the explicit route's automaton
 /// without its 2^|AP| letters, so also for formulas over more propositions
 /// than an explicit alphabet holds): `Ok(None)` when that route does not
-/// apply (see [`translate::translate_symbolic`]). A label that would print
-/// as more than [`MAX_PRINTED_CUBES`] cubes is refused here.
+/// apply (see [`translate::translate_symbolic`]). Labels that would print
+/// as more than `opts.max_cubes` cubes are refused.
 pub fn symbolic_automaton(
     r: &mut Resolved,
     opts: TranslateOptions,
-) -> Result<Option<crate::automata::symbolic::SDba>, Box<Diagnostic>> {
+) -> Result<Option<Box<dyn crate::automata::symbolic::Symbolic>>, SymbolicRefusal> {
     let aps = automaton_aps(r);
+    let refusal = |r: &Resolved, e: translate::Error| {
+        let final_ = matches!(
+            e,
+            translate::Error::TooBig {
+                unit: translate::CUBES,
+                ..
+            }
+        );
+        SymbolicRefusal {
+            diagnostic: translate_error(r, e),
+            explicit_may_succeed: !final_,
+        }
+    };
     let d = translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
-        .map_err(|e| translate_error(r, e))?;
+        .map_err(|e| refusal(r, e))?;
     if let Some(d) = &d {
         let cubes = d.printed_cubes();
-        if cubes > MAX_PRINTED_CUBES as u64 {
-            return Err(translate_error(
-                r,
-                translate::Error::TooBig {
-                    what: "automaton's edge labels",
-                    unit: "cubes to print",
-                    amount: usize::try_from(cubes).unwrap_or(usize::MAX),
-                    limit: MAX_PRINTED_CUBES,
-                    why: "past 16 propositions a label prints as its BDD's paths",
-                },
-            ));
+        if cubes > opts.max_cubes as u64 {
+            return Err(refusal(r, translate::cubes_error(cubes, opts.max_cubes)));
         }
     }
     Ok(d)
 }
 
-/// The most cubes [`symbolic_automaton`] lets the HOA or DOT text hold
-/// (2^20: about a hundred MB of labels).
-pub const MAX_PRINTED_CUBES: usize = 1 << 20;
+/// Why [`symbolic_automaton`] gave no automaton.
+pub struct SymbolicRefusal {
+    pub diagnostic: Box<Diagnostic>,
+    /// Whether the explicit route may still build it: yes for the symbolic
+    /// route's own limits (BDD nodes, a tableau or powerset larger than the
+    /// explicit route's reduced ones), no when the automaton itself would
+    /// print as too many cubes (the explicit route's is the same one).
+    pub explicit_may_succeed: bool,
+}
 
 /// A translation limit as a diagnostic on the formula.
 fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
@@ -166,6 +176,10 @@ fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
         translate::Error::TooLarge { .. } | translate::Error::TooManyEdges { .. } => {
             "raise --max-states, or use fewer nested temporal operators"
         }
+        translate::Error::TooBig {
+            unit: translate::CUBES,
+            ..
+        } => "raise --max-cubes, or split the spec into parts over fewer propositions",
         translate::Error::TooBig { .. } => {
             "split the spec into parts over fewer propositions, or compile against an env"
         }

@@ -7,8 +7,12 @@
 //! reduction by direct simulation; [`wdba`] the minimal weak DBA of a
 //! syntactic obligation (tableau, powerset, Löding's coloring, Moore; a
 //! conjunction by the weak product of its operands'), the explicit route's
-//! [`crate::automata::dba::wdba`] with labels as BDDs; [`recurrence`] the
-//! level counter of `G F ψ1 & … & G F ψm` over disjoint propositions.
+//! [`crate::automata::dba::wdba`] with labels as BDDs; [`product`] the weak
+//! product of operands over disjoint propositions, its edges enumerated,
+//! not stored; [`recurrence`] the level counter of `G F ψ1 & … & G F ψm`
+//! over disjoint propositions. [`Symbolic`] is what the writers read of
+//! either kind of automaton ([`SDba`] stored, [`product::Product`]
+//! enumerated).
 //!
 //! Invariants of an [`SDba`]: each state's edge labels are nonempty,
 //! pairwise disjoint, cover every letter (complete and deterministic), and
@@ -18,13 +22,15 @@
 //! automaton, so both print the same HOA (`hoa::write_symbolic`).
 
 pub mod bdd;
+pub mod product;
 pub mod recurrence;
 pub mod simulation;
 pub mod wdba;
 
 use bdd::{Bdd, Manager};
 
-use crate::automata::letters::LabelAlgebra;
+use crate::automata::labels::Cube;
+use crate::automata::letters::{LabelAlgebra, Letter, MAX_APS};
 
 impl LabelAlgebra for Manager {
     type Label = Bdd;
@@ -54,8 +60,95 @@ impl LabelAlgebra for Manager {
     }
 }
 
+/// What the writers and the checks read of a deterministic Büchi automaton
+/// with symbolic labels (the invariants in the module docs): states,
+/// acceptance, successors letter by letter, and each state's edges in order
+/// as printed labels. Implemented by [`SDba`] (edges stored) and
+/// [`product::Product`] (edges enumerated when asked).
+pub trait Symbolic {
+    /// The propositions, bit i of a letter = `aps()[i]`.
+    fn aps(&self) -> &[String];
+    fn init(&self) -> u32;
+    /// Per state, whether it is accepting (its length is the number of states).
+    fn accepting(&self) -> &[bool];
+    /// The successor of `q` on letter `l` (bit i = proposition i).
+    fn succ(&self, q: u32, l: Letter) -> u32;
+    /// How many cubes the edge labels print as in all (saturating), for
+    /// a caller to bound the HOA or DOT text before writing it: each edge
+    /// counts one within [`MAX_APS`] propositions (a prime cover of at most
+    /// 2^16 letters), its BDD's paths beyond (a parity over 40 propositions
+    /// is a small BDD with 2^39 paths).
+    fn printed_cubes(&self) -> u64;
+    /// Calls `f` on each edge of `q` in order: its label as a sum of
+    /// products ([`cubes`]) and its successor.
+    fn edges(&mut self, q: u32, f: &mut dyn FnMut(&[Cube], u32));
+    /// The manager of the labels (its size is the BDD nodes used).
+    fn manager(&self) -> &Manager;
+
+    fn num_states(&self) -> usize {
+        self.accepting().len()
+    }
+
+    /// Whether the lasso word prefix · cycle^ω is accepted (letters are
+    /// valuations, bit i = proposition i).
+    fn accepts_lasso(&self, prefix: &[Letter], cycle: &[Letter]) -> bool {
+        crate::automata::dba::lasso_accepted(
+            self.init(),
+            self.accepting(),
+            prefix,
+            cycle,
+            |q, l| Some(self.succ(q, l)),
+        )
+        .expect("a complete automaton reads every letter")
+    }
+
+    /// The explicit automaton over all 2^|aps| letters (|aps| ≤ [`MAX_APS`]),
+    /// for checks against the explicit route.
+    fn to_explicit(&self) -> crate::automata::dba::Dba {
+        let k = self.aps().len();
+        assert!(
+            k <= MAX_APS,
+            "an explicit alphabet holds 2^{MAX_APS} letters"
+        );
+        let l = 1usize << k;
+        let mut next = vec![0u32; self.num_states() * l];
+        for q in 0..self.num_states() {
+            for letter in 0..l {
+                next[q * l + letter] = self.succ(q as u32, letter as Letter);
+            }
+        }
+        crate::automata::dba::Dba {
+            aps: self.aps().to_vec(),
+            letters: (0..l as u64).collect(),
+            init: self.init(),
+            next,
+            accepting: self.accepting().to_vec(),
+        }
+    }
+}
+
+/// A label as a sum of products over `k` propositions: within [`MAX_APS`]
+/// the explicit route's cover of the same letters (so both routes print the
+/// same labels); beyond, the label itself when it is one cube, else its
+/// BDD's paths (disjoint, not minimal).
+pub fn cubes(m: &Manager, k: usize, b: Bdd) -> Vec<Cube> {
+    if let Some(c) = m.as_cube(b) {
+        return vec![c];
+    }
+    if k <= MAX_APS {
+        return crate::automata::labels::cover(&m.to_letter_set(b), k);
+    }
+    m.paths(b)
+}
+
+/// The cubes one label counts in [`Symbolic::printed_cubes`].
+pub fn printed_cubes(m: &Manager, k: usize, b: Bdd) -> u64 {
+    if k <= MAX_APS { 1 } else { m.count_paths(b) }
+}
+
 /// A complete deterministic Büchi automaton with state-based acceptance and
-/// BDD edge labels (see the module docs for its invariants).
+/// BDD edge labels, its edges stored (see the module docs for its
+/// invariants).
 pub struct SDba {
     pub aps: Vec<String>,
     pub manager: Manager,
@@ -65,13 +158,20 @@ pub struct SDba {
     pub accepting: Vec<bool>,
 }
 
-impl SDba {
-    pub fn num_states(&self) -> usize {
-        self.accepting.len()
+impl Symbolic for SDba {
+    fn aps(&self) -> &[String] {
+        &self.aps
     }
 
-    /// The successor of `q` on letter `l`.
-    pub fn succ(&self, q: u32, l: crate::automata::letters::Letter) -> u32 {
+    fn init(&self) -> u32 {
+        self.init
+    }
+
+    fn accepting(&self) -> &[bool] {
+        &self.accepting
+    }
+
+    fn succ(&self, q: u32, l: Letter) -> u32 {
         self.edges[q as usize]
             .iter()
             .find(|(b, _)| self.manager.contains(*b, l))
@@ -79,72 +179,23 @@ impl SDba {
             .expect("a complete automaton")
     }
 
-    /// The label of an edge as a sum of products: over at most
-    /// [`crate::automata::letters::MAX_APS`] propositions the explicit
-    /// route's cover of the same letters (so both print the same labels);
-    /// beyond, the label itself when it is one cube, else its BDD's paths
-    /// (disjoint, not minimal).
-    pub fn cubes(&self, b: Bdd) -> Vec<crate::automata::labels::Cube> {
-        if let Some(c) = self.manager.as_cube(b) {
-            return vec![c];
-        }
-        if self.aps.len() <= crate::automata::letters::MAX_APS {
-            return crate::automata::labels::cover(&self.manager.to_letter_set(b), self.aps.len());
-        }
-        self.manager.paths(b)
-    }
-
-    /// How many cubes [`SDba::cubes`] gives over all edges (saturating): the
-    /// size of the HOA or DOT text, which a caller bounds before printing
-    /// (a parity over 40 propositions is a small BDD with 2^39 paths).
-    pub fn printed_cubes(&self) -> u64 {
+    fn printed_cubes(&self) -> u64 {
+        let k = self.aps.len();
         self.edges
             .iter()
             .flatten()
-            .map(|&(b, _)| {
-                if self.aps.len() <= crate::automata::letters::MAX_APS {
-                    // A prime cover of at most 2^16 letters.
-                    1
-                } else {
-                    self.manager.count_paths(b)
-                }
-            })
+            .map(|&(b, _)| printed_cubes(&self.manager, k, b))
             .fold(0u64, u64::saturating_add)
     }
 
-    /// Whether the lasso word prefix · cycle^ω is accepted (letters are
-    /// valuations, bit i = proposition i).
-    pub fn accepts_lasso(
-        &self,
-        prefix: &[crate::automata::letters::Letter],
-        cycle: &[crate::automata::letters::Letter],
-    ) -> bool {
-        crate::automata::dba::lasso_accepted(self.init, &self.accepting, prefix, cycle, |q, l| {
-            Some(self.succ(q, l))
-        })
-        .expect("a complete automaton reads every letter")
+    fn edges(&mut self, q: u32, f: &mut dyn FnMut(&[Cube], u32)) {
+        let k = self.aps.len();
+        for &(b, d) in &self.edges[q as usize] {
+            f(&cubes(&self.manager, k, b), d);
+        }
     }
 
-    /// The explicit automaton over all 2^|aps| letters (|aps| ≤
-    /// [`crate::automata::letters::MAX_APS`]), for checks against the
-    /// explicit route.
-    pub fn to_explicit(&self) -> crate::automata::dba::Dba {
-        let k = self.aps.len();
-        let l = 1usize << k;
-        let mut next = vec![0u32; self.num_states() * l];
-        for (q, es) in self.edges.iter().enumerate() {
-            for &(b, d) in es {
-                for letter in self.manager.to_letter_set(b).iter() {
-                    next[q * l + letter as usize] = d;
-                }
-            }
-        }
-        crate::automata::dba::Dba {
-            aps: self.aps.clone(),
-            letters: (0..l as u64).collect(),
-            init: self.init,
-            next,
-            accepting: self.accepting.clone(),
-        }
+    fn manager(&self) -> &Manager {
+        &self.manager
     }
 }

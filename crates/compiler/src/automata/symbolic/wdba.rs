@@ -39,8 +39,11 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
+use std::collections::HashSet;
+
 use super::bdd::{self, Bdd, Manager};
-use super::{SDba, simulation};
+use super::product::{self, Product};
+use super::{SDba, Symbolic, simulation};
 use crate::automata::TooLarge;
 use crate::automata::dba::wdba::{Pairs, loding_colors};
 use crate::automata::graph::{self, sccs};
@@ -58,6 +61,10 @@ pub enum Refused {
     Labels(usize),
     /// A weak product past [`MAX_PRODUCT_EDGES`] edges.
     Edges(usize),
+    /// Labels that would print as more cubes than the caller allows.
+    Cubes(u64),
+    /// A product state past [`super::product::MAX_STATE_EDGES`] edges.
+    StateEdges(usize),
 }
 
 /// The minimal WDBA candidate of `f` (in NNF), over the propositions `aps`
@@ -69,37 +76,67 @@ pub fn translate(
     f: Formula,
     aps: &[Ap],
     max_states: usize,
-) -> Result<SDba, Refused> {
-    translate_within(arena, f, aps, max_states, bdd::MAX_NODES)
+) -> Result<Box<dyn Symbolic>, Refused> {
+    translate_within(arena, f, aps, max_states, bdd::MAX_NODES, u64::MAX)
 }
 
-/// [`translate`] with at most about `max_nodes` BDD nodes.
+/// [`translate`] with at most about `max_nodes` BDD nodes, and refused when
+/// a product's labels would print as more than `max_cubes` cubes (a stored
+/// automaton's are the caller's to count).
+///
+/// A conjunction's operands over shared propositions go through one
+/// stored weak product; groups of them over disjoint propositions through
+/// [`Product`], whose edges are enumerated, not stored.
 pub fn translate_within(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
     max_states: usize,
     max_nodes: usize,
-) -> Result<SDba, Refused> {
+    max_cubes: u64,
+) -> Result<Box<dyn Symbolic>, Refused> {
     let mut m = Manager::with_max_nodes(aps.len(), max_nodes);
-    let w = weak(arena, f, aps, &mut m, max_states)?;
+    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
+    let parts = conjuncts(arena, f);
+    let mut ws = Vec::new();
+    for group in independent_groups(arena, parts) {
+        let w = if let [p] = group[..] {
+            weak(arena, p, aps, &mut m, max_states)?
+        } else {
+            let mut gs = Vec::with_capacity(group.len());
+            for p in group {
+                gs.push(weak(arena, p, aps, &mut m, max_states)?);
+            }
+            stored_product(&mut m, &gs, max_states)?
+        };
+        ws.push(w);
+    }
     if m.exhausted() {
         return Err(Refused::Labels(m.size()));
     }
-    let names: Vec<String> = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
-    Ok(SDba {
+    if ws.len() >= 2 && product::fits(&ws) {
+        return Ok(Box::new(Product::new(
+            names, m, &ws, max_states, max_cubes,
+        )?));
+    }
+    let w = match ws.len() {
+        1 => ws.pop().expect("one part"),
+        _ => stored_product(&mut m, &ws, max_states)?,
+    };
+    if m.exhausted() {
+        return Err(Refused::Labels(m.size()));
+    }
+    Ok(Box::new(SDba {
         aps: names,
         manager: m,
         init: w.init,
         edges: w.edges,
         accepting: w.accepting,
-    })
+    }))
 }
 
-/// The minimal WDBA of `f` (numbered, see [`minimal`]): a conjunction of
-/// obligations as the minimal WDBA of the weak product of its operands'
-/// (as the explicit route splits them), anything else through the tableau
-/// and the powerset.
+/// The minimal WDBA of one operand (numbered, see [`minimal`]): through the
+/// tableau and the powerset.
 fn weak(
     arena: &mut Arena,
     f: Formula,
@@ -107,39 +144,6 @@ fn weak(
     m: &mut Manager,
     max_states: usize,
 ) -> Result<Coloured, Refused> {
-    let parts = conjuncts(arena, f);
-    if parts.len() >= 2 {
-        let supports: Vec<Vec<Ap>> = parts.iter().map(|&p| arena.aps_of(p)).collect();
-        let mut ws = Vec::with_capacity(parts.len());
-        for p in parts {
-            ws.push(weak(arena, p, aps, m, max_states)?);
-        }
-        let mut seen = std::collections::HashSet::new();
-        if supports.iter().flatten().all(|&a| seen.insert(a)) {
-            // Independent parts: every tuple is reachable and its edges are
-            // the products of its components', so both sizes are known now.
-            let states = ws
-                .iter()
-                .try_fold(1usize, |n, w| n.checked_mul(w.edges.len()))
-                .unwrap_or(usize::MAX);
-            let edges = ws
-                .iter()
-                .try_fold(1usize, |n, w| {
-                    n.checked_mul(w.edges.iter().map(Vec::len).sum::<usize>())
-                })
-                .unwrap_or(usize::MAX);
-            if states > max_states {
-                return Err(Refused::Product(TooLarge { states }));
-            }
-            if edges > MAX_PRODUCT_EDGES {
-                return Err(Refused::Edges(edges));
-            }
-        }
-        let (edges, accepting) = product(m, &ws, max_states)?;
-        let g = weak_sccs(&edges, &accepting);
-        let c = coloured(m, &edges, &g);
-        return Ok(minimal(m, &c));
-    }
     let t = couvreur::tableau(arena, f, aps, m, max_states, couvreur::MAX_LETTER_BYTES)
         .map_err(Refused::Tableau)?;
     let all = t.all_marks();
@@ -151,6 +155,42 @@ fn weak(
     let dacc = accepting_sccs(m, &tedges, all, &sets, &dedges);
     let c = coloured(m, &dedges, &dacc);
     Ok(minimal(m, &c))
+}
+
+/// The minimal WDBA of the conjunction of minimal WDBAs `ws`: their weak
+/// product, stored, colored and minimized.
+fn stored_product(
+    m: &mut Manager,
+    ws: &[Coloured],
+    max_states: usize,
+) -> Result<Coloured, Refused> {
+    let (edges, accepting) = product(m, ws, max_states)?;
+    let g = weak_sccs(&edges, &accepting);
+    let c = coloured(m, &edges, &g);
+    Ok(minimal(m, &c))
+}
+
+/// The operands grouped so that no two groups share a proposition (the
+/// connected components of "shares a proposition with").
+fn independent_groups(arena: &Arena, parts: Vec<Formula>) -> Vec<Vec<Formula>> {
+    let mut groups: Vec<(Vec<Formula>, HashSet<Ap>)> = Vec::new();
+    for p in parts {
+        let support: HashSet<Ap> = arena.aps_of(p).into_iter().collect();
+        let mut merged = (vec![p], support);
+        let mut i = 0;
+        while i < groups.len() {
+            if groups[i].1.is_disjoint(&merged.1) {
+                i += 1;
+                continue;
+            }
+            let (mut fs, aps) = groups.remove(i);
+            fs.extend(merged.0);
+            merged.0 = fs;
+            merged.1.extend(aps);
+        }
+        groups.push(merged);
+    }
+    groups.into_iter().map(|g| g.0).collect()
 }
 
 /// The operands of a top-level `&` that are syntactic obligations, with `G
