@@ -209,8 +209,9 @@ struct InspectArgs {
     #[arg(long, value_enum, default_value_t = LettersArg::Auto)]
     letters: LettersArg,
     /// Most cubes (conjunctions of literals) the --hoa or --dot labels may
-    /// print as, in all; each edge prints one at least. Beyond it the spec is
-    /// refused before anything is printed.
+    /// print as, in all: one per edge within 16 propositions, a label's BDD
+    /// paths past 16. Beyond it the spec is refused before anything is
+    /// printed.
     #[arg(long, value_name = "N", default_value_t = translate::DEFAULT_MAX_CUBES, value_parser = parse_max_cubes)]
     max_cubes: usize,
 }
@@ -486,10 +487,22 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
         outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else if a.hoa || a.dot {
         let title = ltl_print::readable(&resolved.arena, resolved.formula);
+        // Each printed edge is one cube at least: the explicit automata obey
+        // --max-cubes as the symbolic ones do, before anything is printed.
+        let within = |d: &crate::automata::dba::Dba| {
+            let edges = d.num_edges();
+            if edges <= a.max_cubes {
+                return Ok(());
+            }
+            let e = translate::cubes_error(edges as u64, a.max_cubes);
+            render::to_stderr(&name, &source, &[*compile::limit_diagnostic(&resolved, e)]);
+            Err(Failure::rejected())
+        };
         match (a.part, &t.result, &built) {
             // Over 2^AP, the formula's own automaton; after a translation
             // over the feasible letters, the one over Σ_M (next arm).
             (Part::Formula, Ok(dba), _) if dba.reads_every_valuation() => {
+                within(dba)?;
                 if a.hoa {
                     out!("{}", hoa::write(dba, Some(&title)));
                 } else {
@@ -502,6 +515,7 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
                     Part::Liveness => compile::guidance::liveness_automaton(&b.restricted),
                     _ => b.restricted.clone(),
                 };
+                within(&d)?;
                 out!(
                     "{}",
                     compile::guidance::sigma_output(&b.artifact, &d, &title, a.hoa)

@@ -822,8 +822,9 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
 /// product, and `--max-cubes` bounds its text: `F a0 & … & F a5` has 3^6 =
 /// 729 edges, each one cube; 728 cubes refuse it before anything is
 /// printed (the explicit route is not tried: its automaton is the same),
-/// 729 print it. Past 16 propositions, `G (x_i -> X y_i)` over nine pairs
-/// is 2^9 live tuples and a sink.
+/// 729 print it; the explicit route's automata obey the bound too. Past 16
+/// propositions, `G (x_i -> X y_i)` over nine pairs is 2^9 live tuples and a
+/// sink.
 #[test]
 fn conjunctions_over_disjoint_propositions_print_within_max_cubes() {
     let f = (0..6)
@@ -852,6 +853,32 @@ fn conjunctions_over_disjoint_propositions_print_within_max_cubes() {
         &["inspect", "-f", &f, "--hoa", "--max-cubes", "0"],
     );
     assert_eq!(code, 2, "{err}");
+    // Past 16 propositions a label counts its BDD paths, known from the
+    // parts before any edge is made: the initial state of twenty `F (a | b)`
+    // alone prints 3^20 cubes (`a | b` is two paths, `!a & !b` one).
+    let ors = (0..20)
+        .map(|i| format!("F (a{i} | b{i})"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &ors, "--hoa"]);
+    assert_eq!(code, 1, "{out}");
+    assert!(err.contains("(reached 3486784401)"), "{err}");
+    // The explicit route's automata obey it too: one cube per edge at least.
+    for (limit, code) in [("3", 1), ("4", 0)] {
+        let (c, out, err) = run(
+            "hint2c",
+            &[
+                "inspect",
+                "-f",
+                "G (a -> F b)",
+                "--hoa",
+                "--max-cubes",
+                limit,
+            ],
+        );
+        assert_eq!(c, code, "{out}{err}");
+        assert_eq!(out.is_empty(), code == 1, "{out}");
+    }
     let pairs = (0..9)
         .map(|i| format!("G (x{i} -> X y{i})"))
         .collect::<Vec<_>>()

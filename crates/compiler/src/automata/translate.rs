@@ -41,7 +41,8 @@ pub struct TranslateOptions {
     /// default; off only to check that route against the general one).
     pub split: bool,
     /// The most cubes the symbolic route's edge labels may print as, in all
-    /// (`inspect --max-cubes`; each edge prints one at least).
+    /// (`inspect --max-cubes`): one per edge within 16 propositions, a
+    /// label's BDD paths past 16.
     pub max_cubes: usize,
 }
 
@@ -51,8 +52,9 @@ pub const DEFAULT_MAX_STATES: usize = 20_000;
 /// of HOA text over 16 propositions.
 pub const DEFAULT_MAX_CUBES: usize = 1 << 24;
 
-/// The cube limits a user may set (`--max-cubes`): up to 2^32.
-pub const MAX_CUBES_RANGE: std::ops::RangeInclusive<usize> = 1..=1 << 32;
+/// The cube limits a user may set (`--max-cubes`): up to 2^28 (the
+/// enumerated product's SCC rows take 8 bytes an edge: 2 GiB there).
+pub const MAX_CUBES_RANGE: std::ops::RangeInclusive<usize> = 1..=1 << 28;
 
 /// The state limits a user may set (`--max-states`, the Python package's
 /// `max_states`).
@@ -744,7 +746,7 @@ pub fn cubes_error(cubes: u64, limit: usize) -> Error {
         unit: CUBES,
         amount: usize::try_from(cubes).unwrap_or(usize::MAX),
         limit,
-        why: "each edge prints as one cube or more (past 16 propositions, its label's BDD paths)",
+        why: "counted one per edge within 16 propositions, a label's BDD paths past 16",
     }
 }
 

@@ -166,6 +166,12 @@ pub struct SymbolicRefusal {
     pub explicit_may_succeed: bool,
 }
 
+/// A translation limit as a diagnostic on the formula (as every stage
+/// reports it).
+pub fn limit_diagnostic(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
+    translate_error(r, e)
+}
+
 /// A translation limit as a diagnostic on the formula.
 fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
     let hint = match e {

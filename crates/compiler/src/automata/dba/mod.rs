@@ -52,6 +52,23 @@ impl Dba {
         self.next[q as usize * self.letters.len() + i]
     }
 
+    /// The edges the writers print: per state, its distinct successors.
+    /// O(|Q| · |Σ|).
+    pub fn num_edges(&self) -> usize {
+        let l = self.letters.len();
+        let mut seen = vec![u32::MAX; self.num_states()];
+        let mut edges = 0;
+        for (q, row) in self.next.chunks(l.max(1)).enumerate() {
+            for &d in row {
+                if seen[d as usize] != q as u32 {
+                    seen[d as usize] = q as u32;
+                    edges += 1;
+                }
+            }
+        }
+        edges
+    }
+
     /// The automaton on one letter per class of letters that lead every state
     /// to the same successor (the first letter of each class, in alphabet
     /// order): the same behaviour on every word up to renaming letters within

@@ -26,11 +26,12 @@
 //! visits every edge three times (numbering, SCCs, coloring), printing once
 //! more; per edge, a sum, an OR of cubes and one hash lookup. Memory: the
 //! states, a map from tuples to numbers, one state's edges at a time, and
-//! the SCCs' edge rows (4 bytes an edge). The caller's limits stop the
+//! the SCCs' forward and reverse rows (8 bytes an edge, so the cube limit
+//! bounds them). The caller's limits stop the
 //! numbering as they are hit: states past `max_states`, cubes to print past
-//! `max_cubes` and edges of one state past [`MAX_STATE_EDGES`] (both
-//! counted before a state's edges are enumerated), BDD nodes past the
-//! manager's budget.
+//! `max_cubes` and edges of one state past [`MAX_STATE_EDGES`] (both known
+//! from the parts before a state's edges are enumerated), BDD nodes past
+//! the manager's budget (checked at every conjunction).
 
 use rustc_hash::FxHashMap as HashMap;
 
@@ -73,13 +74,16 @@ struct Part {
     alive: Vec<Bdd>,
     /// Per state, whether each of its live edges' labels is one cube.
     cubes_only: Vec<bool>,
+    /// Per state, the cubes its live edges print as
+    /// ([`super::printed_cubes`]).
+    printed: Vec<u64>,
     size: u64,
     /// The part's digit in a tuple's code.
     weight: u64,
 }
 
 impl Part {
-    fn of(m: &mut Manager, c: &Coloured, weight: u64) -> Part {
+    fn of(m: &mut Manager, k: usize, c: &Coloured, weight: u64) -> Part {
         let n = c.edges.len();
         // In a minimal complete automaton the empty language is one
         // rejecting state that loops on every letter.
@@ -88,6 +92,7 @@ impl Part {
         let mut edges = Vec::with_capacity(n);
         let mut alive = Vec::with_capacity(n);
         let mut cubes_only = Vec::with_capacity(n);
+        let mut printed = Vec::with_capacity(n);
         for es in &c.edges {
             let live: Vec<PartEdge> = es
                 .iter()
@@ -101,6 +106,11 @@ impl Part {
                 .collect();
             alive.push(live.iter().fold(Bdd::FALSE, |a, e| m.or(a, e.label)));
             cubes_only.push(live.iter().all(|e| e.cube.is_some()));
+            printed.push(
+                live.iter()
+                    .map(|e| printed_cubes(m, k, e.label))
+                    .fold(0u64, u64::saturating_add),
+            );
             edges.push(live);
         }
         Part {
@@ -110,6 +120,7 @@ impl Part {
             sink,
             alive,
             cubes_only,
+            printed,
             size: n as u64,
             weight,
         }
@@ -146,8 +157,10 @@ pub(super) fn fits(parts: &[Coloured]) -> bool {
 /// The product's live edges out of the tuple `code` into `out`, unsorted.
 /// With `m`, labels too (cubes ORed, or BDDs conjoined when some part's
 /// label at this tuple is no cube); without, only least letters and
-/// successors.
-fn live_edges(parts: &[Part], m: Option<&mut Manager>, code: u64, out: &mut Vec<Edge>) {
+/// successors. False, `out` incomplete, once `m` is exhausted (a state's
+/// conjunctions alone may pass the node budget many times over).
+#[must_use]
+fn live_edges(parts: &[Part], m: Option<&mut Manager>, code: u64, out: &mut Vec<Edge>) -> bool {
     let bdds = m.is_some() && !parts.iter().all(|p| p.cubes_only[p.digit(code)]);
     let mut m = m;
     out.clear();
@@ -175,7 +188,13 @@ fn live_edges(parts: &[Part], m: Option<&mut Manager>, code: u64, out: &mut Vec<
                             value: c.value | pc.value,
                         })
                     }
-                    (Label::Bdd(b), Some(m)) => Label::Bdd(m.and(b, pe.label)),
+                    (Label::Bdd(b), Some(m)) => {
+                        let x = m.and(b, pe.label);
+                        if m.exhausted() {
+                            return false;
+                        }
+                        Label::Bdd(x)
+                    }
                     (l, _) => l,
                 };
                 next.push(Edge {
@@ -187,6 +206,7 @@ fn live_edges(parts: &[Part], m: Option<&mut Manager>, code: u64, out: &mut Vec<
         }
         std::mem::swap(out, &mut next);
     }
+    true
 }
 
 /// The product automaton (see the module docs), numbered.
@@ -218,7 +238,7 @@ impl Product {
         let mut weight = 1u64;
         let mut ps = Vec::with_capacity(parts.len());
         for c in parts {
-            let p = Part::of(&mut m, c, weight);
+            let p = Part::of(&mut m, aps.len(), c, weight);
             weight *= p.size;
             ps.push(p);
         }
@@ -254,23 +274,33 @@ impl Product {
                 .fold(Bdd::TRUE, |a, p| m.and(a, p.alive[p.digit(code)]));
             let into_sink = m.and_not(Bdd::TRUE, alive);
             to_sink.push(into_sink);
-            // Every edge prints at least one cube: refuse before
-            // enumerating a state's edges when their number alone is over.
-            let count = ps
+            // Refused before a state's edges are enumerated. Its edges print
+            // as many cubes as the products of its parts' (exact: the BDD
+            // of f(X) ∧ g(Y) over disjoint X, Y has paths(f) · paths(g)
+            // paths, a node on v ∈ X being skipped iff f's is), with the
+            // sink's label.
+            let product = |n: u64, x: u64| n.saturating_mul(x);
+            let edges = ps
                 .iter()
-                .fold(1u64, |n, p| {
-                    n.saturating_mul(p.edges[p.digit(code)].len() as u64)
-                })
+                .map(|p| p.edges[p.digit(code)].len() as u64)
+                .fold(1, product)
                 .saturating_add(u64::from(into_sink != Bdd::FALSE));
-            if cubes.saturating_add(count) > max_cubes {
-                return Err(Refused::Cubes(cubes.saturating_add(count)));
+            let mut printed = ps.iter().map(|p| p.printed[p.digit(code)]).fold(1, product);
+            if into_sink != Bdd::FALSE {
+                printed = printed.saturating_add(printed_cubes(&m, k, into_sink));
             }
-            if count > MAX_STATE_EDGES as u64 {
+            cubes = cubes.saturating_add(printed);
+            if cubes > max_cubes {
+                return Err(Refused::Cubes(cubes));
+            }
+            if edges > MAX_STATE_EDGES as u64 {
                 return Err(Refused::StateEdges(
-                    usize::try_from(count).unwrap_or(usize::MAX),
+                    usize::try_from(edges).unwrap_or(usize::MAX),
                 ));
             }
-            live_edges(&ps, Some(&mut m), code, &mut es);
+            if !live_edges(&ps, Some(&mut m), code, &mut es) {
+                return Err(Refused::Labels(m.size()));
+            }
             if into_sink != Bdd::FALSE {
                 es.push(Edge {
                     least: m.min_letter(into_sink).expect("a nonempty label"),
@@ -281,10 +311,6 @@ impl Product {
             es.sort_unstable_by_key(|e| e.least);
             let mut looped = false;
             for e in &es {
-                cubes = cubes.saturating_add(match e.label {
-                    Label::Cube(_) => 1,
-                    Label::Bdd(b) => printed_cubes(&m, k, b),
-                });
                 let next = codes.len() as u32;
                 let d = *index.entry(e.dst).or_insert(next);
                 if d == next {
@@ -298,9 +324,6 @@ impl Product {
                 looped |= d == q;
             }
             self_loop.push(looped);
-            if cubes > max_cubes {
-                return Err(Refused::Cubes(cubes));
-            }
             if m.exhausted() {
                 return Err(Refused::Labels(m.size()));
             }
@@ -325,7 +348,8 @@ impl Product {
         if code == SINK {
             return vec![q];
         }
-        live_edges(&self.parts, None, code, buf);
+        let complete = live_edges(&self.parts, None, code, buf);
+        debug_assert!(complete, "no labels, no nodes");
         let mut out: Vec<u32> = buf.iter().map(|e| self.index[&e.dst]).collect();
         if self.to_sink[q as usize] != Bdd::FALSE {
             out.push(self.index[&SINK]);
@@ -407,7 +431,9 @@ impl Symbolic for Product {
             return;
         }
         let mut es = Vec::new();
-        live_edges(&self.parts, Some(&mut self.manager), code, &mut es);
+        // The conjunctions were made while numbering: no node is new.
+        let complete = live_edges(&self.parts, Some(&mut self.manager), code, &mut es);
+        debug_assert!(complete, "the labels' nodes exist");
         let into_sink = self.to_sink[q as usize];
         if into_sink != Bdd::FALSE {
             es.push(Edge {
