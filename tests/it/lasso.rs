@@ -347,16 +347,27 @@ fn symbolic_products_of_independent_obligations_agree_with_the_explicit_route() 
     for round in 0..300 {
         let mut a = Arena::new();
         let groups = 2 + round % 3;
+        let widths: Vec<usize> = (0..groups).map(|_| 1 + rng.below(2) as usize).collect();
+        let k: usize = widths.iter().sum();
+        // Propositions numbered group by group, or (every other round)
+        // interleaved across the groups: the product's edge order is then
+        // sorted, not made in order.
+        let mut props: Vec<Vec<Formula>> = vec![Vec::new(); groups];
+        for j in 0..2 {
+            for (g, &w) in widths.iter().enumerate() {
+                for jj in 0..w {
+                    if (round % 2 == 0 && j == 0) || (round % 2 == 1 && jj == j) {
+                        props[g].push(a.ap(&format!("g{g}p{jj}")));
+                    }
+                }
+            }
+        }
         let mut parts: Vec<Formula> = Vec::new();
-        let mut k = 0;
-        for g in 0..groups {
-            let width = 1 + rng.below(2) as usize;
-            let props: Vec<Formula> = (0..width).map(|j| a.ap(&format!("g{g}p{j}"))).collect();
-            k += width;
+        for props in &props {
             for _ in 0..1 + rng.below(2) {
                 let mut part = a.finally(props[0]);
                 for _ in 0..50 {
-                    let f = random_formula(&mut a, &mut rng, &props, 3);
+                    let f = random_formula(&mut a, &mut rng, props, 3);
                     if a.flags(f).obligation {
                         part = f;
                         break;

@@ -252,6 +252,23 @@ impl Manager {
         go(self, f, &mut HashMap::default())
     }
 
+    /// The variables `f` depends on, as a bit set. O(|f|).
+    pub fn support(&self, f: Bdd) -> u64 {
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![f];
+        let mut vars = 0u64;
+        while let Some(g) = stack.pop() {
+            if g == Bdd::FALSE || g == Bdd::TRUE || !seen.insert(g) {
+                continue;
+            }
+            let (v, lo, hi) = self.nodes[g.0 as usize];
+            vars |= 1 << v;
+            stack.push(lo);
+            stack.push(hi);
+        }
+        vars
+    }
+
     /// The cube `f` is, if it is one (one path to TRUE: every node has an
     /// empty branch).
     pub fn as_cube(&self, f: Bdd) -> Option<Cube> {

@@ -24,7 +24,11 @@
 //!
 //! Cost: a tuple is a mixed-radix number over the parts' states. Building
 //! visits every edge three times (numbering, SCCs, coloring), printing once
-//! more; per edge, a sum, an OR of cubes and one hash lookup. Memory: the
+//! more; per edge, a sum, an OR of cubes and one hash lookup. With the
+//! parts' propositions apart (no two interleave in the variable order, as
+//! in `F a0 & … & F a15`), taking the highest part first makes a state's
+//! combinations in the order of their least letters; otherwise they are
+//! sorted (a quarter of the time of `F a0 & … & F a14`). Memory: the
 //! states, a map from tuples to numbers, one state's edges at a time, and
 //! the SCCs' forward and reverse rows (8 bytes an edge, so the cube limit
 //! bounds them). The caller's limits stop the
@@ -209,6 +213,28 @@ fn live_edges(parts: &[Part], m: Option<&mut Manager>, code: u64, out: &mut Vec<
     true
 }
 
+/// A state's live edges `es` and its edge into the sink (label `into_sink`,
+/// least letter `least`; none when FALSE) in the order of their least
+/// letters. With `ordered` parts the live edges are in that order already
+/// (the parts' edges are, and a combination's least letter compares as
+/// its parts' do, the highest part first, their bits being apart), so only
+/// the sink's edge is placed; otherwise they are sorted.
+fn into_order(es: &mut Vec<Edge>, ordered: bool, least: Letter, into_sink: Bdd) {
+    if ordered {
+        debug_assert!(es.is_sorted_by_key(|e| e.least), "ordered parts");
+    } else {
+        es.sort_unstable_by_key(|e| e.least);
+    }
+    if into_sink != Bdd::FALSE {
+        let sink = Edge {
+            least,
+            dst: SINK,
+            label: Label::Bdd(into_sink),
+        };
+        es.insert(es.partition_point(|e| e.least < least), sink);
+    }
+}
+
 /// The product automaton (see the module docs), numbered.
 pub struct Product {
     aps: Vec<String>,
@@ -221,6 +247,9 @@ pub struct Product {
     to_sink: Vec<Bdd>,
     accepting: Vec<bool>,
     cubes: u64,
+    /// Whether no two parts' propositions interleave: then a state's
+    /// combinations are made in the order of their least letters.
+    ordered: bool,
 }
 
 impl Product {
@@ -235,10 +264,28 @@ impl Product {
         max_cubes: u64,
     ) -> Result<Product, Refused> {
         debug_assert!(fits(parts));
+        // The parts with the highest propositions first: when no two parts'
+        // propositions interleave, the combinations come out in the order
+        // of their least letters (see `ordered`).
+        let supports: Vec<u64> = parts
+            .iter()
+            .map(|c| {
+                c.edges
+                    .iter()
+                    .flatten()
+                    .fold(0, |s, &(b, _)| s | m.support(b))
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..parts.len()).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse(supports[i]));
+        let ordered = order.windows(2).all(|w| {
+            let (hi, lo) = (supports[w[0]], supports[w[1]]);
+            hi == 0 || lo == 0 || hi.trailing_zeros() > 63 - lo.leading_zeros()
+        });
         let mut weight = 1u64;
         let mut ps = Vec::with_capacity(parts.len());
-        for c in parts {
-            let p = Part::of(&mut m, aps.len(), c, weight);
+        for &i in &order {
+            let p = Part::of(&mut m, aps.len(), &parts[i], weight);
             weight *= p.size;
             ps.push(p);
         }
@@ -302,13 +349,11 @@ impl Product {
                 return Err(Refused::Labels(m.size()));
             }
             if into_sink != Bdd::FALSE {
-                es.push(Edge {
-                    least: m.min_letter(into_sink).expect("a nonempty label"),
-                    dst: SINK,
-                    label: Label::Bdd(into_sink),
-                });
+                let least = m.min_letter(into_sink).expect("a nonempty label");
+                into_order(&mut es, ordered, least, into_sink);
+            } else {
+                into_order(&mut es, ordered, 0, Bdd::FALSE);
             }
-            es.sort_unstable_by_key(|e| e.least);
             let mut looped = false;
             for e in &es {
                 let next = codes.len() as u32;
@@ -337,6 +382,7 @@ impl Product {
             to_sink,
             accepting: Vec::new(),
             cubes,
+            ordered,
         };
         p.accepting = p.coloring(&self_loop);
         Ok(p)
@@ -435,17 +481,11 @@ impl Symbolic for Product {
         let complete = live_edges(&self.parts, Some(&mut self.manager), code, &mut es);
         debug_assert!(complete, "the labels' nodes exist");
         let into_sink = self.to_sink[q as usize];
-        if into_sink != Bdd::FALSE {
-            es.push(Edge {
-                least: self
-                    .manager
-                    .min_letter(into_sink)
-                    .expect("a nonempty label"),
-                dst: SINK,
-                label: Label::Bdd(into_sink),
-            });
-        }
-        es.sort_unstable_by_key(|e| e.least);
+        let least = match into_sink {
+            Bdd::FALSE => 0,
+            b => self.manager.min_letter(b).expect("a nonempty label"),
+        };
+        into_order(&mut es, self.ordered, least, into_sink);
         let k = self.aps.len();
         for e in es {
             let d = self.index[&e.dst];
