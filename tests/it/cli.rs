@@ -807,13 +807,23 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     assert_eq!(code, 1);
     assert!(out.is_empty(), "{out}");
     assert!(err.contains("cubes to print"), "{err}");
-    // Recurrences sharing propositions have no symbolic route.
+    // Sharing propositions, past 16: the level counter still, one state per
+    // G F and the accepting one.
     let shared = names[..19]
         .iter()
         .map(|a| format!("G F ({a} & a23)"))
         .collect::<Vec<_>>()
         .join(" & ");
-    let (code, _, err) = run("hint2c", &["inspect", "-f", &shared, "--hoa"]);
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &shared, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("States: 20\n"), "{out}");
+    // Other recurrences have no symbolic route.
+    let response = names[..19]
+        .iter()
+        .map(|a| format!("G (a23 -> F {a})"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let (code, _, err) = run("hint2c", &["inspect", "-f", &response, "--hoa"]);
     assert_eq!(code, 1);
     assert!(err.contains("at most 16"), "{err}");
 }

@@ -573,6 +573,112 @@ fn symbolic_route_stops_at_its_bdd_node_budget() {
     }
 }
 
+/// The level counter when the ψ of `G F ψ1 & … & G F ψm` share
+/// propositions (taken past 16 propositions, where the explicit route
+/// cannot run): on random such conjunctions over at most 6 propositions,
+/// the explicit route's language with at least its states, and lassos as
+/// the evaluator says; past 16 propositions, `G F (a_i & x)` over twenty.
+#[test]
+fn symbolic_counter_over_shared_propositions_keeps_the_language() {
+    use hint2::automata::equiv::same_language;
+    use hint2::automata::symbolic::Symbolic;
+    use hint2::automata::symbolic::recurrence::translate_shared;
+    let mut rng = Rng(0x5A4E_D0C0_0147_0014);
+    let mut larger = 0usize;
+    let mut compared = 0usize;
+    for round in 0..200 {
+        let mut a = Arena::new();
+        let k = 2 + round % 5;
+        let ps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("p{i}"))).collect();
+        let parts = 2 + rng.below(3) as usize;
+        let gfs: Vec<Formula> = (0..parts)
+            .map(|_| {
+                let psi = random_propositional(&mut a, &mut rng, &ps, 2);
+                let f = a.finally(psi);
+                a.globally(f)
+            })
+            .collect();
+        let f = a.and(gfs);
+        let g = normalize(&mut a, f);
+        let text = hint2::ltl::print::readable(&a, f);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let Some(s) = translate_shared(&a, g, &ap_ids) else {
+            continue;
+        };
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let d = t.result.as_ref().expect("a recurrence has a DBA");
+        assert!(same_language(&s.to_explicit(), d), "{text}");
+        assert!(
+            s.num_states() >= d.num_states(),
+            "{text}: fewer than explicit"
+        );
+        larger += usize::from(s.num_states() > d.num_states());
+        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 4, &text);
+        compared += 1;
+    }
+    assert!(compared > 120, "only {compared} counters");
+    eprintln!("{compared} counters, {larger} larger than the explicit route's");
+    // Past 16 propositions: G F (a_i & x) for twenty a_i.
+    let mut a = Arena::new();
+    let x = a.ap("x");
+    let gfs: Vec<Formula> = (0..20)
+        .map(|i| {
+            let ai = a.ap(&format!("a{i}"));
+            let both = a.and2(ai, x);
+            let f = a.finally(both);
+            a.globally(f)
+        })
+        .collect();
+    let f = a.and(gfs);
+    let ap_ids: Vec<_> = (0..21u32).map(hint2::ltl::Ap).collect();
+    let s = hint2::automata::translate::translate_symbolic(
+        &mut a.clone(),
+        f,
+        &ap_ids,
+        TranslateOptions::default(),
+    )
+    .unwrap()
+    .expect("the level counter");
+    assert_eq!(s.num_states(), 21);
+    let outcomes = lassos_agree(&a, f, s.as_ref(), 300, || {
+        // x mostly on, a few a_i at a time: a cycle may or may not meet all.
+        let mut word = |len: u64| -> Vec<u64> {
+            (0..rng.below(len))
+                .map(|_| {
+                    let on = (0..8).fold(0u64, |v, _| v | 2 << rng.below(20));
+                    on | u64::from(rng.below(5) != 0)
+                })
+                .collect()
+        };
+        let prefix = word(5);
+        let mut cycle = word(12);
+        if cycle.is_empty() {
+            cycle.push(1);
+        }
+        (prefix, cycle)
+    });
+    assert!(
+        outcomes[0] > 20 && outcomes[1] > 20,
+        "both verdicts: {outcomes:?}"
+    );
+}
+
+/// A random propositional formula over `aps` (depth at most `depth`).
+fn random_propositional(a: &mut Arena, rng: &mut Rng, aps: &[Formula], depth: u32) -> Formula {
+    if depth == 0 || rng.below(3) == 0 {
+        let p = aps[rng.below(aps.len() as u64) as usize];
+        return if rng.below(2) == 0 { p } else { a.not(p) };
+    }
+    let l = random_propositional(a, rng, aps, depth - 1);
+    let r = random_propositional(a, rng, aps, depth - 1);
+    if rng.below(2) == 0 {
+        a.and2(l, r)
+    } else {
+        a.or2(l, r)
+    }
+}
+
 /// Conjunctions of `G F ψ` (ψ propositional, over disjoint propositions)
 /// through the symbolic level counter against the explicit route's
 /// generalized product: the same HOA text, and lassos as the evaluator says.

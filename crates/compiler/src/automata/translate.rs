@@ -702,8 +702,14 @@ pub fn translate_symbolic(
     }
     let g = normalize(arena, f);
     if !arena.flags(f).obligation {
-        return Ok(super::symbolic::recurrence::translate(arena, g, aps)
-            .map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>));
+        // Past the explicit route's reach, the level counter also when the
+        // ψ share propositions (correct, not always the fewest states).
+        let d = if aps.len() > MAX_APS {
+            super::symbolic::recurrence::translate_shared(arena, g, aps)
+        } else {
+            super::symbolic::recurrence::translate(arena, g, aps)
+        };
+        return Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>));
     }
     let nodes = super::symbolic::bdd::MAX_NODES;
     let cubes = opts.max_cubes as u64;

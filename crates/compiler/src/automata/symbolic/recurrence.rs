@@ -11,9 +11,13 @@
 //! deterministic. Then [`super::wdba::minimal`] numbers it as the explicit
 //! route does (the tests compare the HOA text of both routes).
 //!
-//! Only taken with disjoint propositions and every ψ neither valid nor
-//! unsatisfiable: there the m + 1 states are what the explicit route keeps;
-//! with shared propositions its merge-and-verify can find fewer.
+//! Taken with disjoint propositions and every ψ neither valid nor
+//! unsatisfiable: there the m + 1 states are what the explicit route keeps.
+//! With shared propositions the counter is as correct (degeneralization
+//! does not care what the ψ share; a level's labels that are empty, as
+//! `ψ1 ∧ ψ2` for ψ2 = ¬ψ1, are left out), but the explicit route's
+//! merge-and-verify can find fewer states, so [`translate_shared`] is for
+//! formulas past the explicit route's 16 propositions only.
 //!
 //! Cost: O(m²) BDD conjunctions, no letter enumerated.
 
@@ -25,10 +29,21 @@ use super::wdba::{Coloured, minimal};
 use crate::ltl::{Ap, Arena, Formula, Node};
 
 /// The DBA of `f` (normalized) over `aps` (at most 64) when it is such a
-/// conjunction; `None` otherwise.
+/// conjunction over disjoint propositions; `None` otherwise.
 pub fn translate(arena: &Arena, f: Formula, aps: &[Ap]) -> Option<SDba> {
+    counter(arena, f, aps, false)
+}
+
+/// [`translate`] whether or not the ψ share propositions: the level
+/// counter, language-equivalent to `f`, with m + 1 states at most (merged
+/// by Moore where levels coincide), not always the fewest.
+pub fn translate_shared(arena: &Arena, f: Formula, aps: &[Ap]) -> Option<SDba> {
+    counter(arena, f, aps, true)
+}
+
+fn counter(arena: &Arena, f: Formula, aps: &[Ap], shared: bool) -> Option<SDba> {
     let mut m = Manager::new(aps.len());
-    let w = gf_conjunction(arena, f, aps, &mut m)?;
+    let w = gf_conjunction(arena, f, aps, &mut m, shared)?;
     Some(SDba {
         aps: aps.iter().map(|&a| arena.ap_name(a).to_string()).collect(),
         manager: m,
@@ -41,7 +56,13 @@ pub fn translate(arena: &Arena, f: Formula, aps: &[Ap]) -> Option<SDba> {
 /// The automaton of `f` (normalized) when it is such a conjunction, its
 /// operands in the order of `f`'s; `None` otherwise. BDD variable i is
 /// `aps[i]`.
-fn gf_conjunction(arena: &Arena, f: Formula, aps: &[Ap], m: &mut Manager) -> Option<Coloured> {
+fn gf_conjunction(
+    arena: &Arena,
+    f: Formula,
+    aps: &[Ap],
+    m: &mut Manager,
+    shared: bool,
+) -> Option<Coloured> {
     let Node::And(parts) = arena.node(f) else {
         return None;
     };
@@ -54,7 +75,7 @@ fn gf_conjunction(arena: &Arena, f: Formula, aps: &[Ap], m: &mut Manager) -> Opt
         let Node::Finally(y) = arena.node(*x) else {
             return None;
         };
-        if !arena.aps_of(*y).into_iter().all(|a| seen.insert(a)) {
+        if !arena.aps_of(*y).into_iter().all(|a| seen.insert(a)) && !shared {
             return None;
         }
         let b = propositional(arena, *y, aps, m)?;
@@ -79,7 +100,9 @@ fn gf_conjunction(arena: &Arena, f: Formula, aps: &[Ap], m: &mut Manager) -> Opt
             }
             held = m.and(held, psi);
         }
-        es.push((held, k as u32));
+        if held != Bdd::FALSE {
+            es.push((held, k as u32));
+        }
         edges.push(es);
     }
     let mut accepting = vec![false; k + 1];
