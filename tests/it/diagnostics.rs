@@ -203,3 +203,35 @@ fn every_code_is_explained_and_documented() {
     assert_eq!(code, 2);
     assert!(err.contains("no diagnostic code `E9999`"), "{err}");
 }
+
+/// The symbolic route's limits as the user sees them (source, then the
+/// error with its hint): labels that would print as too many cubes (known
+/// before any edge is made), a product state with too many edges, and a
+/// product past `--max-states`.
+#[test]
+fn symbolic_limits_render_with_their_hints() {
+    use hint2::automata::translate::TranslateOptions;
+    let conj =
+        |n: usize, part: &dyn Fn(usize) -> String| (0..n).map(part).collect::<Vec<_>>().join(" & ");
+    let cases = [
+        ("cubes", conj(20, &|i| format!("F (a{i} | b{i})"))),
+        ("state_edges", conj(23, &|i| format!("F a{i}"))),
+        ("product_states", conj(16, &|i| format!("F a{i}"))),
+    ];
+    for (name, src) in cases {
+        let mut r = compile::front(&src, None).expect("parses");
+        let refusal = match compile::symbolic_automaton(&mut r, TranslateOptions::default()) {
+            Err(e) => e,
+            Ok(d) => panic!("{name}: built ({:?} states)", d.map(|d| d.num_states())),
+        };
+        assert!(
+            refusal.diagnostic.primary.is_some(),
+            "{name}: points at the formula"
+        );
+        let rendered = render::to_string("spec", &src, &[*refusal.diagnostic]);
+        insta::assert_snapshot!(
+            format!("symbolic_limit_{name}"),
+            format!("{src}\n----\n{rendered}")
+        );
+    }
+}
