@@ -308,18 +308,22 @@ fn symbolic_route_agrees_with_the_explicit_one_and_the_semantics() {
     assert!(compared > 150, "only {compared} obligations drawn");
 }
 
-/// `rounds` lassos from `draw`, each accepted by `s` as the evaluator says;
-/// how many fail and how many hold.
+/// `rounds` lassos from `draw` (an empty cycle read as `∅^ω`), each
+/// accepted by `s` as the evaluator says, at least `each` of them holding
+/// and as many failing.
 fn lassos_agree(
     a: &Arena,
     f: Formula,
     s: &dyn hint2::automata::symbolic::Symbolic,
-    rounds: usize,
+    (rounds, each): (usize, usize),
     mut draw: impl FnMut() -> (Vec<u64>, Vec<u64>),
-) -> [usize; 2] {
+) {
     let mut outcomes = [0usize; 2];
     for _ in 0..rounds {
-        let (prefix, cycle) = draw();
+        let (prefix, mut cycle) = draw();
+        if cycle.is_empty() {
+            cycle.push(0);
+        }
         let holds = eval::holds(a, f, &prefix, &cycle);
         assert_eq!(
             s.accepts_lasso(&prefix, &cycle),
@@ -328,7 +332,10 @@ fn lassos_agree(
         );
         outcomes[usize::from(holds)] += 1;
     }
-    outcomes
+    assert!(
+        outcomes.iter().all(|&n| n >= each),
+        "both verdicts: {outcomes:?}"
+    );
 }
 
 /// Conjunctions of random obligations in groups over disjoint propositions
@@ -441,7 +448,7 @@ fn symbolic_products_over_many_propositions_agree_with_the_semantics() {
     assert_eq!(s.printed_cubes(), printed as u64);
     // x bits at random, y bits mostly set: violations are rare enough for
     // both verdicts.
-    let outcomes = lassos_agree(&a, f, s.as_ref(), 400, || {
+    lassos_agree(&a, f, s.as_ref(), (400, 20), || {
         let mut word = |len: u64| -> Vec<u64> {
             (0..rng.below(len))
                 .map(|_| {
@@ -453,17 +460,8 @@ fn symbolic_products_over_many_propositions_agree_with_the_semantics() {
                 })
                 .collect()
         };
-        let prefix = word(6);
-        let mut cycle = word(6);
-        if cycle.is_empty() {
-            cycle.push(0);
-        }
-        (prefix, cycle)
+        (word(6), word(6))
     });
-    assert!(
-        outcomes[0] > 20 && outcomes[1] > 20,
-        "both verdicts: {outcomes:?}"
-    );
 }
 
 /// Past 16 propositions, where the explicit route refuses: a chain of 24
@@ -505,23 +503,14 @@ fn symbolic_route_translates_obligations_over_many_propositions() {
         // k + 1 states, and one more (a sink) with the constraint.
         assert_eq!(s.num_states(), k + 1 + usize::from(guarded));
         // Letters with few propositions true, so that the chain advances.
-        let outcomes = lassos_agree(&a, f, s.as_ref(), 300, || {
+        lassos_agree(&a, f, s.as_ref(), (300, 1), || {
             let mut word = |len: u64| -> Vec<u64> {
                 (0..rng.below(len))
                     .map(|_| (0..6).fold(0u64, |v, _| v | 1 << rng.below(k as u64)))
                     .collect()
             };
-            let prefix = word(40);
-            let mut cycle = word(60);
-            if cycle.is_empty() {
-                cycle.push(1 << rng.below(k as u64));
-            }
-            (prefix, cycle)
+            (word(40), word(60))
         });
-        assert!(
-            outcomes[0] > 0 && outcomes[1] > 0,
-            "both verdicts: {outcomes:?}"
-        );
     }
 }
 
@@ -641,7 +630,7 @@ fn symbolic_counter_over_shared_propositions_keeps_the_language() {
     .unwrap()
     .expect("the level counter");
     assert_eq!(s.num_states(), 21);
-    let outcomes = lassos_agree(&a, f, s.as_ref(), 300, || {
+    lassos_agree(&a, f, s.as_ref(), (300, 20), || {
         // x mostly on, a few a_i at a time: a cycle may or may not meet all.
         let mut word = |len: u64| -> Vec<u64> {
             (0..rng.below(len))
@@ -651,17 +640,8 @@ fn symbolic_counter_over_shared_propositions_keeps_the_language() {
                 })
                 .collect()
         };
-        let prefix = word(5);
-        let mut cycle = word(12);
-        if cycle.is_empty() {
-            cycle.push(1);
-        }
-        (prefix, cycle)
+        (word(5), word(12))
     });
-    assert!(
-        outcomes[0] > 20 && outcomes[1] > 20,
-        "both verdicts: {outcomes:?}"
-    );
 }
 
 /// A random propositional formula over `aps` (depth at most `depth`).
