@@ -494,8 +494,11 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
             if edges <= a.max_cubes {
                 return Ok(());
             }
-            let e = translate::cubes_error(edges as u64, a.max_cubes);
-            render::to_stderr(&name, &source, &[*compile::limit_diagnostic(&resolved, e)]);
+            let e = translate::Error::TooManyCubes {
+                cubes: edges as u64,
+                limit: a.max_cubes,
+            };
+            render::to_stderr(&name, &source, &[*compile::translate_error(&resolved, e)]);
             Err(Failure::rejected())
         };
         match (a.part, &t.result, &built) {

@@ -244,6 +244,19 @@ fn listed_alphabets_agree_with_the_full_one_and_the_semantics() {
     eprintln!("listed alphabets: {checks} checks, {gained} formulas with a DBA only over Σ");
 }
 
+/// The explicit route's DBA of `f` (which must have one).
+fn explicit_dba(
+    a: &mut Arena,
+    f: Formula,
+    ap_ids: &[hint2::ltl::Ap],
+    text: &str,
+) -> hint2::automata::dba::Dba {
+    let t = translate(a, f, ap_ids, TranslateOptions::default())
+        .unwrap_or_else(|e| panic!("{text}: {e}"));
+    t.result
+        .unwrap_or_else(|w| panic!("{text}: no DBA ({w:?})"))
+}
+
 /// Twenty random lassos over `k` propositions (cycles of at most `max`
 /// letters): the symbolic automaton accepts those the evaluator says hold.
 fn symbolic_lassos_agree(
@@ -255,18 +268,14 @@ fn symbolic_lassos_agree(
     max: u64,
     text: &str,
 ) {
-    for _ in 0..20 {
+    lassos_agree(a, f, s, (20, 0), text, || {
         let prefix = random_word(rng, k, 3);
         let mut cycle = random_word(rng, k, max);
         if cycle.is_empty() {
             cycle.push(rng.below(1 << k));
         }
-        assert_eq!(
-            s.accepts_lasso(&prefix, &cycle),
-            eval::holds(a, f, &prefix, &cycle),
-            "{text} on {prefix:?} ({cycle:?})^ω"
-        );
-    }
+        (prefix, cycle)
+    });
 }
 
 /// The symbolic route (BDD labels) against the explicit one and the
@@ -293,9 +302,7 @@ fn symbolic_route_agrees_with_the_explicit_one_and_the_semantics() {
             assert!(!a.flags(f).obligation, "{text}: a syntactic obligation");
             continue;
         };
-        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
-            .unwrap_or_else(|e| panic!("{text}: {e}"));
-        let d = t.result.as_ref().expect("an obligation has a DBA");
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
         assert_eq!(
             hoa::write_symbolic(s.as_mut(), None),
             hoa::write(d, None),
@@ -309,13 +316,14 @@ fn symbolic_route_agrees_with_the_explicit_one_and_the_semantics() {
 }
 
 /// `rounds` lassos from `draw` (an empty cycle read as `∅^ω`), each
-/// accepted by `s` as the evaluator says, at least `each` of them holding
-/// and as many failing.
+/// accepted by `s` (the automaton of `text`) as the evaluator says, at
+/// least `each` of them holding and as many failing.
 fn lassos_agree(
     a: &Arena,
     f: Formula,
     s: &dyn hint2::automata::symbolic::Symbolic,
     (rounds, each): (usize, usize),
+    text: &str,
     mut draw: impl FnMut() -> (Vec<u64>, Vec<u64>),
 ) {
     let mut outcomes = [0usize; 2];
@@ -328,13 +336,13 @@ fn lassos_agree(
         assert_eq!(
             s.accepts_lasso(&prefix, &cycle),
             holds,
-            "on {prefix:?} ({cycle:?})^ω"
+            "{text} on {prefix:?} ({cycle:?})^ω"
         );
         outcomes[usize::from(holds)] += 1;
     }
     assert!(
         outcomes.iter().all(|&n| n >= each),
-        "both verdicts: {outcomes:?}"
+        "{text}: both verdicts: {outcomes:?}"
     );
 }
 
@@ -389,9 +397,7 @@ fn symbolic_products_of_independent_obligations_agree_with_the_explicit_route() 
         let mut s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"))
             .unwrap_or_else(|| panic!("{text}: a syntactic obligation"));
-        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
-            .unwrap_or_else(|e| panic!("{text}: {e}"));
-        let d = t.result.as_ref().expect("an obligation has a DBA");
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
         let hoa_text = hoa::write_symbolic(s.as_mut(), None);
         assert_eq!(hoa_text, hoa::write(d, None), "{text}");
         assert_eq!(s.to_explicit(), *d, "{text}");
@@ -448,7 +454,7 @@ fn symbolic_products_over_many_propositions_agree_with_the_semantics() {
     assert_eq!(s.printed_cubes(), printed as u64);
     // x bits at random, y bits mostly set: violations are rare enough for
     // both verdicts.
-    lassos_agree(&a, f, s.as_ref(), (400, 20), || {
+    lassos_agree(&a, f, s.as_ref(), (400, 20), "the pairs", || {
         let mut word = |len: u64| -> Vec<u64> {
             (0..rng.below(len))
                 .map(|_| {
@@ -503,7 +509,7 @@ fn symbolic_route_translates_obligations_over_many_propositions() {
         // k + 1 states, and one more (a sink) with the constraint.
         assert_eq!(s.num_states(), k + 1 + usize::from(guarded));
         // Letters with few propositions true, so that the chain advances.
-        lassos_agree(&a, f, s.as_ref(), (300, 1), || {
+        lassos_agree(&a, f, s.as_ref(), (300, 1), "the chain", || {
             let mut word = |len: u64| -> Vec<u64> {
                 (0..rng.below(len))
                     .map(|_| (0..6).fold(0u64, |v, _| v | 1 << rng.below(k as u64)))
@@ -594,9 +600,7 @@ fn symbolic_counter_over_shared_propositions_keeps_the_language() {
         let Some(s) = translate_shared(&a, g, &ap_ids) else {
             continue;
         };
-        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
-            .unwrap_or_else(|e| panic!("{text}: {e}"));
-        let d = t.result.as_ref().expect("a recurrence has a DBA");
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
         assert!(same_language(&s.to_explicit(), d), "{text}");
         assert!(
             s.num_states() >= d.num_states(),
@@ -630,7 +634,7 @@ fn symbolic_counter_over_shared_propositions_keeps_the_language() {
     .unwrap()
     .expect("the level counter");
     assert_eq!(s.num_states(), 21);
-    lassos_agree(&a, f, s.as_ref(), (300, 20), || {
+    lassos_agree(&a, f, s.as_ref(), (300, 20), "G F (a_i & x)", || {
         // x mostly on, a few a_i at a time: a cycle may or may not meet all.
         let mut word = |len: u64| -> Vec<u64> {
             (0..rng.below(len))
@@ -701,9 +705,7 @@ fn symbolic_recurrence_conjunctions_agree_with_the_explicit_route() {
         let mut s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
             .unwrap_or_else(|e| panic!("{text}: {e}"))
             .unwrap_or_else(|| panic!("{text}: a recurrence conjunction"));
-        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
-            .unwrap_or_else(|e| panic!("{text}: {e}"));
-        let d = t.result.as_ref().expect("a recurrence has a DBA");
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
         assert_eq!(
             hoa::write_symbolic(s.as_mut(), None),
             hoa::write(d, None),

@@ -35,7 +35,7 @@ fn emit_to(
         }
         out.push_str("]\n");
         edges(&mut out, q);
-        if out.len() >= 1 << 16 {
+        if out.len() >= super::WRITE_CHUNK {
             w.write_all(out.as_bytes())?;
             out.clear();
         }
@@ -52,10 +52,7 @@ fn emit(
     state: impl Fn(usize) -> String,
     edges: impl FnMut(&mut String, usize),
 ) -> String {
-    let mut out = Vec::new();
-    emit_to(&mut out, title, init, accepting, state, edges)
-        .expect("writing to memory does not fail");
-    String::from_utf8(out).expect("the text is UTF-8")
+    super::written(|w| emit_to(w, title, init, accepting, state, edges))
 }
 
 /// One edge line, its label escaped.
@@ -119,7 +116,5 @@ pub fn write_symbolic_to(
 
 /// [`write_symbolic_to`] into a string.
 pub fn write_symbolic(dba: &mut dyn super::symbolic::Symbolic, title: Option<&str>) -> String {
-    let mut out = Vec::new();
-    write_symbolic_to(dba, title, &mut out).expect("writing to memory does not fail");
-    String::from_utf8(out).expect("the text is UTF-8")
+    super::written(|w| write_symbolic_to(dba, title, w))
 }

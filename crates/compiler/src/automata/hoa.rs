@@ -54,7 +54,7 @@ fn emit_to(
         }
         out.push('\n');
         edges(&mut out, q);
-        if out.len() >= CHUNK {
+        if out.len() >= super::WRITE_CHUNK {
             w.write_all(out.as_bytes())?;
             out.clear();
         }
@@ -62,9 +62,6 @@ fn emit_to(
     out.push_str("--END--\n");
     w.write_all(out.as_bytes())
 }
-
-/// How much text [`emit_to`] gathers before writing it.
-const CHUNK: usize = 1 << 16;
 
 /// [`emit_to`] into a string.
 fn emit(
@@ -75,10 +72,7 @@ fn emit(
     accepting: &[bool],
     edges: impl FnMut(&mut String, usize),
 ) -> String {
-    let mut out = Vec::new();
-    emit_to(&mut out, name, size, aps, complete, accepting, edges)
-        .expect("writing to memory does not fail");
-    String::from_utf8(out).expect("the text is UTF-8")
+    super::written(|w| emit_to(w, name, size, aps, complete, accepting, edges))
 }
 
 /// Writes a DBA whose letters are not plain valuations of `aps` (a restricted
@@ -135,9 +129,7 @@ pub fn write_symbolic_to(
 
 /// [`write_symbolic_to`] into a string.
 pub fn write_symbolic(dba: &mut dyn super::symbolic::Symbolic, name: Option<&str>) -> String {
-    let mut out = Vec::new();
-    write_symbolic_to(dba, name, &mut out).expect("writing to memory does not fail");
-    String::from_utf8(out).expect("the text is UTF-8")
+    super::written(|w| write_symbolic_to(dba, name, w))
 }
 
 fn quote(s: &str) -> String {

@@ -26,6 +26,17 @@ pub mod symbolic;
 pub mod tgba;
 pub mod translate;
 
+/// How much text the HOA and DOT writers gather before writing it out.
+pub(crate) const WRITE_CHUNK: usize = 1 << 16;
+
+/// The text a writer makes, in memory (where writing cannot fail; the
+/// writers emit UTF-8).
+pub(crate) fn written(write: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> String {
+    let mut out = Vec::new();
+    write(&mut out).expect("writing to memory does not fail");
+    String::from_utf8(out).expect("the writers emit UTF-8")
+}
+
 /// A construction would exceed its state limit (`--max-states`); it stopped
 /// when the limit was reached, with `states` built.
 #[derive(Debug, Clone, PartialEq)]

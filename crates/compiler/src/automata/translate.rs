@@ -137,6 +137,10 @@ pub enum Error {
         limit: usize,
         why: &'static str,
     },
+    /// The printed labels would hold more than `limit` cubes
+    /// ([`TranslateOptions::max_cubes`]): the automaton itself is that
+    /// large, so no other route helps.
+    TooManyCubes { cubes: u64, limit: usize },
 }
 
 impl std::fmt::Display for Error {
@@ -167,6 +171,12 @@ impl std::fmt::Display for Error {
             } => write!(
                 f,
                 "the {what} would need more than {limit} {unit} (reached {amount}): {why}"
+            ),
+            Error::TooManyCubes { cubes, limit } => write!(
+                f,
+                "the automaton's edge labels would need more than {limit} cubes to print \
+                 (reached {cubes}): counted one per edge within 16 propositions, a label's \
+                 BDD paths past 16"
             ),
         }
     }
@@ -734,7 +744,10 @@ pub fn translate_symbolic(
             limit: wdba::MAX_PRODUCT_EDGES,
             why: "each of its states has an edge per combination of its parts' edges",
         }),
-        Err(Refused::Cubes(cubes)) => Err(cubes_error(cubes, opts.max_cubes)),
+        Err(Refused::Cubes(cubes)) => Err(Error::TooManyCubes {
+            cubes,
+            limit: opts.max_cubes,
+        }),
         Err(Refused::StateEdges(edges)) => Err(Error::TooBig {
             what: "product of the conjunction's parts",
             unit: "edges out of one state",
@@ -744,20 +757,6 @@ pub fn translate_symbolic(
         }),
     }
 }
-
-/// Edge labels that would print as more than `limit` cubes, as an error.
-pub fn cubes_error(cubes: u64, limit: usize) -> Error {
-    Error::TooBig {
-        what: "automaton's edge labels",
-        unit: CUBES,
-        amount: usize::try_from(cubes).unwrap_or(usize::MAX),
-        limit,
-        why: "counted one per edge within 16 propositions, a label's BDD paths past 16",
-    }
-}
-
-/// The unit of [`cubes_error`].
-pub const CUBES: &str = "cubes to print";
 
 /// The translation of an obligation by its minimal WDBA `w`, within the
 /// state limit.

@@ -132,25 +132,17 @@ pub fn symbolic_automaton(
     opts: TranslateOptions,
 ) -> Result<Option<Box<dyn crate::automata::symbolic::Symbolic>>, SymbolicRefusal> {
     let aps = automaton_aps(r);
-    let refusal = |r: &Resolved, e: translate::Error| {
-        let final_ = matches!(
-            e,
-            translate::Error::TooBig {
-                unit: translate::CUBES,
-                ..
-            }
-        );
-        SymbolicRefusal {
-            diagnostic: translate_error(r, e),
-            explicit_may_succeed: !final_,
-        }
+    let refusal = |r: &Resolved, e: translate::Error| SymbolicRefusal {
+        explicit_may_succeed: !matches!(e, translate::Error::TooManyCubes { .. }),
+        diagnostic: translate_error(r, e),
     };
     let d = translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
         .map_err(|e| refusal(r, e))?;
     if let Some(d) = &d {
         let cubes = d.printed_cubes();
         if cubes > opts.max_cubes as u64 {
-            return Err(refusal(r, translate::cubes_error(cubes, opts.max_cubes)));
+            let limit = opts.max_cubes;
+            return Err(refusal(r, translate::Error::TooManyCubes { cubes, limit }));
         }
     }
     Ok(d)
@@ -166,14 +158,8 @@ pub struct SymbolicRefusal {
     pub explicit_may_succeed: bool,
 }
 
-/// A translation limit as a diagnostic on the formula (as every stage
-/// reports it).
-pub fn limit_diagnostic(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
-    translate_error(r, e)
-}
-
 /// A translation limit as a diagnostic on the formula.
-fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
+pub fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
     let hint = match e {
         translate::Error::TooManyAps { .. } => {
             "compile against an env whose exclusion groups keep Σ_M small, split the spec, \
@@ -182,10 +168,9 @@ fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
         translate::Error::TooLarge { .. } | translate::Error::TooManyEdges { .. } => {
             "raise --max-states, or use fewer nested temporal operators"
         }
-        translate::Error::TooBig {
-            unit: translate::CUBES,
-            ..
-        } => "raise --max-cubes, or split the spec into parts over fewer propositions",
+        translate::Error::TooManyCubes { .. } => {
+            "raise --max-cubes, or split the spec into parts over fewer propositions"
+        }
         translate::Error::TooBig { .. } => {
             "split the spec into parts over fewer propositions, or compile against an env"
         }

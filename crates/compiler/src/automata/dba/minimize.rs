@@ -96,24 +96,14 @@ pub fn refine_grouped(initial: &[u32], groups: &[Vec<(u32, LetterSet)>]) -> Vec<
 
 /// Each state's successors with the letters (by index) leading to each, when
 /// their letter sets are a small fraction of the table (large alphabets, few
-/// distinct successors per state); `None` otherwise. The count is one pass
-/// over the table with a stamp per state, no hashing.
+/// distinct successors per state); `None` otherwise. The count is
+/// [`Dba::num_edges`], one pass over the table.
 fn grouped_edges(d: &Dba) -> Option<Vec<Vec<(u32, LetterSet)>>> {
     let (n, l) = (d.num_states(), d.num_letters());
     if l < 256 {
         return None;
     }
-    let mut stamp = vec![u32::MAX; n];
-    let mut distinct = 0usize;
-    for q in 0..n {
-        for &t in &d.next[q * l..(q + 1) * l] {
-            if stamp[t as usize] != q as u32 {
-                stamp[t as usize] = q as u32;
-                distinct += 1;
-            }
-        }
-    }
-    if 8 * distinct * l.div_ceil(64) >= n * l {
+    if 8 * d.num_edges() * l.div_ceil(64) >= n * l {
         return None;
     }
     Some(letter_groups(d))

@@ -53,7 +53,7 @@ impl Dba {
     }
 
     /// The edges the writers print: per state, its distinct successors.
-    /// O(|Q| · |Σ|).
+    /// One pass over the table with a stamp per state, no hashing.
     pub fn num_edges(&self) -> usize {
         let l = self.letters.len();
         let mut seen = vec![u32::MAX; self.num_states()];

@@ -20,8 +20,9 @@ use crate::automata::TooLarge;
 use crate::automata::letters::{Alphabet, Letter};
 
 /// The id of product state `key`, numbered in order of discovery; a new
-/// state past `max_states` is [`TooLarge`].
-fn intern<K: Copy + Eq + std::hash::Hash>(
+/// state past `max_states` is [`TooLarge`]. (Also the symbolic route's, for
+/// its powerset's sets and its products' tuples.)
+pub(crate) fn intern<K: Clone + Eq + std::hash::Hash>(
     index: &mut HashMap<K, u32>,
     states: &mut Vec<K>,
     key: K,
@@ -36,8 +37,8 @@ fn intern<K: Copy + Eq + std::hash::Hash>(
         });
     }
     let id = states.len() as u32;
+    index.insert(key.clone(), id);
     states.push(key);
-    index.insert(key, id);
     Ok(id)
 }
 

@@ -213,25 +213,20 @@ fn live_edges(parts: &[Part], m: Option<&mut Manager>, code: u64, out: &mut Vec<
     true
 }
 
-/// A state's live edges `es` and its edge into the sink (label `into_sink`,
-/// least letter `least`; none when FALSE) in the order of their least
-/// letters. With `ordered` parts the live edges are in that order already
-/// (the parts' edges are, and a combination's least letter compares as
-/// its parts' do, the highest part first, their bits being apart), so only
-/// the sink's edge is placed; otherwise they are sorted.
-fn into_order(es: &mut Vec<Edge>, ordered: bool, least: Letter, into_sink: Bdd) {
+/// A state's live edges `es` and its edge into the sink, if any, in the
+/// order of their least letters. With `ordered` parts the live edges are in
+/// that order already (the parts' edges are, and a combination's least
+/// letter compares as its parts' do, the highest part first, their bits
+/// being apart), so only the sink's edge is placed; otherwise they are
+/// sorted.
+fn into_order(es: &mut Vec<Edge>, ordered: bool, sink: Option<Edge>) {
     if ordered {
         debug_assert!(es.is_sorted_by_key(|e| e.least), "ordered parts");
     } else {
         es.sort_unstable_by_key(|e| e.least);
     }
-    if into_sink != Bdd::FALSE {
-        let sink = Edge {
-            least,
-            dst: SINK,
-            label: Label::Bdd(into_sink),
-        };
-        es.insert(es.partition_point(|e| e.least < least), sink);
+    if let Some(sink) = sink {
+        es.insert(es.partition_point(|e| e.least < sink.least), sink);
     }
 }
 
@@ -243,8 +238,8 @@ pub struct Product {
     /// Per state, its tuple's code ([`SINK`] for the sink).
     codes: Vec<u64>,
     index: HashMap<u64, u32>,
-    /// Per state, the letters into the sink (FALSE when none go there).
-    to_sink: Vec<Bdd>,
+    /// Per state, its edge into the sink, if any.
+    to_sink: Vec<Option<Edge>>,
     accepting: Vec<bool>,
     cubes: u64,
     /// Whether no two parts' propositions interleave: then a state's
@@ -308,7 +303,7 @@ impl Product {
             let q = head as u32;
             head += 1;
             if code == SINK {
-                to_sink.push(Bdd::FALSE);
+                to_sink.push(None);
                 self_loop.push(true);
                 cubes = cubes.saturating_add(1);
                 if cubes > max_cubes {
@@ -320,7 +315,12 @@ impl Product {
                 .iter()
                 .fold(Bdd::TRUE, |a, p| m.and(a, p.alive[p.digit(code)]));
             let into_sink = m.and_not(Bdd::TRUE, alive);
-            to_sink.push(into_sink);
+            let sink = (into_sink != Bdd::FALSE).then(|| Edge {
+                least: m.min_letter(into_sink).expect("a nonempty label"),
+                dst: SINK,
+                label: Label::Bdd(into_sink),
+            });
+            to_sink.push(sink);
             // Refused before a state's edges are enumerated. Its edges print
             // as many cubes as the products of its parts' (exact: the BDD
             // of f(X) ∧ g(Y) over disjoint X, Y has paths(f) · paths(g)
@@ -331,9 +331,9 @@ impl Product {
                 .iter()
                 .map(|p| p.edges[p.digit(code)].len() as u64)
                 .fold(1, product)
-                .saturating_add(u64::from(into_sink != Bdd::FALSE));
+                .saturating_add(u64::from(sink.is_some()));
             let mut printed = ps.iter().map(|p| p.printed[p.digit(code)]).fold(1, product);
-            if into_sink != Bdd::FALSE {
+            if sink.is_some() {
                 printed = printed.saturating_add(printed_cubes(&m, k, into_sink));
             }
             cubes = cubes.saturating_add(printed);
@@ -348,12 +348,7 @@ impl Product {
             if !live_edges(&ps, Some(&mut m), code, &mut es) {
                 return Err(Refused::Labels(m.size()));
             }
-            if into_sink != Bdd::FALSE {
-                let least = m.min_letter(into_sink).expect("a nonempty label");
-                into_order(&mut es, ordered, least, into_sink);
-            } else {
-                into_order(&mut es, ordered, 0, Bdd::FALSE);
-            }
+            into_order(&mut es, ordered, sink);
             let mut looped = false;
             for e in &es {
                 let next = codes.len() as u32;
@@ -397,7 +392,7 @@ impl Product {
         let complete = live_edges(&self.parts, None, code, buf);
         debug_assert!(complete, "no labels, no nodes");
         let mut out: Vec<u32> = buf.iter().map(|e| self.index[&e.dst]).collect();
-        if self.to_sink[q as usize] != Bdd::FALSE {
+        if self.to_sink[q as usize].is_some() {
             out.push(self.index[&SINK]);
         }
         out
@@ -480,12 +475,7 @@ impl Symbolic for Product {
         // The conjunctions were made while numbering: no node is new.
         let complete = live_edges(&self.parts, Some(&mut self.manager), code, &mut es);
         debug_assert!(complete, "the labels' nodes exist");
-        let into_sink = self.to_sink[q as usize];
-        let least = match into_sink {
-            Bdd::FALSE => 0,
-            b => self.manager.min_letter(b).expect("a nonempty label"),
-        };
-        into_order(&mut es, self.ordered, least, into_sink);
+        into_order(&mut es, self.ordered, self.to_sink[q as usize]);
         let k = self.aps.len();
         for e in es {
             let d = self.index[&e.dst];

@@ -45,6 +45,7 @@ use super::bdd::{self, Bdd, Manager};
 use super::product::{self, Product};
 use super::{SDba, Symbolic, simulation};
 use crate::automata::TooLarge;
+use crate::automata::dba::product::intern;
 use crate::automata::dba::wdba::{Pairs, loding_colors};
 use crate::automata::graph::{self, sccs};
 use crate::automata::tgba::couvreur::{self, Limit};
@@ -301,28 +302,6 @@ fn weak_sccs(edges: &[Vec<(Bdd, u32)>], accepting: &[bool]) -> DSccs {
         comps,
         accepting,
     }
-}
-
-/// The number of `key` among `keys` (indexed by `index`), a new one past
-/// the last when it is not there yet; more than `max_states` keys refuse.
-fn intern(
-    index: &mut HashMap<Vec<u32>, u32>,
-    keys: &mut Vec<Vec<u32>>,
-    key: Vec<u32>,
-    max_states: usize,
-) -> Result<u32, TooLarge> {
-    if let Some(&id) = index.get(&key) {
-        return Ok(id);
-    }
-    if keys.len() >= max_states {
-        return Err(TooLarge {
-            states: keys.len() + 1,
-        });
-    }
-    let id = keys.len() as u32;
-    index.insert(key.clone(), id);
-    keys.push(key);
-    Ok(id)
 }
 
 /// D-states (sorted sets of tableau states, the first initial) and their
