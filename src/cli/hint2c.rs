@@ -327,24 +327,6 @@ fn front(name: &str, source: &str, env: Option<&crate::env::Env>) -> Result<Reso
     Ok(resolved)
 }
 
-/// Translates a resolved spec; diagnostics go to stderr.
-fn translate_resolved(
-    name: &str,
-    source: &str,
-    mut resolved: Resolved,
-    env: Option<&crate::env::Env>,
-    letters: compile::Letters,
-    opts: TranslateOptions,
-) -> Result<(Resolved, Translation), Failure> {
-    match compile::automaton_for(&mut resolved, env, letters, opts) {
-        Ok(t) => Ok((resolved, t)),
-        Err(d) => {
-            render::to_stderr(name, source, &[*d]);
-            Err(Failure::rejected())
-        }
-    }
-}
-
 fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
     if let Some(out) = &a.out {
         let ins: Vec<PathBuf> = a.spec.iter().chain(a.env.iter()).cloned().collect();
@@ -381,6 +363,23 @@ fn compile_cmd(a: CompileArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The formula's automaton with BDD labels, as HOA or DOT on stdout,
+/// streamed: millions of edges are never held as one text.
+fn print_symbolic(
+    a: &InspectArgs,
+    resolved: &Resolved,
+    d: &mut dyn crate::automata::symbolic::Symbolic,
+) -> Result<(), Failure> {
+    let title = ltl_print::readable(&resolved.arena, resolved.formula);
+    let mut stdout = std::io::stdout().lock();
+    let written = if a.hoa {
+        hoa::write_symbolic_to(d, Some(&title), &mut stdout)
+    } else {
+        dot::write_symbolic_to(d, Some(&title), &mut stdout)
+    };
+    written.map_err(Failure::stdout)
+}
+
 fn inspect(a: InspectArgs) -> Result<(), Failure> {
     let env = load_env_text(a.env.as_deref())?;
     let (name, source) = spec_source(&a.spec, &a.formula)?;
@@ -396,23 +395,15 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     // Without an env, the formula's own automaton (what `--hoa` and `--dot`
     // print) through BDD labels when it is a syntactic obligation: the same
     // automaton as the explicit route's (the minimal WDBA, numbered alike),
-    // with no table of 2^|AP| letters, so past 16 propositions too. Other
+    // with no table of 2^|AP| letters, so past 16 propositions too (and
+    // there, conjunctions of operands over at most 16 each). Other
     // formulas, and those it refuses within 16 propositions, go the explicit
-    // route, which says why when it cannot.
+    // route, which says why when it cannot (and a conjunction it refuses
+    // may still print through its operands' product, below).
     let own_automaton = (a.hoa || a.dot) && matches!(a.part, Part::Formula) && !a.dump;
     if env.is_none() && own_automaton {
         match compile::symbolic_automaton(&mut resolved, opts) {
-            Ok(Some(mut d)) => {
-                let title = ltl_print::readable(&resolved.arena, resolved.formula);
-                // Streamed: millions of edges are never held as one text.
-                let mut stdout = std::io::stdout().lock();
-                let written = if a.hoa {
-                    hoa::write_symbolic_to(d.as_mut(), Some(&title), &mut stdout)
-                } else {
-                    dot::write_symbolic_to(d.as_mut(), Some(&title), &mut stdout)
-                };
-                return written.map_err(Failure::stdout);
-            }
+            Ok(Some(mut d)) => return print_symbolic(&a, &resolved, d.as_mut()),
             Ok(None) => {}
             // Within 2^16 letters, a symbolic limit (its simulation stops at
             // smaller tableaux) leaves the explicit route to try.
@@ -425,14 +416,26 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
             }
         }
     }
-    let (mut resolved, t) = translate_resolved(
-        &name,
-        &source,
-        resolved,
-        env.as_ref().map(|e| &e.0),
-        a.letters.into(),
-        opts,
-    )?;
+    let letters = a.letters.into();
+    let t = match compile::automaton_for(&mut resolved, env.as_ref().map(|e| &e.0), letters, opts) {
+        Ok(t) => t,
+        Err(d) => {
+            // A conjunction refused for its table of 2^|AP| letters per
+            // state may still print as its parts' product over BDD labels.
+            let fallback = if env.is_none() && own_automaton {
+                compile::symbolic_conjunction(&mut resolved, opts)
+            } else {
+                Ok(None)
+            };
+            let d = match fallback {
+                Ok(Some(mut s)) => return print_symbolic(&a, &resolved, s.as_mut()),
+                Ok(None) => d,
+                Err(e) => e.diagnostic,
+            };
+            render::to_stderr(&name, &source, &[*d]);
+            return Err(Failure::rejected());
+        }
+    };
     if a.dump {
         let aps = compile::automaton_aps(&mut resolved);
         for (stage, text) in translate::trace(&mut resolved.arena, resolved.formula, &aps, opts) {

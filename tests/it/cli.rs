@@ -817,15 +817,62 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     let (code, out, err) = run("hint2c", &["inspect", "-f", &shared, "--hoa"]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("States: 20\n"), "{out}");
-    // Other recurrences have no symbolic route.
+    // Other recurrences go through the product of their operands' DBAs
+    // over BDD labels: 19 responses to one a23 need 2^19 tuples, refused at
+    // the state limit with nothing printed.
     let response = names[..19]
         .iter()
         .map(|a| format!("G (a23 -> F {a})"))
         .collect::<Vec<_>>()
         .join(" & ");
-    let (code, _, err) = run("hint2c", &["inspect", "-f", &response, "--hoa"]);
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &response, "--hoa"]);
+    assert_eq!(code, 1);
+    assert!(out.is_empty(), "{out}");
+    assert!(
+        err.contains("product of the conjunction's parts would have more than 20000 states"),
+        "{err}"
+    );
+    // Operands over more than 16 propositions each have no symbolic route.
+    let wide = format!("G (a0 -> F ({})) & G F a40", names[1..17].join(" & "));
+    let (code, _, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
     assert_eq!(code, 1);
     assert!(err.contains("at most 16"), "{err}");
+}
+
+/// Within 16 propositions, a conjunction the explicit route refuses (its
+/// tableau over 2^16 letters, after its split's product table did not fit)
+/// prints as its operands' product over BDD labels: a shift register of
+/// seven steps beside fourteen `G F a_i`. The cube limit then refuses the
+/// printed automaton, which only that product built.
+#[test]
+fn refused_conjunctions_within_sixteen_propositions_fall_back_to_the_symbolic_product() {
+    let gf = (0..14)
+        .map(|i| format!("G F a{i}"))
+        .collect::<Vec<_>>()
+        .join(" & ");
+    let f = format!("G (b -> X X X X X X X c) & {gf}");
+    let (code, _, err) = run("hint2c", &["inspect", "-f", &f]);
+    assert_eq!(code, 1, "the explicit route refuses it");
+    assert!(
+        err.contains("a state of the TGBA would have more than"),
+        "{err}"
+    );
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &f, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    let head = &out[..out.len().min(400)];
+    assert!(out.starts_with("HOA: v1\n"), "{head}");
+    assert!(out.contains("\nAP: 16 "), "{head}");
+    assert!(out.contains("deterministic complete"), "{head}");
+    assert!(out.trim_end().ends_with("--END--"));
+    let edges = out.lines().filter(|l| l.starts_with('[')).count();
+    let limit = (edges - 1).to_string();
+    let (code, out, err) = run(
+        "hint2c",
+        &["inspect", "-f", &f, "--hoa", "--max-cubes", &limit],
+    );
+    assert_eq!(code, 1);
+    assert!(out.is_empty());
+    assert!(err.contains("cubes to print"), "{err}");
 }
 
 /// A conjunction over disjoint propositions prints through the enumerated

@@ -716,3 +716,177 @@ fn symbolic_recurrence_conjunctions_agree_with_the_explicit_route() {
     }
     assert_eq!(compared, 150);
 }
+
+/// An operand for a conjunction over its own propositions `own` (and
+/// perhaps a shared one): a random formula, or a response, recurrence or
+/// safety shape, so that many conjunctions are recurrences.
+fn random_operand(a: &mut Arena, rng: &mut Rng, own: &[Formula]) -> Formula {
+    let i = rng.below(own.len() as u64) as usize;
+    let p = own[i];
+    let q = own[(i + 1) % own.len()];
+    match rng.below(6) {
+        0 => random_formula(a, rng, own, 3),
+        1 | 2 => {
+            let fq = a.finally(q);
+            let r = a.implies(p, fq);
+            a.globally(r)
+        }
+        3 | 4 => {
+            let psi = random_propositional(a, rng, own, 2);
+            let f = a.finally(psi);
+            a.globally(f)
+        }
+        _ => {
+            let body = random_formula(a, rng, own, 2);
+            a.globally(body)
+        }
+    }
+}
+
+/// Conjunctions whose operands the explicit route translates one by one
+/// (random operands over their own propositions, a third of the rounds
+/// sharing one more), joined by the symbolic generalized product: the HOA
+/// text of the explicit product of the same parts (`intersection_all` over
+/// 2^|AP| letters, then Moore), the language of the explicit route's whole
+/// translation (which also merges states, so never more states than the
+/// product), and lassos as the evaluator says.
+#[test]
+fn symbolic_conjunctions_of_translated_parts_are_the_explicit_product() {
+    use hint2::automata::dba::minimize::minimize;
+    use hint2::automata::dba::product::{intersection_all, projections};
+    use hint2::automata::equiv::same_language;
+    use hint2::automata::hoa;
+    use hint2::automata::letters::Alphabet;
+    use hint2::automata::symbolic::Symbolic;
+    use hint2::automata::symbolic::conjunction::{parts, product};
+    let mut rng = Rng(0xC0_0A1D_0000_0014);
+    let opts = TranslateOptions::default();
+    let (mut compared, mut recurrent, mut larger) = (0usize, 0usize, 0usize);
+    for round in 0..300 {
+        let mut a = Arena::new();
+        let shared = round % 3 == 0;
+        let x = a.ap("x");
+        let mut ops = Vec::new();
+        for i in 0..2 + round % 3 {
+            let mut own = vec![a.ap(&format!("p{i}"))];
+            if rng.below(2) == 0 {
+                own.push(a.ap(&format!("q{i}")));
+            }
+            if shared {
+                own.push(x);
+            }
+            ops.push(random_operand(&mut a, &mut rng, &own));
+        }
+        let f = a.and(ops);
+        let text = hint2::ltl::print::readable(&a, f);
+        let k = a.ap_names().len();
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let names: Vec<String> = ap_ids.iter().map(|&p| a.ap_name(p).to_string()).collect();
+        let g = normalize(&mut a, f);
+        let ps = parts(&mut a, g, &ap_ids, opts).unwrap_or_else(|e| panic!("{text}: {e}"));
+        let Some(ps) = ps else { continue };
+        let mut s = product(&ps, names.clone(), opts.max_states)
+            .unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        let alphabet = Alphabet::full(k);
+        let positions: Vec<Vec<u32>> = ps.iter().map(|p| p.positions.clone()).collect();
+        let (_, proj) = projections(&positions, &alphabet);
+        let dtbas: Vec<_> = ps.iter().map(|p| p.dtba.clone()).collect();
+        let e = intersection_all(&dtbas, &proj, &alphabet, names, opts.max_states).unwrap();
+        assert_eq!(
+            hoa::write_symbolic(&mut s, None),
+            hoa::write(&minimize(&e), None),
+            "{text}"
+        );
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
+        assert!(same_language(&s.to_explicit(), d), "{text}");
+        assert!(s.num_states() >= d.num_states(), "{text}");
+        larger += usize::from(s.num_states() > d.num_states());
+        recurrent += usize::from(s.accepting.iter().any(|&b| !b));
+        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 4, &text);
+        compared += 1;
+    }
+    assert!(compared > 150 && recurrent > 50, "{compared} ({recurrent})");
+    eprintln!("{compared} conjunctions, {larger} with more states than the explicit route's");
+}
+
+/// Past 16 propositions, where the explicit route cannot run: nine
+/// responses `G (x_i -> F y_i)`, and ten `G F a_i` beside four `G (b_i -> X
+/// c_i)`, through the symbolic product of their parts, accept the lassos
+/// the evaluator says hold (both verdicts often).
+#[test]
+fn symbolic_conjunctions_past_sixteen_propositions_keep_the_semantics() {
+    use hint2::automata::translate::translate_symbolic;
+    let opts = TranslateOptions::default();
+    let mut rng = Rng(0x0E5_9011_5E00_0014);
+    let mut a = Arena::new();
+    let responses: Vec<Formula> = (0..9)
+        .map(|i| {
+            let x = a.ap(&format!("x{i}"));
+            let y = a.ap(&format!("y{i}"));
+            let fy = a.finally(y);
+            let r = a.implies(x, fy);
+            a.globally(r)
+        })
+        .collect();
+    let f = a.and(responses);
+    let ap_ids: Vec<_> = (0..18u32).map(hint2::ltl::Ap).collect();
+    let s = translate_symbolic(&mut a.clone(), f, &ap_ids, opts)
+        .unwrap()
+        .expect("the product of the responses");
+    lassos_agree(&a, f, s.as_ref(), (300, 40), "responses", || {
+        let prefix = random_word(&mut rng, 18, 4);
+        let mut cycle = random_word(&mut rng, 18, 6);
+        if cycle.is_empty() {
+            cycle.push(rng.below(1 << 18));
+        }
+        (prefix, cycle)
+    });
+
+    let mut a = Arena::new();
+    let mut ops = Vec::new();
+    for i in 0..10 {
+        let ai = a.ap(&format!("a{i}"));
+        let fa = a.finally(ai);
+        ops.push(a.globally(fa));
+    }
+    for i in 0..4 {
+        let b = a.ap(&format!("b{i}"));
+        let c = a.ap(&format!("c{i}"));
+        let xc = a.next(c);
+        let r = a.implies(b, xc);
+        ops.push(a.globally(r));
+    }
+    let f = a.and(ops);
+    let ap_ids: Vec<_> = (0..18u32).map(hint2::ltl::Ap).collect();
+    let s = translate_symbolic(&mut a.clone(), f, &ap_ids, opts)
+        .unwrap()
+        .expect("the product of the recurrences and safety pairs");
+    // Bits 0–9 the a_i, then b_i c_i in pairs: a b_i is rare and a c_i
+    // frequent, so the safety parts hold often enough.
+    let mut letter = |rng: &mut Rng| -> u64 {
+        let mut l = rng.below(1 << 10);
+        for i in 0..4 {
+            l |= u64::from(rng.below(6) == 0) << (10 + 2 * i);
+            l |= u64::from(rng.below(4) != 0) << (11 + 2 * i);
+        }
+        l
+    };
+    lassos_agree(
+        &a,
+        f,
+        s.as_ref(),
+        (400, 20),
+        "recurrences and safety",
+        || {
+            let word = |rng: &mut Rng, len: u64, letter: &mut dyn FnMut(&mut Rng) -> u64| {
+                (0..rng.below(len)).map(|_| letter(rng)).collect::<Vec<_>>()
+            };
+            let prefix = word(&mut rng, 4, &mut letter);
+            let mut cycle = word(&mut rng, 8, &mut letter);
+            if cycle.is_empty() {
+                cycle.push(letter(&mut rng));
+            }
+            (prefix, cycle)
+        },
+    );
+}

@@ -508,16 +508,10 @@ pub const SHARED_RECURRENCE_GENERAL_APS: usize = 8;
 /// into one of the recurrence operand, so the conjunction is no obligation.
 /// Operands of class B, P or T send the formula down the general route
 /// (which finds the refusal's witness).
-fn split_conjunction(
-    arena: &mut Arena,
-    g: Formula,
-    aps: &[Ap],
-    alphabet: &Alphabet,
-    opts: TranslateOptions,
-) -> Result<Option<Translation>, Error> {
-    // The operands of a top-level `&`, with `G (ψ1 & ψ2)` read as `G ψ1 & G
-    // ψ2` (normalization merges `G (x -> F a) & G (x -> F b)` into `G ((F a |
-    // !x) & (F b | !x))`).
+/// The operands of a top-level `&` of `g` (normalized), with `G (ψ1 & ψ2)`
+/// read as `G ψ1 & G ψ2` (normalization merges `G (x -> F a) & G (x -> F b)`
+/// into `G ((F a | !x) & (F b | !x))`); `[g]` when it is no conjunction.
+pub fn split_operands(arena: &mut Arena, g: Formula) -> Vec<Formula> {
     let top: Vec<Formula> = match arena.node(g).clone() {
         Node::And(ch) => ch.to_vec(),
         _ => vec![g],
@@ -532,6 +526,17 @@ fn split_conjunction(
             _ => ch.push(c),
         }
     }
+    ch
+}
+
+fn split_conjunction(
+    arena: &mut Arena,
+    g: Formula,
+    aps: &[Ap],
+    alphabet: &Alphabet,
+    opts: TranslateOptions,
+) -> Result<Option<Translation>, Error> {
+    let ch = split_operands(arena, g);
     if ch.len() < 2 {
         return Ok(None);
     }
@@ -688,17 +693,19 @@ fn labels_error(nodes: usize) -> Error {
 /// The DBA of `f` over the propositions `aps` (at most 64) with BDD edge
 /// labels ([`super::symbolic`]), when `f` is a syntactic obligation or a
 /// conjunction of `G F ψ` over disjoint propositions (ψ propositional);
-/// `None` otherwise (the explicit route decides). It is the automaton
-/// [`translate`] gives (for obligations the minimal WDBA, numbered the same
-/// way) without a table of 2^|aps| letters, so it serves formulas over more
-/// than [`MAX_APS`] propositions.
+/// past [`MAX_APS`] propositions also a `G F` conjunction over shared ones
+/// and any conjunction whose operands each read at most [`MAX_APS`]
+/// ([`translate_symbolic_conjunction`]); `None` otherwise (the explicit
+/// route decides). Within [`MAX_APS`] it is the automaton [`translate`]
+/// gives (for obligations the minimal WDBA, numbered the same way) without
+/// a table of 2^|aps| letters; past them, an automaton of the same language.
 pub fn translate_symbolic(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
     opts: TranslateOptions,
 ) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
-    use super::symbolic::wdba::{self, Refused};
+    use super::symbolic::wdba;
     if aps.len() > 64 {
         // BDD variables are a letter's 64 bits; other formulas are the
         // explicit route's to refuse.
@@ -714,47 +721,93 @@ pub fn translate_symbolic(
     if !arena.flags(f).obligation {
         // Past the explicit route's reach, the level counter also when the
         // ψ share propositions (correct, not always the fewest states).
-        let d = if aps.len() > MAX_APS {
-            super::symbolic::recurrence::translate_shared(arena, g, aps)
-        } else {
-            super::symbolic::recurrence::translate(arena, g, aps)
-        };
-        return Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>));
+        if aps.len() <= MAX_APS {
+            let d = super::symbolic::recurrence::translate(arena, g, aps);
+            return Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>));
+        }
+        if let Some(d) = super::symbolic::recurrence::translate_shared(arena, g, aps) {
+            return Ok(Some(Box::new(d)));
+        }
+        // Operands each within the explicit route's reach, joined over BDDs.
+        return conjunction(arena, g, aps, opts);
     }
     let nodes = super::symbolic::bdd::MAX_NODES;
     let cubes = opts.max_cubes as u64;
-    match wdba::translate_within(arena, g, aps, opts.max_states, nodes, cubes) {
-        Ok(d) => Ok(Some(d)),
-        Err(Refused::Tableau(e)) => Err(tableau_error(e, opts.max_states)),
-        Err(Refused::Powerset(e)) => Err(Error::TooLarge {
+    wdba::translate_within(arena, g, aps, opts.max_states, nodes, cubes)
+        .map(Some)
+        .map_err(|e| refused_error(e, opts))
+}
+
+/// The DBA of a conjunction whose operands each read at most [`MAX_APS`] of
+/// the propositions `aps` (at most 64), with BDD labels
+/// ([`super::symbolic::conjunction`]): each operand by the explicit route
+/// over its own propositions, their generalized product over BDDs, Moore's
+/// minimization; `None` when `f` is no such conjunction (or an operand has
+/// no DBA). The explicit route's split builds the same product and then
+/// merges states by merge-and-verify, so [`translate_symbolic`] takes this
+/// only past 16 propositions; within them it is what `hint2c inspect`
+/// falls back on when the explicit route's table of 2^|aps| letters per
+/// state is refused.
+pub fn translate_symbolic_conjunction(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    opts: TranslateOptions,
+) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
+    if aps.len() > 64 {
+        return Ok(None);
+    }
+    let g = normalize(arena, f);
+    conjunction(arena, g, aps, opts)
+}
+
+fn conjunction(
+    arena: &mut Arena,
+    g: Formula,
+    aps: &[Ap],
+    opts: TranslateOptions,
+) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
+    match super::symbolic::conjunction::translate(arena, g, aps, opts)? {
+        None => Ok(None),
+        Some(Ok(d)) => Ok(Some(Box::new(d))),
+        Some(Err(e)) => Err(refused_error(e, opts)),
+    }
+}
+
+/// A symbolic construction's refusal as an error.
+fn refused_error(e: super::symbolic::wdba::Refused, opts: TranslateOptions) -> Error {
+    use super::symbolic::wdba::{self, Refused};
+    match e {
+        Refused::Tableau(e) => tableau_error(e, opts.max_states),
+        Refused::Powerset(e) => Error::TooLarge {
             stage: "powerset automaton",
             states: e.states,
             limit: opts.max_states,
-        }),
-        Err(Refused::Product(e)) => Err(Error::TooLarge {
+        },
+        Refused::Product(e) => Error::TooLarge {
             stage: "product of the conjunction's parts",
             states: e.states,
             limit: opts.max_states,
-        }),
-        Err(Refused::Labels(nodes)) => Err(labels_error(nodes)),
-        Err(Refused::Edges(edges)) => Err(Error::TooBig {
+        },
+        Refused::Labels(nodes) => labels_error(nodes),
+        Refused::Edges(edges) => Error::TooBig {
             what: "product of the conjunction's parts",
             unit: "edges",
             amount: edges,
             limit: wdba::MAX_PRODUCT_EDGES,
             why: "each of its states has an edge per combination of its parts' edges",
-        }),
-        Err(Refused::Cubes(cubes)) => Err(Error::TooManyCubes {
+        },
+        Refused::Cubes(cubes) => Error::TooManyCubes {
             cubes,
             limit: opts.max_cubes,
-        }),
-        Err(Refused::StateEdges(edges)) => Err(Error::TooBig {
+        },
+        Refused::StateEdges(edges) => Error::TooBig {
             what: "product of the conjunction's parts",
             unit: "edges out of one state",
             amount: edges,
             limit: super::symbolic::product::MAX_STATE_EDGES,
             why: "a state has an edge per combination of its parts' edges",
-        }),
+        },
     }
 }
 

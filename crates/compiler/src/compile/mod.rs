@@ -132,17 +132,46 @@ pub fn symbolic_automaton(
     opts: TranslateOptions,
 ) -> Result<Option<Box<dyn crate::automata::symbolic::Symbolic>>, SymbolicRefusal> {
     let aps = automaton_aps(r);
-    let refusal = |r: &Resolved, e: translate::Error| SymbolicRefusal {
+    let d = translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
+        .map_err(|e| symbolic_refusal(r, e))?;
+    within_cubes(r, d, opts)
+}
+
+/// The resolved formula's automaton by
+/// [`translate::translate_symbolic_conjunction`] (a conjunction whose
+/// operands each read at most 16 propositions, their product over BDD
+/// labels), for a formula the explicit route refused for its table of
+/// 2^|AP| letters: `Ok(None)` when it is no such conjunction. Labels that
+/// would print as more than `opts.max_cubes` cubes are refused.
+pub fn symbolic_conjunction(
+    r: &mut Resolved,
+    opts: TranslateOptions,
+) -> Result<Option<Box<dyn crate::automata::symbolic::Symbolic>>, SymbolicRefusal> {
+    let aps = automaton_aps(r);
+    let d = translate::translate_symbolic_conjunction(&mut r.arena, r.formula, &aps, opts)
+        .map_err(|e| symbolic_refusal(r, e))?;
+    within_cubes(r, d, opts)
+}
+
+fn symbolic_refusal(r: &Resolved, e: translate::Error) -> SymbolicRefusal {
+    SymbolicRefusal {
         explicit_may_succeed: !matches!(e, translate::Error::TooManyCubes { .. }),
         diagnostic: translate_error(r, e),
-    };
-    let d = translate::translate_symbolic(&mut r.arena, r.formula, &aps, opts)
-        .map_err(|e| refusal(r, e))?;
+    }
+}
+
+/// `d`, or its refusal when its labels print as more than `opts.max_cubes`.
+fn within_cubes(
+    r: &Resolved,
+    d: Option<Box<dyn crate::automata::symbolic::Symbolic>>,
+    opts: TranslateOptions,
+) -> Result<Option<Box<dyn crate::automata::symbolic::Symbolic>>, SymbolicRefusal> {
     if let Some(d) = &d {
         let cubes = d.printed_cubes();
         if cubes > opts.max_cubes as u64 {
             let limit = opts.max_cubes;
-            return Err(refusal(r, translate::Error::TooManyCubes { cubes, limit }));
+            let e = translate::Error::TooManyCubes { cubes, limit };
+            return Err(symbolic_refusal(r, e));
         }
     }
     Ok(d)

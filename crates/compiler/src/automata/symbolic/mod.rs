@@ -10,7 +10,9 @@
 //! [`crate::automata::dba::wdba`] with labels as BDDs; [`product`] the weak
 //! product of operands over disjoint propositions, its edges enumerated,
 //! not stored; [`recurrence`] the level counter of `G F ψ1 & … & G F ψm`
-//! over disjoint propositions. [`Symbolic`] is what the writers read of
+//! over disjoint propositions; [`conjunction`] the generalized product of a
+//! conjunction's operands, each translated by the explicit route over its
+//! own propositions. [`Symbolic`] is what the writers read of
 //! either kind of automaton ([`SDba`] stored, [`product::Product`]
 //! enumerated).
 //!
@@ -22,6 +24,7 @@
 //! automaton, so both print the same HOA (`hoa::write_symbolic`).
 
 pub mod bdd;
+pub mod conjunction;
 pub mod product;
 pub mod recurrence;
 pub mod simulation;
