@@ -10,7 +10,10 @@
 //! consecutive steps differ); Spot gets the same formula without the env.
 //! And three whose parts share a proposition x (n + 1 propositions):
 //! `f-and-shared` (F (a0 & x) & … ), `gf-and-shared` (G F (a0 & x) & …) and
-//! `response` (G (x -> F a0) & …: every x answered by each a_i).
+//! `response` (G (x -> F a0) & …: every x answered by each a_i). And
+//! `response-pairs` (G (x0 -> F y0) & … & G (x(n−1) -> F y(n−1)): n
+//! independent requests and answers, 2n propositions; past 16 of them the
+//! symbolic product of its parts).
 //!
 //! `--exclusive` compiles each member against a generated env whose labels
 //! are its propositions in one exclusion group (`x` free): Σ_M has n + 1
@@ -24,7 +27,7 @@ use std::time::{Duration, Instant};
 use super::Failure;
 
 /// The families `--family` accepts.
-pub const FAMILIES: [&str; 7] = [
+pub const FAMILIES: [&str; 8] = [
     "gf-and",
     "f-and",
     "chain",
@@ -32,6 +35,7 @@ pub const FAMILIES: [&str; 7] = [
     "f-and-shared",
     "gf-and-shared",
     "response",
+    "response-pairs",
 ];
 
 /// The CALVIN behaviours in the order a chain visits them.
@@ -68,6 +72,12 @@ pub fn formula(family: &str, n: usize) -> Option<String> {
         "f-and-shared" => conj(&|a| format!("F ({a} & x)")),
         "gf-and-shared" => conj(&|a| format!("G F ({a} & x)")),
         "response" => conj(&|a| format!("G (x -> F {a})")),
+        "response-pairs" => Some(
+            (0..n)
+                .map(|i| format!("G (x{i} -> F y{i})"))
+                .collect::<Vec<_>>()
+                .join(" & "),
+        ),
         "chain" | "calvin-chain" => {
             let mut s = names.last()?.clone();
             for a in names.iter().rev().skip(1) {
@@ -261,6 +271,11 @@ pub(crate) fn run(a: &FamilyArgs<'_>) -> Result<(String, String), Failure> {
             "--exclusive: calvin-chain is compiled against the CALVIN env",
         ));
     }
+    if a.exclusive && a.family == "response-pairs" {
+        return Err(Failure::usage(
+            "--exclusive: response-pairs has no one group of exclusive labels",
+        ));
+    }
     let spot = find_spot();
     let mut csv = String::from("family,n,hint2_ms,hint2_states,spot_ms,spot_states\n");
     let mut md = String::from(
@@ -379,6 +394,10 @@ mod tests {
         assert_eq!(
             formula("response", 2).unwrap(),
             "G (x -> F a0) & G (x -> F a1)"
+        );
+        assert_eq!(
+            formula("response-pairs", 2).unwrap(),
+            "G (x0 -> F y0) & G (x1 -> F y1)"
         );
         assert_eq!(formula("nope", 3), None);
     }

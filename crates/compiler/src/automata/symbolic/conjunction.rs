@@ -292,11 +292,5 @@ pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SD
     if m.exhausted() {
         return Err(Refused::Labels(m.size()));
     }
-    Ok(SDba {
-        aps,
-        manager: m,
-        init: w.init,
-        edges: w.edges,
-        accepting: w.accepting,
-    })
+    Ok(SDba::new(aps, m, w.init, w.edges, w.accepting))
 }

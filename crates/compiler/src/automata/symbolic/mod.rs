@@ -31,6 +31,7 @@ pub mod simulation;
 pub mod wdba;
 
 use bdd::{Bdd, Manager};
+use rustc_hash::FxHashMap as HashMap;
 
 use crate::automata::labels::Cube;
 use crate::automata::letters::{LabelAlgebra, Letter, MAX_APS};
@@ -159,6 +160,36 @@ pub struct SDba {
     /// Per state, (label, successor), in the order of each label's least letter.
     pub edges: Vec<Vec<(Bdd, u32)>>,
     pub accepting: Vec<bool>,
+    /// The printed cover of each label seen so far, within [`MAX_APS`]
+    /// propositions (where a cover is a prime cover of up to 2^16
+    /// letters, the cost of printing): a product's labels repeat (eight
+    /// `G (x_i -> F y_i)`: 65,536 labels on 295,168 edges). At most
+    /// [`MAX_CACHED_CUBES`] cubes are kept.
+    covers: HashMap<Bdd, Vec<Cube>>,
+    cached: usize,
+}
+
+/// The most cubes [`SDba`] keeps of its labels' covers (16 bytes each).
+pub const MAX_CACHED_CUBES: usize = 1 << 22;
+
+impl SDba {
+    pub fn new(
+        aps: Vec<String>,
+        manager: Manager,
+        init: u32,
+        edges: Vec<Vec<(Bdd, u32)>>,
+        accepting: Vec<bool>,
+    ) -> SDba {
+        SDba {
+            aps,
+            manager,
+            init,
+            edges,
+            accepting,
+            covers: HashMap::default(),
+            cached: 0,
+        }
+    }
 }
 
 impl Symbolic for SDba {
@@ -194,7 +225,20 @@ impl Symbolic for SDba {
     fn edges(&mut self, q: u32, f: &mut dyn FnMut(&[Cube], u32)) {
         let k = self.aps.len();
         for &(b, d) in &self.edges[q as usize] {
-            f(&cubes(&self.manager, k, b), d);
+            if k > MAX_APS || self.manager.as_cube(b).is_some() {
+                f(&cubes(&self.manager, k, b), d);
+                continue;
+            }
+            if let Some(c) = self.covers.get(&b) {
+                f(c, d);
+                continue;
+            }
+            let c = cubes(&self.manager, k, b);
+            f(&c, d);
+            if self.cached + c.len() <= MAX_CACHED_CUBES {
+                self.cached += c.len();
+                self.covers.insert(b, c);
+            }
         }
     }
 

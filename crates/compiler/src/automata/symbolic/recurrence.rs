@@ -44,13 +44,13 @@ pub fn translate_shared(arena: &Arena, f: Formula, aps: &[Ap]) -> Option<SDba> {
 fn counter(arena: &Arena, f: Formula, aps: &[Ap], shared: bool) -> Option<SDba> {
     let mut m = Manager::new(aps.len());
     let w = gf_conjunction(arena, f, aps, &mut m, shared)?;
-    Some(SDba {
-        aps: aps.iter().map(|&a| arena.ap_name(a).to_string()).collect(),
-        manager: m,
-        init: w.init,
-        edges: w.edges,
-        accepting: w.accepting,
-    })
+    Some(SDba::new(
+        aps.iter().map(|&a| arena.ap_name(a).to_string()).collect(),
+        m,
+        w.init,
+        w.edges,
+        w.accepting,
+    ))
 }
 
 /// The automaton of `f` (normalized) when it is such a conjunction, its

@@ -127,13 +127,7 @@ pub fn translate_within(
     if m.exhausted() {
         return Err(Refused::Labels(m.size()));
     }
-    Ok(Box::new(SDba {
-        aps: names,
-        manager: m,
-        init: w.init,
-        edges: w.edges,
-        accepting: w.accepting,
-    }))
+    Ok(Box::new(SDba::new(names, m, w.init, w.edges, w.accepting)))
 }
 
 /// The minimal WDBA of one operand (numbered, see [`minimal`]): through the
