@@ -396,7 +396,8 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     // print) through BDD labels when it is a syntactic obligation: the same
     // automaton as the explicit route's (the minimal WDBA, numbered alike),
     // with no table of 2^|AP| letters, so past 16 propositions too (and
-    // there, conjunctions of operands over at most 16 each). Other
+    // there, conjunctions of operands over at most 16 each, and formulas
+    // whose reduced tableau is deterministic). Other
     // formulas, and those it refuses within 16 propositions, go the explicit
     // route, which says why when it cannot (and a conjunction it refuses
     // may still print through its operands' product, below).
@@ -420,10 +421,11 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     let t = match compile::automaton_for(&mut resolved, env.as_ref().map(|e| &e.0), letters, opts) {
         Ok(t) => t,
         Err(d) => {
-            // A conjunction refused for its table of 2^|AP| letters per
-            // state may still print as its parts' product over BDD labels.
+            // A formula refused for its tables of 2^|AP| letters per state
+            // may still print as its parts' product over BDD labels, or as
+            // its deterministic tableau degeneralized over them.
             let fallback = if env.is_none() && own_automaton {
-                compile::symbolic_conjunction(&mut resolved, opts)
+                compile::symbolic_fallback(&mut resolved, opts)
             } else {
                 Ok(None)
             };

@@ -832,8 +832,16 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
         err.contains("product of the conjunction's parts would have more than 20000 states"),
         "{err}"
     );
-    // Operands over more than 16 propositions each have no symbolic route.
+    // An operand over more than 16 propositions: the whole formula's
+    // tableau, deterministic after simulation, degeneralized over labels
+    // (its language: lasso::symbolic_degeneralization_keeps_the_language).
     let wide = format!("G (a0 -> F ({})) & G F a40", names[1..17].join(" & "));
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\nAP: 18 "), "{out}");
+    assert!(out.contains("deterministic complete"), "{out}");
+    // A recurrence whose tableau is not deterministic has no symbolic route.
+    let wide = format!("G F (a0 & X ({}))", names[1..17].join(" & "));
     let (code, _, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
     assert_eq!(code, 1);
     assert!(err.contains("at most 16"), "{err}");

@@ -890,3 +890,79 @@ fn symbolic_conjunctions_past_sixteen_propositions_keep_the_semantics() {
         },
     );
 }
+
+/// Formulas whose reduced tableau is deterministic, degeneralized over BDD
+/// labels (`symbolic::degeneralize`): on random formulas over 1–4
+/// propositions the language of the explicit route's DBA (whose candidates
+/// include this one, Moore-minimized, so it never has fewer states) and
+/// lassos as the evaluator says; past 16 propositions, a response to a
+/// conjunction of sixteen and the same beside a `G F` over an eighteenth,
+/// lassos with both verdicts.
+#[test]
+fn symbolic_degeneralization_keeps_the_language() {
+    use hint2::automata::equiv::same_language;
+    use hint2::automata::symbolic::Symbolic;
+    use hint2::automata::symbolic::degeneralize::translate as degeneralize;
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0xDE6E_0E4A_112E_0014);
+    let (mut compared, mut recurrent, mut larger) = (0usize, 0usize, 0usize);
+    for n in 0..600 {
+        let mut a = Arena::new();
+        let k = 1 + n % 4;
+        let aps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("p{i}"))).collect();
+        let f = if n % 2 == 0 {
+            random_formula(&mut a, &mut rng, &aps, 4)
+        } else {
+            random_operand(&mut a, &mut rng, &aps)
+        };
+        let text = hint2::ltl::print::readable(&a, f);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let g = normalize(&mut a, f);
+        let s =
+            degeneralize(&mut a, g, &ap_ids, 20_000).unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        let Some(s) = s else { continue };
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
+        assert!(same_language(&s.to_explicit(), d), "{text}");
+        assert!(s.num_states() >= d.num_states(), "{text}: fewer states");
+        larger += usize::from(s.num_states() > d.num_states());
+        recurrent += usize::from(!a.flags(f).obligation);
+        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 4, &text);
+        compared += 1;
+    }
+    assert!(compared > 250 && recurrent > 50, "{compared} ({recurrent})");
+    eprintln!(
+        "{compared} deterministic tableaux, {recurrent} not syntactic obligations, \
+         {larger} with more states than the explicit route's"
+    );
+    // Past 16 propositions: a0 answered by a1 … a16 all at once.
+    let mut a = Arena::new();
+    let ps: Vec<Formula> = (0..18).map(|i| a.ap(&format!("a{i}"))).collect();
+    let all = a.and(ps[1..17].to_vec());
+    let fall = a.finally(all);
+    let r = a.implies(ps[0], fall);
+    let response = a.globally(r);
+    let f17 = a.finally(ps[17]);
+    let gf = a.globally(f17);
+    let both = a.and2(response, gf);
+    let ap_ids: Vec<_> = (0..18u32).map(hint2::ltl::Ap).collect();
+    for (f, text) in [(response, "response"), (both, "response & G F a17")] {
+        let s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+            .unwrap()
+            .unwrap_or_else(|| panic!("{text}: a deterministic tableau"));
+        // a1 … a16 mostly on: the answer comes now and then.
+        lassos_agree(&a, f, s.as_ref(), (300, 30), text, || {
+            let mut word = |len: u64| -> Vec<u64> {
+                (0..rng.below(len))
+                    .map(|_| {
+                        let mut l = (1u64 << 18) - 1;
+                        for _ in 0..rng.below(3) {
+                            l &= !(1 << rng.below(18));
+                        }
+                        l
+                    })
+                    .collect()
+            };
+            (word(4), word(6))
+        });
+    }
+}

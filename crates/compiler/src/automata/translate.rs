@@ -693,9 +693,10 @@ fn labels_error(nodes: usize) -> Error {
 /// The DBA of `f` over the propositions `aps` (at most 64) with BDD edge
 /// labels ([`super::symbolic`]), when `f` is a syntactic obligation or a
 /// conjunction of `G F ψ` over disjoint propositions (ψ propositional);
-/// past [`MAX_APS`] propositions also a `G F` conjunction over shared ones
-/// and any conjunction whose operands each read at most [`MAX_APS`]
-/// ([`translate_symbolic_conjunction`]); `None` otherwise (the explicit
+/// past [`MAX_APS`] propositions also a `G F` conjunction over shared ones,
+/// any conjunction whose operands each read at most [`MAX_APS`], and a
+/// formula whose reduced tableau is deterministic
+/// ([`translate_symbolic_fallback`]); `None` otherwise (the explicit
 /// route decides). Within [`MAX_APS`] it is the automaton [`translate`]
 /// gives (for obligations the minimal WDBA, numbered the same way) without
 /// a table of 2^|aps| letters; past them, an automaton of the same language.
@@ -728,8 +729,7 @@ pub fn translate_symbolic(
         if let Some(d) = super::symbolic::recurrence::translate_shared(arena, g, aps) {
             return Ok(Some(Box::new(d)));
         }
-        // Operands each within the explicit route's reach, joined over BDDs.
-        return conjunction(arena, g, aps, opts);
+        return fallback(arena, g, aps, opts);
     }
     let nodes = super::symbolic::bdd::MAX_NODES;
     let cubes = opts.max_cubes as u64;
@@ -738,17 +738,18 @@ pub fn translate_symbolic(
         .map_err(|e| refused_error(e, opts))
 }
 
-/// The DBA of a conjunction whose operands each read at most [`MAX_APS`] of
-/// the propositions `aps` (at most 64), with BDD labels
-/// ([`super::symbolic::conjunction`]): each operand by the explicit route
-/// over its own propositions, their generalized product over BDDs, Moore's
-/// minimization; `None` when `f` is no such conjunction (or an operand has
-/// no DBA). The explicit route's split builds the same product and then
-/// merges states by merge-and-verify, so [`translate_symbolic`] takes this
-/// only past 16 propositions; within them it is what `hint2c inspect`
-/// falls back on when the explicit route's table of 2^|aps| letters per
-/// state is refused.
-pub fn translate_symbolic_conjunction(
+/// The DBA of a recurrence formula over the propositions `aps` (at most
+/// 64) with BDD labels, when it is a conjunction whose operands each read
+/// at most [`MAX_APS`] ([`super::symbolic::conjunction`]: each operand by
+/// the explicit route over its own propositions, their generalized product
+/// over BDDs, Moore) or else when its tableau, reduced by simulation, is
+/// deterministic ([`super::symbolic::degeneralize`]); `None` otherwise.
+/// The explicit route builds the same automata among its candidates and
+/// then merges states by merge-and-verify, so [`translate_symbolic`] takes
+/// this only past 16 propositions; within them it is what `hint2c inspect`
+/// falls back on when the explicit route refuses (its tables of 2^|aps|
+/// letters per state too large).
+pub fn translate_symbolic_fallback(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
@@ -758,19 +759,25 @@ pub fn translate_symbolic_conjunction(
         return Ok(None);
     }
     let g = normalize(arena, f);
-    conjunction(arena, g, aps, opts)
+    fallback(arena, g, aps, opts)
 }
 
-fn conjunction(
+fn fallback(
     arena: &mut Arena,
     g: Formula,
     aps: &[Ap],
     opts: TranslateOptions,
 ) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
+    // Operands each within the explicit route's reach, joined over BDDs.
     match super::symbolic::conjunction::translate(arena, g, aps, opts)? {
-        None => Ok(None),
-        Some(Ok(d)) => Ok(Some(Box::new(d))),
-        Some(Err(e)) => Err(refused_error(e, opts)),
+        Some(Ok(d)) => return Ok(Some(Box::new(d))),
+        Some(Err(e)) => return Err(refused_error(e, opts)),
+        None => {}
+    }
+    // A deterministic reduced tableau, degeneralized over BDDs.
+    match super::symbolic::degeneralize::translate(arena, g, aps, opts.max_states) {
+        Ok(d) => Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>)),
+        Err(e) => Err(refused_error(e, opts)),
     }
 }
 

@@ -138,17 +138,18 @@ pub fn symbolic_automaton(
 }
 
 /// The resolved formula's automaton by
-/// [`translate::translate_symbolic_conjunction`] (a conjunction whose
+/// [`translate::translate_symbolic_fallback`] (a conjunction whose
 /// operands each read at most 16 propositions, their product over BDD
-/// labels), for a formula the explicit route refused for its table of
-/// 2^|AP| letters: `Ok(None)` when it is no such conjunction. Labels that
-/// would print as more than `opts.max_cubes` cubes are refused.
-pub fn symbolic_conjunction(
+/// labels; or a deterministic reduced tableau, degeneralized), for a
+/// formula the explicit route refused for its tables of 2^|AP| letters:
+/// `Ok(None)` when neither applies. Labels that would print as more than
+/// `opts.max_cubes` cubes are refused.
+pub fn symbolic_fallback(
     r: &mut Resolved,
     opts: TranslateOptions,
 ) -> Result<Option<Box<dyn crate::automata::symbolic::Symbolic>>, SymbolicRefusal> {
     let aps = automaton_aps(r);
-    let d = translate::translate_symbolic_conjunction(&mut r.arena, r.formula, &aps, opts)
+    let d = translate::translate_symbolic_fallback(&mut r.arena, r.formula, &aps, opts)
         .map_err(|e| symbolic_refusal(r, e))?;
     within_cubes(r, d, opts)
 }

@@ -12,7 +12,8 @@
 //! not stored; [`recurrence`] the level counter of `G F ψ1 & … & G F ψm`
 //! over disjoint propositions; [`conjunction`] the generalized product of a
 //! conjunction's operands, each translated by the explicit route over its
-//! own propositions. [`Symbolic`] is what the writers read of
+//! own propositions; [`degeneralize`] the DBA of a deterministic reduced
+//! tableau. [`Symbolic`] is what the writers read of
 //! either kind of automaton ([`SDba`] stored, [`product::Product`]
 //! enumerated).
 //!
@@ -25,6 +26,7 @@
 
 pub mod bdd;
 pub mod conjunction;
+pub mod degeneralize;
 pub mod product;
 pub mod recurrence;
 pub mod simulation;
