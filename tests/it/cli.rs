@@ -840,8 +840,9 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("\nAP: 18 "), "{out}");
     assert!(out.contains("deterministic complete"), "{out}");
-    // A recurrence whose tableau is not deterministic has no symbolic route.
-    let wide = format!("G F (a0 & X ({}))", names[1..17].join(" & "));
+    // A recurrence whose tableau is not deterministic and that is neither
+    // a conjunction nor `G F` of a guarantee has no symbolic route.
+    let wide = format!("G (a0 -> F (a1 & X ({})))", names[1..17].join(" & "));
     let (code, _, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
     assert_eq!(code, 1);
     assert!(err.contains("at most 16"), "{err}");

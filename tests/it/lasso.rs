@@ -966,3 +966,78 @@ fn symbolic_degeneralization_keeps_the_language() {
         });
     }
 }
+
+/// `G F ψ` with ψ a syntactic guarantee through `symbolic::gf_guarantee`
+/// (the minimal WDBA of `F ψ` restarted after each success): on random ψ
+/// over 1–4 propositions the explicit route's language, never fewer states
+/// than its answer (which offers this very candidate), and lassos as the
+/// evaluator says; past 16 propositions, `G F (a0 & X F (a1 & … & a16))`
+/// (its tableau is not deterministic), lassos with both verdicts.
+#[test]
+fn symbolic_gf_guarantee_keeps_the_language() {
+    use hint2::automata::equiv::same_language;
+    use hint2::automata::symbolic::Symbolic;
+    use hint2::automata::symbolic::gf_guarantee::translate as gf_guarantee;
+    use hint2::automata::translate::translate_symbolic;
+    let mut rng = Rng(0x6F6A_A2A7_EE00_0014);
+    let (mut compared, mut larger) = (0usize, 0usize);
+    for n in 0..1500 {
+        let mut a = Arena::new();
+        let k = 1 + n % 4;
+        let aps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("p{i}"))).collect();
+        let psi = random_formula(&mut a, &mut rng, &aps, 3);
+        if !a.flags(psi).guarantee {
+            continue;
+        }
+        let fpsi = a.finally(psi);
+        let f = a.globally(fpsi);
+        let text = hint2::ltl::print::readable(&a, f);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let g = normalize(&mut a, f);
+        let s =
+            gf_guarantee(&mut a, g, &ap_ids, 20_000).unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        let Some(s) = s else { continue };
+        let d = &explicit_dba(&mut a, f, &ap_ids, &text);
+        assert!(same_language(&s.to_explicit(), d), "{text}");
+        assert!(s.num_states() >= d.num_states(), "{text}: fewer states");
+        larger += usize::from(s.num_states() > d.num_states());
+        symbolic_lassos_agree(&a, f, &s, &mut rng, k, 4, &text);
+        compared += 1;
+    }
+    assert!(compared > 150, "{compared}");
+    eprintln!("{compared} G F ψ, {larger} with more states than the explicit route's");
+    let mut a = Arena::new();
+    let ps: Vec<Formula> = (0..17).map(|i| a.ap(&format!("a{i}"))).collect();
+    let all = a.and(ps[1..].to_vec());
+    let fall = a.finally(all);
+    let xf = a.next(fall);
+    let both = a.and2(ps[0], xf);
+    let fb = a.finally(both);
+    let f = a.globally(fb);
+    let ap_ids: Vec<_> = (0..17u32).map(hint2::ltl::Ap).collect();
+    let s = translate_symbolic(&mut a.clone(), f, &ap_ids, TranslateOptions::default())
+        .unwrap()
+        .expect("G F of a guarantee");
+    lassos_agree(
+        &a,
+        f,
+        s.as_ref(),
+        (300, 30),
+        "G F (a0 & X F (a1 & … & a16))",
+        || {
+            // a1 … a16 mostly on, a0 now and then.
+            let mut word = |len: u64| -> Vec<u64> {
+                (0..rng.below(len))
+                    .map(|_| {
+                        let mut l = ((1u64 << 17) - 2) | u64::from(rng.below(3) == 0);
+                        for _ in 0..rng.below(3) {
+                            l &= !(2 << rng.below(16));
+                        }
+                        l
+                    })
+                    .collect()
+            };
+            (word(4), word(6))
+        },
+    );
+}

@@ -694,8 +694,8 @@ fn labels_error(nodes: usize) -> Error {
 /// labels ([`super::symbolic`]), when `f` is a syntactic obligation or a
 /// conjunction of `G F ψ` over disjoint propositions (ψ propositional);
 /// past [`MAX_APS`] propositions also a `G F` conjunction over shared ones,
-/// any conjunction whose operands each read at most [`MAX_APS`], and a
-/// formula whose reduced tableau is deterministic
+/// any conjunction whose operands each read at most [`MAX_APS`], a formula
+/// whose reduced tableau is deterministic, and `G F ψ` of a guarantee
 /// ([`translate_symbolic_fallback`]); `None` otherwise (the explicit
 /// route decides). Within [`MAX_APS`] it is the automaton [`translate`]
 /// gives (for obligations the minimal WDBA, numbered the same way) without
@@ -742,8 +742,9 @@ pub fn translate_symbolic(
 /// 64) with BDD labels, when it is a conjunction whose operands each read
 /// at most [`MAX_APS`] ([`super::symbolic::conjunction`]: each operand by
 /// the explicit route over its own propositions, their generalized product
-/// over BDDs, Moore) or else when its tableau, reduced by simulation, is
-/// deterministic ([`super::symbolic::degeneralize`]); `None` otherwise.
+/// over BDDs, Moore), or else the smaller of the DBAs of a deterministic
+/// reduced tableau ([`super::symbolic::degeneralize`]) and of `G F ψ` with
+/// ψ a guarantee ([`super::symbolic::gf_guarantee`]); `None` otherwise.
 /// The explicit route builds the same automata among its candidates and
 /// then merges states by merge-and-verify, so [`translate_symbolic`] takes
 /// this only past 16 propositions; within them it is what `hint2c inspect`
@@ -774,11 +775,20 @@ fn fallback(
         Some(Err(e)) => return Err(refused_error(e, opts)),
         None => {}
     }
-    // A deterministic reduced tableau, degeneralized over BDDs.
-    match super::symbolic::degeneralize::translate(arena, g, aps, opts.max_states) {
-        Ok(d) => Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>)),
-        Err(e) => Err(refused_error(e, opts)),
-    }
+    // A deterministic reduced tableau, degeneralized over BDDs, and `G F ψ`
+    // by its restarted `F ψ`: the smaller, the first on a tie (the order
+    // the explicit route offers them in).
+    let max = opts.max_states;
+    let a = super::symbolic::degeneralize::translate(arena, g, aps, max)
+        .map_err(|e| refused_error(e, opts))?;
+    let b = super::symbolic::gf_guarantee::translate(arena, g, aps, max)
+        .map_err(|e| refused_error(e, opts))?;
+    let d = match (a, b) {
+        (Some(a), Some(b)) if b.accepting.len() < a.accepting.len() => Some(b),
+        (Some(a), _) => Some(a),
+        (None, b) => b,
+    };
+    Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>))
 }
 
 /// A symbolic construction's refusal as an error.

@@ -140,7 +140,8 @@ pub fn symbolic_automaton(
 /// The resolved formula's automaton by
 /// [`translate::translate_symbolic_fallback`] (a conjunction whose
 /// operands each read at most 16 propositions, their product over BDD
-/// labels; or a deterministic reduced tableau, degeneralized), for a
+/// labels; a deterministic reduced tableau, degeneralized; `G F` of a
+/// guarantee), for a
 /// formula the explicit route refused for its tables of 2^|AP| letters:
 /// `Ok(None)` when neither applies. Labels that would print as more than
 /// `opts.max_cubes` cubes are refused.

@@ -160,7 +160,7 @@ fn level_counter(
 
 /// A deterministic transition-based Büchi automaton: per state, (label,
 /// successor, accepting); state 0 initial; missing letters go nowhere.
-type Dtba = Vec<Vec<(Bdd, u32, bool)>>;
+pub(super) type Dtba = Vec<Vec<(Bdd, u32, bool)>>;
 
 /// The tableau as a transition-based Büchi automaton (the explicit route's
 /// `Tgba::degeneralize`): states (q, j), j the next set awaited; an edge
@@ -220,7 +220,11 @@ fn transition_based(e: &simulation::Edges, k: u32) -> Dtba {
 /// accepted, (q, true) accepting; a state on no rejecting cycle of its SCC
 /// is accepting outright, one that no accepting edge of its SCC enters is
 /// one rejecting copy. Missing letters go to a rejecting sink. Then Moore.
-fn state_based(m: &mut Manager, t: &Dtba, max_states: usize) -> Result<Coloured, Refused> {
+pub(super) fn state_based(
+    m: &mut Manager,
+    t: &Dtba,
+    max_states: usize,
+) -> Result<Coloured, Refused> {
     let n = t.len();
     let (comp, comps) = sccs(n, |q| t[q as usize].iter().map(|x| x.1).collect::<Vec<_>>());
     let (rcomp, rcomps) = sccs(n, |q| {

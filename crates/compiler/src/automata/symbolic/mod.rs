@@ -13,7 +13,7 @@
 //! over disjoint propositions; [`conjunction`] the generalized product of a
 //! conjunction's operands, each translated by the explicit route over its
 //! own propositions; [`degeneralize`] the DBA of a deterministic reduced
-//! tableau. [`Symbolic`] is what the writers read of
+//! tableau; [`gf_guarantee`] `G F ψ` by the restarted minimal WDBA of `F ψ`. [`Symbolic`] is what the writers read of
 //! either kind of automaton ([`SDba`] stored, [`product::Product`]
 //! enumerated).
 //!
@@ -27,6 +27,7 @@
 pub mod bdd;
 pub mod conjunction;
 pub mod degeneralize;
+pub mod gf_guarantee;
 pub mod product;
 pub mod recurrence;
 pub mod simulation;

@@ -132,7 +132,7 @@ pub fn translate_within(
 
 /// The minimal WDBA of one operand (numbered, see [`minimal`]): through the
 /// tableau and the powerset.
-fn weak(
+pub(super) fn weak(
     arena: &mut Arena,
     f: Formula,
     aps: &[Ap],
