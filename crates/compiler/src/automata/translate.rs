@@ -631,9 +631,19 @@ fn split_conjunction(
     )) {
         return Ok(None);
     }
-    let p = product::intersection_all(&dtbas, &proj, alphabet, names, opts.max_states)
-        .map_err(product_too_large(opts))?;
-    let dba = minimize(&p);
+    let symbolic = if shared {
+        None
+    } else {
+        symbolic_intersection(&dtbas, &positions, alphabet, &names, opts)?
+    };
+    let dba = match symbolic {
+        Some(d) => d,
+        None => {
+            let p = product::intersection_all(&dtbas, &proj, alphabet, names, opts.max_states)
+                .map_err(product_too_large(opts))?;
+            minimize(&p)
+        }
+    };
     if shared {
         // Parts sharing propositions may make an obligation (`G F a & G !a`
         // is empty): then its minimal WDBA, the general route's answer.
@@ -651,6 +661,46 @@ fn split_conjunction(
         dpa_states: None,
         feasible_only: !alphabet.is_full(),
     }))
+}
+
+/// `minimize(intersection_all(parts))` over all 2^|AP| letters, built over
+/// BDD labels ([`super::symbolic::conjunction::product`]: the same reachable
+/// tuples and levels, the same Moore quotient and numbering, so the same
+/// automaton; `lasso::symbolic_conjunctions_of_translated_parts_are_the_explicit_product`)
+/// and only then tabulated: the product's unminimized states never get a
+/// row of 2^|AP| letters (eight `G F a_i` beside four `G (b_j -> X c_j)`,
+/// 16 propositions: 2.3 s → 0.6 s). Taken for parts over disjoint
+/// propositions only: with shared ones a state's partial combinations
+/// merge less and the letters are few (`G (x -> F a0) & … & G (x -> F
+/// a9)`, 11 propositions: 3.5 s → 4.0 s). `None` over a listed alphabet,
+/// or when the BDD route stops at its own bounds (node budget, product
+/// edges): then the explicit product decides.
+fn symbolic_intersection(
+    parts: &[Dtba],
+    positions: &[Vec<u32>],
+    alphabet: &Alphabet,
+    names: &[String],
+    opts: TranslateOptions,
+) -> Result<Option<Dba>, Error> {
+    use super::symbolic::Symbolic;
+    use super::symbolic::conjunction::{Part, product};
+    use super::symbolic::wdba::Refused;
+    if !alphabet.is_full() {
+        return Ok(None);
+    }
+    let parts: Vec<Part> = parts
+        .iter()
+        .zip(positions)
+        .map(|(d, p)| Part {
+            dtba: d.clone(),
+            positions: p.clone(),
+        })
+        .collect();
+    match product(&parts, names.to_vec(), opts.max_states) {
+        Ok(s) => Ok(Some(s.to_explicit())),
+        Err(Refused::Product(e)) => Err(product_too_large(opts)(e)),
+        Err(_) => Ok(None),
+    }
 }
 
 /// What grows on the explicit route.

@@ -248,4 +248,32 @@ impl Symbolic for SDba {
     fn manager(&self) -> &Manager {
         &self.manager
     }
+
+    /// The table filled label by label (each label's letters once, its
+    /// BDD's disjoint paths expanded), not letter by letter through
+    /// [`Symbolic::succ`]: O(|Q| · 2^|aps|) in all.
+    fn to_explicit(&self) -> crate::automata::dba::Dba {
+        let k = self.aps.len();
+        assert!(
+            k <= MAX_APS,
+            "an explicit alphabet holds 2^{MAX_APS} letters"
+        );
+        let l = 1usize << k;
+        let mut next = vec![u32::MAX; self.edges.len() * l];
+        for (q, es) in self.edges.iter().enumerate() {
+            for &(b, d) in es {
+                for letter in self.manager.to_letter_set(b).iter() {
+                    next[q * l + letter as usize] = d;
+                }
+            }
+        }
+        debug_assert!(next.iter().all(|&d| d != u32::MAX), "complete");
+        crate::automata::dba::Dba {
+            aps: self.aps.clone(),
+            letters: (0..l as u64).collect(),
+            init: self.init,
+            next,
+            accepting: self.accepting.clone(),
+        }
+    }
 }
