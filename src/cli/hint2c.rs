@@ -421,10 +421,15 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     let t = match compile::automaton_for(&mut resolved, env.as_ref().map(|e| &e.0), letters, opts) {
         Ok(t) => t,
         Err(d) => {
-            // A formula refused for its tables of 2^|AP| letters per state
-            // may still print as its parts' product over BDD labels, or as
-            // its deterministic tableau degeneralized over them.
-            let fallback = if env.is_none() && own_automaton {
+            // A formula the explicit route refused (within 16 propositions:
+            // past them the symbolic routes were tried above) may still
+            // print as its parts' product over BDD labels, or as its
+            // deterministic tableau or restarted `F ψ` over them; when
+            // those apply but refuse too, their refusal is the one shown.
+            let fallback = if env.is_none()
+                && own_automaton
+                && resolved.atoms.len() <= crate::automata::letters::MAX_APS
+            {
                 compile::symbolic_fallback(&mut resolved, opts)
             } else {
                 Ok(None)

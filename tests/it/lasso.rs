@@ -762,6 +762,7 @@ fn symbolic_conjunctions_of_translated_parts_are_the_explicit_product() {
     let mut rng = Rng(0xC0_0A1D_0000_0014);
     let opts = TranslateOptions::default();
     let (mut compared, mut recurrent, mut larger) = (0usize, 0usize, 0usize);
+    let mut sunk_fewer = 0usize;
     for round in 0..300 {
         let mut a = Arena::new();
         let shared = round % 3 == 0;
@@ -785,8 +786,16 @@ fn symbolic_conjunctions_of_translated_parts_are_the_explicit_product() {
         let g = normalize(&mut a, f);
         let ps = parts(&mut a, g, &ap_ids, opts).unwrap_or_else(|e| panic!("{text}: {e}"));
         let Some(ps) = ps else { continue };
-        let mut s = product(&ps, names.clone(), opts.max_states)
+        let mut s = product(&ps, names.clone(), opts.max_states, false)
             .unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        let sunk = product(&ps, names.clone(), opts.max_states, true)
+            .unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        assert!(
+            same_language(&sunk.to_explicit(), &s.to_explicit()),
+            "{text}"
+        );
+        assert!(sunk.num_states() <= s.num_states(), "{text}");
+        sunk_fewer += usize::from(sunk.num_states() < s.num_states());
         let alphabet = Alphabet::full(k);
         let positions: Vec<Vec<u32>> = ps.iter().map(|p| p.positions.clone()).collect();
         let (_, proj) = projections(&positions, &alphabet);
@@ -806,7 +815,10 @@ fn symbolic_conjunctions_of_translated_parts_are_the_explicit_product() {
         compared += 1;
     }
     assert!(compared > 150 && recurrent > 50, "{compared} ({recurrent})");
-    eprintln!("{compared} conjunctions, {larger} with more states than the explicit route's");
+    eprintln!(
+        "{compared} conjunctions, {larger} with more states than the explicit route's, \
+         {sunk_fewer} fewer with one sink"
+    );
 }
 
 /// Past 16 propositions, where the explicit route cannot run: nine
@@ -815,6 +827,7 @@ fn symbolic_conjunctions_of_translated_parts_are_the_explicit_product() {
 /// the evaluator says hold (both verdicts often).
 #[test]
 fn symbolic_conjunctions_past_sixteen_propositions_keep_the_semantics() {
+    use hint2::automata::symbolic::Symbolic;
     use hint2::automata::translate::translate_symbolic;
     let opts = TranslateOptions::default();
     let mut rng = Rng(0x0E5_9011_5E00_0014);
@@ -887,6 +900,88 @@ fn symbolic_conjunctions_past_sixteen_propositions_keep_the_semantics() {
                 cycle.push(letter(&mut rng));
             }
             (prefix, cycle)
+        },
+    );
+    // Propositional and safety operands over seventeen b_i beside a G F:
+    // the tuples where a part is in its rejecting sink are one sink (not
+    // 2^17 of them).
+    let mut a = Arena::new();
+    let x = a.ap("x");
+    let bs: Vec<Formula> = (0..17).map(|i| a.ap(&format!("b{i}"))).collect();
+    let fx = a.finally(x);
+    let gfx = a.globally(fx);
+    let all = a.and(bs.clone());
+    let now = a.and2(gfx, all);
+    let gall = a.globally(all);
+    let always = a.and2(gfx, gall);
+    let ap_ids: Vec<_> = (0..18u32).map(hint2::ltl::Ap).collect();
+    for (f, text) in [
+        (now, "G F x & b0 & … & b16"),
+        (always, "G F x & G (b0 & … & b16)"),
+    ] {
+        // The product itself (the fallback would also find the whole
+        // formula's deterministic tableau).
+        let g = normalize(&mut a, f);
+        let s = hint2::automata::symbolic::conjunction::translate(&mut a, g, &ap_ids, opts)
+            .unwrap_or_else(|e| panic!("{text}: {e}"))
+            .expect("a conjunction")
+            .unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        assert!(s.num_states() <= 4, "{text}: {} states", s.num_states());
+        lassos_agree(&a, f, &s, (300, 30), text, || {
+            // The b_i on but now and then one off; x now and then.
+            let mut word = |len: u64| -> Vec<u64> {
+                (0..rng.below(len))
+                    .map(|_| {
+                        let mut l = ((1u64 << 18) - 2) | u64::from(rng.below(2) == 0);
+                        if rng.below(8) == 0 {
+                            l &= !(2 << rng.below(17));
+                        }
+                        l
+                    })
+                    .collect()
+            };
+            (word(3), word(5))
+        });
+    }
+    // Within 16 propositions, what inspect falls back on when the explicit
+    // route refuses: a shift register of seven steps beside fourteen G F.
+    let mut a = Arena::new();
+    let b = a.ap("b");
+    let c = a.ap("c");
+    let mut xc = c;
+    for _ in 0..7 {
+        xc = a.next(xc);
+    }
+    let reg = a.implies(b, xc);
+    let mut ops = vec![a.globally(reg)];
+    for i in 0..14 {
+        let ai = a.ap(&format!("a{i}"));
+        let fa = a.finally(ai);
+        ops.push(a.globally(fa));
+    }
+    let f = a.and(ops);
+    let ap_ids: Vec<_> = (0..16u32).map(hint2::ltl::Ap).collect();
+    let s =
+        hint2::automata::translate::translate_symbolic_fallback(&mut a.clone(), f, &ap_ids, opts)
+            .unwrap()
+            .expect("the shift register's product");
+    lassos_agree(
+        &a,
+        f,
+        s.as_ref(),
+        (300, 30),
+        "shift register and G F",
+        || {
+            // b rare, c mostly on, the a_i random.
+            let mut word = |len: u64| -> Vec<u64> {
+                (0..rng.below(len))
+                    .map(|_| {
+                        let bc = u64::from(rng.below(10) == 0) | u64::from(rng.below(8) != 0) << 1;
+                        bc | rng.below(1 << 14) << 2
+                    })
+                    .collect()
+            };
+            (word(10), word(12))
         },
     );
 }
@@ -997,6 +1092,20 @@ fn symbolic_gf_guarantee_keeps_the_language() {
         let s =
             gf_guarantee(&mut a, g, &ap_ids, 20_000).unwrap_or_else(|e| panic!("{text}: {e:?}"));
         let Some(s) = s else { continue };
+        // Where the tableau is deterministic too, the fallback prints the
+        // smaller of the two.
+        let t = hint2::automata::symbolic::degeneralize::translate(&mut a, g, &ap_ids, 20_000)
+            .unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        let fallback = hint2::automata::translate::translate_symbolic_fallback(
+            &mut a,
+            f,
+            &ap_ids,
+            TranslateOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{text}: {e}"))
+        .expect("G F of a guarantee");
+        let least = t.map_or(s.num_states(), |t| t.num_states().min(s.num_states()));
+        assert_eq!(fallback.num_states(), least, "{text}");
         let d = &explicit_dba(&mut a, f, &ap_ids, &text);
         assert!(same_language(&s.to_explicit(), d), "{text}");
         assert!(s.num_states() >= d.num_states(), "{text}: fewer states");

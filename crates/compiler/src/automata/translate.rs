@@ -696,7 +696,7 @@ fn symbolic_intersection(
             positions: p.clone(),
         })
         .collect();
-    match product(&parts, names.to_vec(), opts.max_states) {
+    match product(&parts, names.to_vec(), opts.max_states, false) {
         Ok(s) => Ok(Some(s.to_explicit())),
         Err(Refused::Product(e)) => Err(product_too_large(opts)(e)),
         Err(_) => Ok(None),
@@ -819,26 +819,38 @@ fn fallback(
     aps: &[Ap],
     opts: TranslateOptions,
 ) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
-    // Operands each within the explicit route's reach, joined over BDDs.
-    match super::symbolic::conjunction::translate(arena, g, aps, opts)? {
-        Some(Ok(d)) => return Ok(Some(Box::new(d))),
-        Some(Err(e)) => return Err(refused_error(e, opts)),
-        None => {}
+    // Operands each within the explicit route's reach, joined over BDDs;
+    // past a limit of that route, the others may still answer, and the
+    // first refusal is the one reported if none does.
+    let mut refused = None;
+    match super::symbolic::conjunction::translate(arena, g, aps, opts) {
+        Ok(Some(Ok(d))) => return Ok(Some(Box::new(d))),
+        Ok(Some(Err(e))) => refused = Some(refused_error(e, opts)),
+        Ok(None) => {}
+        Err(e) => refused = Some(e),
     }
     // A deterministic reduced tableau, degeneralized over BDDs, and `G F ψ`
     // by its restarted `F ψ`: the smaller, the first on a tie (the order
     // the explicit route offers them in).
     let max = opts.max_states;
-    let a = super::symbolic::degeneralize::translate(arena, g, aps, max)
-        .map_err(|e| refused_error(e, opts))?;
-    let b = super::symbolic::gf_guarantee::translate(arena, g, aps, max)
-        .map_err(|e| refused_error(e, opts))?;
+    let mut take = |r: Result<Option<super::symbolic::SDba>, super::symbolic::wdba::Refused>| {
+        r.unwrap_or_else(|e| {
+            refused.get_or_insert(refused_error(e, opts));
+            None
+        })
+    };
+    let a = take(super::symbolic::degeneralize::translate(arena, g, aps, max));
+    let b = take(super::symbolic::gf_guarantee::translate(arena, g, aps, max));
     let d = match (a, b) {
         (Some(a), Some(b)) if b.accepting.len() < a.accepting.len() => Some(b),
         (Some(a), _) => Some(a),
         (None, b) => b,
     };
-    Ok(d.map(|d| Box::new(d) as Box<dyn super::symbolic::Symbolic>))
+    match (d, refused) {
+        (Some(d), _) => Ok(Some(Box::new(d))),
+        (None, Some(e)) => Err(e),
+        (None, None) => Ok(None),
+    }
 }
 
 /// A symbolic construction's refusal as an error.

@@ -66,8 +66,10 @@ pub fn parts(
     if ops.len() < 2 {
         return Ok(None);
     }
-    let mut out = Vec::with_capacity(ops.len());
-    for c in ops {
+    // Every operand's propositions first: one over too many is known
+    // before any is translated.
+    let mut owned = Vec::with_capacity(ops.len());
+    for &c in &ops {
         let mine = arena.aps_of(c);
         let (own, positions): (Vec<Ap>, Vec<u32>) = aps
             .iter()
@@ -78,6 +80,10 @@ pub fn parts(
         if own.len() > MAX_APS {
             return Ok(None);
         }
+        owned.push((c, own, positions));
+    }
+    let mut out = Vec::with_capacity(ops.len());
+    for (c, own, positions) in owned {
         let t = translate::translate_over(arena, c, &own, &Alphabet::full(own.len()), opts)?;
         match t.semantic_class {
             // A valid or empty operand (class B) is a one-state part.
@@ -113,7 +119,7 @@ pub fn translate(
         return Ok(None);
     };
     let names = aps.iter().map(|&a| arena.ap_name(a).to_string()).collect();
-    Ok(Some(product(&ps, names, opts.max_states)))
+    Ok(Some(product(&ps, names, opts.max_states, true)))
 }
 
 /// An operand's edges per state, as BDDs over the conjunction's variables:
@@ -192,7 +198,20 @@ fn part_edges(m: &mut Manager, p: &Part) -> PartEdges {
 /// the last part also builds each label below the next part's variables
 /// where the parts' propositions come in order, so conjoining a part adds
 /// its own nodes only.
-pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SDba, Refused> {
+///
+/// With `one_sink`, every tuple with a part in its rejecting sink (its
+/// only edge a rejecting loop) is one rejecting sink: the same language
+/// (no run through such a tuple accepts forever), and `b0 & … & b16 & G F
+/// a` does not number 2^17 of them first. Without it the automaton is the
+/// explicit product's exactly: there such a tuple can still be accepting
+/// once (the level passed the dead part earlier in the round), so Moore
+/// keeps it apart.
+pub fn product(
+    parts: &[Part],
+    aps: Vec<String>,
+    max_states: usize,
+    one_sink: bool,
+) -> Result<SDba, Refused> {
     assert!(parts.len() >= 2, "a conjunction");
     let all: Vec<u32> = parts.iter().flat_map(|p| p.positions.clone()).collect();
     assert!(
@@ -213,11 +232,34 @@ pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SD
             .expect("parts() keeps the product of the sizes within a u128");
     }
     let component = |code: u128, i: usize| (code / radix[i] % sizes[i]) as usize;
-    let start: u128 = parts
+    // With `one_sink`, the tuples where a part is in its rejecting sink
+    // are this one code (tuples are below the product of the sizes).
+    const SINK: u128 = u128::MAX;
+    let dead: Vec<Vec<bool>> = pe
         .iter()
-        .zip(&radix)
-        .map(|(p, &r)| p.dtba.init as u128 * r)
-        .sum();
+        .map(|e| {
+            e.tagged
+                .iter()
+                .enumerate()
+                .map(|(q, es)| {
+                    one_sink && matches!(es[..], [(l, d, false)] if l == Bdd::TRUE && d == q as u32)
+                })
+                .collect()
+        })
+        .collect();
+    let start: u128 = if parts
+        .iter()
+        .enumerate()
+        .any(|(i, p)| dead[i][p.dtba.init as usize])
+    {
+        SINK
+    } else {
+        parts
+            .iter()
+            .zip(&radix)
+            .map(|(p, &r)| p.dtba.init as u128 * r)
+            .sum()
+    };
     let mut index: HashMap<(u128, u32), u32> = HashMap::default();
     index.insert((start, 0), 0);
     let mut states = vec![(start, 0u32)];
@@ -228,6 +270,10 @@ pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SD
     while head < states.len() {
         let (tuple, level) = states[head];
         head += 1;
+        if tuple == SINK {
+            edges.push(vec![(Bdd::TRUE, (head - 1) as u32)]);
+            continue;
+        }
         let base = if level == n { 0 } else { level };
         let mut partial: Vec<(Bdd, u128, u32)> = vec![(Bdd::TRUE, tuple, 0)];
         for i in (0..parts.len()).rev() {
@@ -243,20 +289,31 @@ pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SD
                 }
             };
             for &(b, t, run) in &partial {
+                if t == SINK {
+                    // Whatever this part reads (it is complete).
+                    add(&mut m, b, (SINK, 0));
+                    continue;
+                }
                 let t = t - here;
+                let to = |d: u32, run: u32| {
+                    if dead[i][d as usize] {
+                        (SINK, 0)
+                    } else {
+                        (t + d as u128 * radix[i], run)
+                    }
+                };
                 if i as u32 >= base {
                     for &(l, d, a) in &pe[i].tagged[q] {
                         let x = m.and(l, b);
                         if x != Bdd::FALSE {
-                            let run = if a { run + 1 } else { 0 };
-                            add(&mut m, x, (t + d as u128 * radix[i], run));
+                            add(&mut m, x, to(d, if a { run + 1 } else { 0 }));
                         }
                     }
                 } else {
                     for &(l, d) in &pe[i].untagged[q] {
                         let x = m.and(l, b);
                         if x != Bdd::FALSE {
-                            add(&mut m, x, (t + d as u128 * radix[i], run));
+                            add(&mut m, x, to(d, run));
                         }
                     }
                 }
@@ -265,7 +322,9 @@ pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SD
             if m.exhausted() {
                 return Err(Refused::Labels(m.size()));
             }
-            // Each partial edge extends to at least one (completeness).
+            // Each partial edge extends to at least one (completeness);
+            // partial edges that differ only in their run may still merge
+            // later, so this can stop a little early, never late.
             if total + partial.len() > MAX_PRODUCT_EDGES {
                 return Err(Refused::Edges(total + partial.len()));
             }
@@ -274,13 +333,17 @@ pub fn product(parts: &[Part], aps: Vec<String>, max_states: usize) -> Result<SD
         // Distinct (successors, run) are distinct states: one edge each.
         let mut es: Vec<(Bdd, u32)> = Vec::with_capacity(partial.len());
         for (b, t, run) in partial {
-            let id = intern(&mut index, &mut states, (t, base + run), max_states)
-                .map_err(Refused::Product)?;
+            let key = if t == SINK {
+                (SINK, 0)
+            } else {
+                (t, base + run)
+            };
+            let id = intern(&mut index, &mut states, key, max_states).map_err(Refused::Product)?;
             es.push((b, id));
         }
         edges.push(es);
     }
-    let accepting = states.iter().map(|s| s.1 == n).collect();
+    let accepting = states.iter().map(|s| s.0 != SINK && s.1 == n).collect();
     let w = minimal(
         &mut m,
         &Coloured {

@@ -70,11 +70,16 @@ pub fn translate(
     if !deterministic(&mut m, &e) {
         return Ok(None);
     }
-    let a = state_based(&mut m, &transition_based(&e, k), max_states)?;
-    let b = level_counter(&mut m, &e, k, all, max_states)?;
     // As the explicit route offers them: the first unless the second is
-    // smaller.
-    let w = if b.edges.len() < a.edges.len() { b } else { a };
+    // smaller; one past the state limit leaves the other.
+    let a = transition_based(&e, k, max_states).and_then(|t| state_based(&mut m, &t, max_states));
+    let b = level_counter(&mut m, &e, k, all, max_states);
+    let w = match (a, b) {
+        (Ok(a), Ok(b)) if b.edges.len() < a.edges.len() => b,
+        (Ok(a), _) => a,
+        (Err(_), Ok(b)) => b,
+        (Err(e), Err(_)) => return Err(e),
+    };
     if m.exhausted() {
         return Err(Refused::Labels(m.size()));
     }
@@ -167,27 +172,26 @@ pub(super) type Dtba = Vec<Vec<(Bdd, u32, bool)>>;
 /// advances j past every consecutive set it carries and accepts when j
 /// wraps around (then skips again from 0). With at most one set, the
 /// tableau itself (with none, every edge accepts).
-fn transition_based(e: &simulation::Edges, k: u32) -> Dtba {
+fn transition_based(e: &simulation::Edges, k: u32, max_states: usize) -> Result<Dtba, Refused> {
     if k <= 1 {
-        return e
+        return Ok(e
             .iter()
             .map(|es| {
                 es.iter()
                     .map(|&(l, d, marks)| (l, d, k == 0 || marks & 1 == 1))
                     .collect()
             })
-            .collect();
+            .collect());
     }
     if e.is_empty() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let mut index: HashMap<(u32, u32), u32> = HashMap::default();
     let mut states: Vec<(u32, u32)> = Vec::new();
-    let no_limit = usize::MAX;
     let mut id = |p: (u32, u32), states: &mut Vec<(u32, u32)>| {
-        intern(&mut index, states, p, no_limit).expect("no state limit")
+        intern(&mut index, states, p, max_states).map_err(Refused::Product)
     };
-    id((0, 0), &mut states);
+    id((0, 0), &mut states)?;
     let mut out: Dtba = Vec::new();
     let mut head = 0;
     while head < states.len() {
@@ -208,11 +212,11 @@ fn transition_based(e: &simulation::Edges, k: u32) -> Dtba {
             } else {
                 (nj, false)
             };
-            row.push((l, id((d, nj), &mut states), acc));
+            row.push((l, id((d, nj), &mut states)?, acc));
         }
         out.push(row);
     }
-    out
+    Ok(out)
 }
 
 /// The state-based form of a DTBA (the explicit route's
