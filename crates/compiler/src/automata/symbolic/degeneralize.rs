@@ -104,22 +104,10 @@ fn level_counter(
         .map(|es| es.iter().map(|x| (x.1, x.2)).collect())
         .collect();
     let (comp, _, acc) = accepting_sccs(&adj, all);
-    let mut index: HashMap<(u32, u32), u32> = HashMap::default();
-    let mut states: Vec<(u32, u32)> = Vec::new();
     let init = if e.is_empty() { (SINK, 0) } else { (0, 0) };
-    intern(&mut index, &mut states, init, max_states).map_err(Refused::Product)?;
-    let mut edges: Vec<Vec<(Bdd, u32)>> = Vec::new();
-    let mut head = 0;
-    while head < states.len() {
-        let (q, j) = states[head];
-        head += 1;
-        if q == SINK {
-            edges.push(vec![(Bdd::TRUE, (head - 1) as u32)]);
-            continue;
-        }
-        let mut out: Vec<(Bdd, u32)> = Vec::with_capacity(e[q as usize].len() + 1);
-        let mut covered = Bdd::FALSE;
-        for &(l, d, marks) in &e[q as usize] {
+    let (comp, acc) = (&comp, &acc);
+    let step = |q: u32, j: u32| {
+        e[q as usize].iter().map(move |&(l, d, marks)| {
             let inside = comp[q as usize] == comp[d as usize] && acc[comp[d as usize] as usize];
             let level = if !inside || k == 0 {
                 0
@@ -130,8 +118,46 @@ fn level_counter(
                 }
                 lv
             };
-            let id = intern(&mut index, &mut states, (d, level), max_states)
-                .map_err(Refused::Product)?;
+            (l, (d, level))
+        })
+    };
+    let accepts = |(q, j): (u32, u32)| q != SINK && acc[comp[q as usize] as usize] && j == k;
+    explore(m, init, 0, step, accepts, max_states)
+}
+
+/// The complete automaton reached from `init` over keys (tableau state,
+/// tag): `step` gives a key's edges (label, successor key), the letters no
+/// edge reads go to the rejecting sink `(SINK, sink_tag)`, which loops;
+/// edges to one key merged; accepting where `accepts` says; at most
+/// `max_states` keys; then Moore.
+fn explore<T, I>(
+    m: &mut Manager,
+    init: (u32, T),
+    sink_tag: T,
+    step: impl Fn(u32, T) -> I,
+    accepts: impl Fn((u32, T)) -> bool,
+    max_states: usize,
+) -> Result<Coloured, Refused>
+where
+    T: Copy + Eq + std::hash::Hash,
+    I: Iterator<Item = (Bdd, (u32, T))>,
+{
+    let mut index: HashMap<(u32, T), u32> = HashMap::default();
+    let mut states: Vec<(u32, T)> = Vec::new();
+    intern(&mut index, &mut states, init, max_states).map_err(Refused::Product)?;
+    let mut edges: Vec<Vec<(Bdd, u32)>> = Vec::new();
+    let mut head = 0;
+    while head < states.len() {
+        let (q, tag) = states[head];
+        head += 1;
+        if q == SINK {
+            edges.push(vec![(Bdd::TRUE, (head - 1) as u32)]);
+            continue;
+        }
+        let mut out: Vec<(Bdd, u32)> = Vec::new();
+        let mut covered = Bdd::FALSE;
+        for (l, key) in step(q, tag) {
+            let id = intern(&mut index, &mut states, key, max_states).map_err(Refused::Product)?;
             covered = m.or(covered, l);
             match out.iter_mut().find(|x| x.1 == id) {
                 Some(x) => x.0 = m.or(x.0, l),
@@ -140,8 +166,8 @@ fn level_counter(
         }
         let rest = m.and_not(Bdd::TRUE, covered);
         if rest != Bdd::FALSE {
-            let id =
-                intern(&mut index, &mut states, (SINK, 0), max_states).map_err(Refused::Product)?;
+            let id = intern(&mut index, &mut states, (SINK, sink_tag), max_states)
+                .map_err(Refused::Product)?;
             out.push((rest, id));
         }
         edges.push(out);
@@ -149,10 +175,7 @@ fn level_counter(
             return Err(Refused::Labels(m.size()));
         }
     }
-    let accepting = states
-        .iter()
-        .map(|&(q, j)| q != SINK && acc[comp[q as usize] as usize] && j == k)
-        .collect();
+    let accepting = states.iter().map(|&s| accepts(s)).collect();
     Ok(minimal(
         m,
         &Coloured {
@@ -267,54 +290,14 @@ pub(super) fn state_based(
             (d, false)
         }
     };
-    let mut index: HashMap<(u32, bool), u32> = HashMap::default();
-    let mut states: Vec<(u32, bool)> = Vec::new();
     let init = if t.is_empty() {
         (SINK, false)
     } else {
         copy(0, false)
     };
-    intern(&mut index, &mut states, init, max_states).map_err(Refused::Product)?;
-    let mut edges: Vec<Vec<(Bdd, u32)>> = Vec::new();
-    let mut head = 0;
-    while head < states.len() {
-        let (q, _) = states[head];
-        head += 1;
-        if q == SINK {
-            edges.push(vec![(Bdd::TRUE, (head - 1) as u32)]);
-            continue;
-        }
-        let mut out: Vec<(Bdd, u32)> = Vec::with_capacity(t[q as usize].len() + 1);
-        let mut covered = Bdd::FALSE;
-        for &(l, d, a) in &t[q as usize] {
-            let id = intern(&mut index, &mut states, copy(d, a), max_states)
-                .map_err(Refused::Product)?;
-            covered = m.or(covered, l);
-            match out.iter_mut().find(|x| x.1 == id) {
-                Some(x) => x.0 = m.or(x.0, l),
-                None => out.push((l, id)),
-            }
-        }
-        let rest = m.and_not(Bdd::TRUE, covered);
-        if rest != Bdd::FALSE {
-            let id = intern(&mut index, &mut states, (SINK, false), max_states)
-                .map_err(Refused::Product)?;
-            out.push((rest, id));
-        }
-        edges.push(out);
-        if m.exhausted() {
-            return Err(Refused::Labels(m.size()));
-        }
-    }
-    let accepting = states.iter().map(|&(q, b)| q != SINK && b).collect();
-    Ok(minimal(
-        m,
-        &Coloured {
-            init: 0,
-            edges,
-            accepting,
-        },
-    ))
+    let step = |q: u32, _: bool| t[q as usize].iter().map(move |&(l, d, a)| (l, copy(d, a)));
+    let accepts = |(q, b): (u32, bool)| q != SINK && b;
+    explore(m, init, false, step, accepts, max_states)
 }
 
 /// Whether no two edges of a state share a letter (state 0 is the only
