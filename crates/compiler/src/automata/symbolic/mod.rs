@@ -155,7 +155,8 @@ pub fn printed_cubes(m: &Manager, k: usize, b: Bdd) -> u64 {
 
 /// A complete deterministic Büchi automaton with state-based acceptance and
 /// BDD edge labels, its edges stored (see the module docs for its
-/// invariants).
+/// invariants). Built by [`SDba::new`] and read, not changed, afterwards:
+/// the printed covers it keeps are those of its labels over its `aps`.
 pub struct SDba {
     pub aps: Vec<String>,
     pub manager: Manager,
