@@ -349,6 +349,19 @@ pub fn translate_over(
 /// accepting states form one sink (it is terminal); redirect every edge into
 /// the sink to the initial state and make it accepting. After each success the
 /// automaton starts a fresh attempt, so it accepts iff ψ holds infinitely often.
+/// `F ψ` when `g` is `G F ψ` with ψ a syntactic guarantee (the explicit and
+/// the symbolic `G F ψ` routes' shape).
+pub fn gf_guarantee_body(arena: &mut Arena, g: Formula) -> Option<Formula> {
+    let Node::Globally(x) = arena.node(g) else {
+        return None;
+    };
+    let fpsi = *x;
+    let Node::Finally(psi) = arena.node(fpsi) else {
+        return None;
+    };
+    arena.flags(*psi).guarantee.then_some(fpsi)
+}
+
 fn gf_guarantee(
     arena: &mut Arena,
     g: Formula,
@@ -356,17 +369,9 @@ fn gf_guarantee(
     alphabet: &Alphabet,
     opts: TranslateOptions,
 ) -> Result<Option<Dba>, Error> {
-    let psi = match arena.node(g) {
-        Node::Globally(x) => match arena.node(*x) {
-            Node::Finally(y) => *y,
-            _ => return Ok(None),
-        },
-        _ => return Ok(None),
-    };
-    if !arena.flags(psi).guarantee {
+    let Some(fpsi) = gf_guarantee_body(arena, g) else {
         return Ok(None);
-    }
-    let fpsi = arena.finally(psi);
+    };
     let t = translate_over(arena, fpsi, aps, alphabet, opts)?;
     let Ok(w) = t.result else { return Ok(None) };
     let l = w.num_letters();
@@ -529,6 +534,17 @@ pub fn split_operands(arena: &mut Arena, g: Formula) -> Vec<Formula> {
     ch
 }
 
+/// The propositions of `aps` among `mine`, in the order of `aps`, and their
+/// indices there (an operand's own letters, bit j = proposition j of its
+/// own).
+pub fn own_aps(aps: &[Ap], mine: &[Ap]) -> (Vec<Ap>, Vec<u32>) {
+    aps.iter()
+        .enumerate()
+        .filter(|(_, a)| mine.contains(a))
+        .map(|(i, &a)| (a, i as u32))
+        .unzip()
+}
+
 fn split_conjunction(
     arena: &mut Arena,
     g: Formula,
@@ -545,16 +561,8 @@ fn split_conjunction(
     let shared = !mine.iter().flatten().all(|&a| owner.insert(a));
     // Each operand over its own propositions (2^|its APs| letters, not
     // 2^|aps|; over a listed alphabet, the restrictions of its letters).
-    let (owns, positions): (Vec<Vec<Ap>>, Vec<Vec<u32>>) = mine
-        .iter()
-        .map(|mine| {
-            aps.iter()
-                .enumerate()
-                .filter(|(_, a)| mine.contains(a))
-                .map(|(i, &a)| (a, i as u32))
-                .unzip()
-        })
-        .unzip();
+    let (owns, positions): (Vec<Vec<Ap>>, Vec<Vec<u32>>) =
+        mine.iter().map(|mine| own_aps(aps, mine)).unzip();
     let (alphabets, proj) = product::projections(&positions, alphabet);
     let mut dbas = Vec::with_capacity(ch.len());
     let mut recurrence = false;

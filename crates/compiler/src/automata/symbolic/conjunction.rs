@@ -70,13 +70,7 @@ pub fn parts(
     // before any is translated.
     let mut owned = Vec::with_capacity(ops.len());
     for &c in &ops {
-        let mine = arena.aps_of(c);
-        let (own, positions): (Vec<Ap>, Vec<u32>) = aps
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| mine.contains(a))
-            .map(|(i, &a)| (a, i as u32))
-            .unzip();
+        let (own, positions) = translate::own_aps(aps, &arena.aps_of(c));
         if own.len() > MAX_APS {
             return Ok(None);
         }

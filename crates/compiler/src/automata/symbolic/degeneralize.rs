@@ -37,10 +37,9 @@ use rustc_hash::FxHashMap as HashMap;
 use super::SDba;
 use super::bdd::{Bdd, Manager};
 use super::simulation;
-use super::wdba::{Coloured, Refused, minimal};
+use super::wdba::{Coloured, Refused, minimal, reduced_tableau};
 use crate::automata::dba::product::intern;
 use crate::automata::graph::{accepting_sccs, sccs};
-use crate::automata::tgba::couvreur;
 use crate::ltl::{Ap, Arena, Formula};
 
 /// The DBA of `g` (normalized) over `aps` (at most 64) when its reduced
@@ -52,21 +51,7 @@ pub fn translate(
     max_states: usize,
 ) -> Result<Option<SDba>, Refused> {
     let mut m = Manager::new(aps.len());
-    let t = couvreur::tableau(
-        arena,
-        g,
-        aps,
-        &mut m,
-        max_states,
-        couvreur::MAX_LETTER_BYTES,
-    )
-    .map_err(Refused::Tableau)?;
-    let all = t.all_marks();
-    let k = t.num_sets;
-    let e = simulation::reduce(&mut m, t.edges, all);
-    if m.exhausted() {
-        return Err(Refused::Labels(m.size()));
-    }
+    let (e, all, k) = reduced_tableau(arena, g, aps, &mut m, max_states)?;
     if !deterministic(&mut m, &e) {
         return Ok(None);
     }

@@ -21,7 +21,7 @@ use super::SDba;
 use super::bdd::Manager;
 use super::degeneralize::{Dtba, state_based};
 use super::wdba::{Refused, weak};
-use crate::ltl::{Ap, Arena, Formula, Node};
+use crate::ltl::{Ap, Arena, Formula};
 
 /// The DBA of `g` (normalized, over `aps`, at most 64) when it is `G F ψ`
 /// with ψ a syntactic guarantee; `Ok(None)` otherwise.
@@ -31,17 +31,9 @@ pub fn translate(
     aps: &[Ap],
     max_states: usize,
 ) -> Result<Option<SDba>, Refused> {
-    let Node::Globally(x) = arena.node(g) else {
+    let Some(fpsi) = crate::automata::translate::gf_guarantee_body(arena, g) else {
         return Ok(None);
     };
-    let Node::Finally(psi) = arena.node(*x) else {
-        return Ok(None);
-    };
-    let psi = *psi;
-    if !arena.flags(psi).guarantee {
-        return Ok(None);
-    }
-    let fpsi = arena.finally(psi);
     let mut m = Manager::new(aps.len());
     let w = weak(arena, fpsi, aps, &mut m, max_states)?;
     let terminal = (0..w.edges.len())

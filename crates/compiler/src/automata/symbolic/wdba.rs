@@ -139,17 +139,30 @@ pub(super) fn weak(
     m: &mut Manager,
     max_states: usize,
 ) -> Result<Coloured, Refused> {
-    let t = couvreur::tableau(arena, f, aps, m, max_states, couvreur::MAX_LETTER_BYTES)
-        .map_err(Refused::Tableau)?;
-    let all = t.all_marks();
-    let tedges = simulation::reduce(m, t.edges, all);
-    if m.exhausted() {
-        return Err(Refused::Labels(m.size()));
-    }
+    let (tedges, all, _) = reduced_tableau(arena, f, aps, m, max_states)?;
     let (sets, dedges) = powerset(m, &tedges, max_states)?;
     let dacc = accepting_sccs(m, &tedges, all, &sets, &dedges);
     let c = coloured(m, &dedges, &dacc);
     Ok(minimal(m, &c))
+}
+
+/// Couvreur's tableau of `f` with BDD labels, reduced by direct
+/// simulation: its edges, the set of every mark and the number of sets.
+pub(super) fn reduced_tableau(
+    arena: &mut Arena,
+    f: Formula,
+    aps: &[Ap],
+    m: &mut Manager,
+    max_states: usize,
+) -> Result<(simulation::Edges, u64, u32), Refused> {
+    let t = couvreur::tableau(arena, f, aps, m, max_states, couvreur::MAX_LETTER_BYTES)
+        .map_err(Refused::Tableau)?;
+    let all = t.all_marks();
+    let e = simulation::reduce(m, t.edges, all);
+    if m.exhausted() {
+        return Err(Refused::Labels(m.size()));
+    }
+    Ok((e, all, t.num_sets))
 }
 
 /// The minimal WDBA of the conjunction of minimal WDBAs `ws`: their weak
