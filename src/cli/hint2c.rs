@@ -396,8 +396,8 @@ fn inspect(a: InspectArgs) -> Result<(), Failure> {
     // print) through BDD labels when it is a syntactic obligation: the same
     // automaton as the explicit route's (the minimal WDBA, numbered alike),
     // with no table of 2^|AP| letters, so past 16 propositions too (and
-    // there, conjunctions of operands over at most 16 each, and formulas
-    // whose reduced tableau is deterministic). Other
+    // there every formula: conjunctions of operands over at most 16 each,
+    // deterministic reduced tableaux, `G F ψ`, the parity route). Other
     // formulas, and those it refuses within 16 propositions, go the explicit
     // route, which says why when it cannot (and a conjunction it refuses
     // may still print through its operands' product, below).

@@ -762,6 +762,9 @@ fn many_exclusive_labels_compile_over_the_feasible_letters() {
     assert_eq!(v["semantic_class"], "R");
 }
 
+/// Past 16 propositions `inspect --hoa` prints through BDD labels:
+/// obligations, conjunctions, deterministic tableaux, the parity route
+/// (and its witness when no DBA exists), and the limits of each.
 #[test]
 fn obligations_over_many_propositions_print_through_symbolic_labels() {
     let names: Vec<String> = (0..24).map(|i| format!("a{i}")).collect();
@@ -841,11 +844,29 @@ fn obligations_over_many_propositions_print_through_symbolic_labels() {
     assert!(out.contains("\nAP: 18 "), "{out}");
     assert!(out.contains("deterministic complete"), "{out}");
     // A recurrence whose tableau is not deterministic and that is neither
-    // a conjunction nor `G F` of a guarantee has no symbolic route.
+    // a conjunction nor `G F` of a guarantee: determinized over labels,
+    // merged over their atoms (lasso::symbolic_parity_route_keeps_the_language).
     let wide = format!("G (a0 -> F (a1 & X ({})))", names[1..17].join(" & "));
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("\nAP: 17 ") && out.contains("\nStates: 4\n"),
+        "{out}"
+    );
+    // A persistence formula has none, and says so with a witness.
+    let wide = format!("F G ({})", names[1..18].join(" & "));
+    let (code, out, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        err.contains("error[E0201]") && err.contains("persistence") && err.contains("witness"),
+        "{err}"
+    );
+    // Past 64 propositions, BDD variables run out, whatever the formula.
+    let many: Vec<String> = (0..65).map(|i| format!("b{i}")).collect();
+    let wide = format!("G F ({})", many.join(" & "));
     let (code, _, err) = run("hint2c", &["inspect", "-f", &wide, "--hoa"]);
     assert_eq!(code, 1);
-    assert!(err.contains("at most 16"), "{err}");
+    assert!(err.contains("65 atomic propositions; at most 64"), "{err}");
 }
 
 /// Within 16 propositions, a conjunction the explicit route refuses (its

@@ -1093,9 +1093,10 @@ fn symbolic_gf_guarantee_keeps_the_language() {
             gf_guarantee(&mut a, g, &ap_ids, 20_000).unwrap_or_else(|e| panic!("{text}: {e:?}"));
         let Some(s) = s else { continue };
         // Where the tableau is deterministic too, the fallback prints the
-        // smaller of the two.
-        let t = hint2::automata::symbolic::degeneralize::translate(&mut a, g, &ap_ids, 20_000)
-            .unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        // smaller of the two (the first on a tie), merged.
+        let degeneralize = hint2::automata::symbolic::degeneralize::translate;
+        let t =
+            degeneralize(&mut a, g, &ap_ids, 20_000).unwrap_or_else(|e| panic!("{text}: {e:?}"));
         let fallback = hint2::automata::translate::translate_symbolic_fallback(
             &mut a,
             f,
@@ -1104,8 +1105,12 @@ fn symbolic_gf_guarantee_keeps_the_language() {
         )
         .unwrap_or_else(|e| panic!("{text}: {e}"))
         .expect("G F of a guarantee");
-        let least = t.map_or(s.num_states(), |t| t.num_states().min(s.num_states()));
-        assert_eq!(fallback.num_states(), least, "{text}");
+        let chosen = match t {
+            Some(t) if t.num_states() <= s.num_states() => t,
+            _ => gf_guarantee(&mut a, g, &ap_ids, 20_000).unwrap().unwrap(),
+        };
+        let merged = hint2::automata::symbolic::merge::reduce(chosen);
+        assert_eq!(fallback.num_states(), merged.num_states(), "{text}");
         let d = &explicit_dba(&mut a, f, &ap_ids, &text);
         assert!(same_language(&s.to_explicit(), d), "{text}");
         assert!(s.num_states() >= d.num_states(), "{text}: fewer states");
@@ -1149,4 +1154,162 @@ fn symbolic_gf_guarantee_keeps_the_language() {
             (word(4), word(6))
         },
     );
+}
+
+/// Is `w` a witness that no DBA accepts the language of `f`: `u v^ω`
+/// satisfies it and `u (v^k s)^ω` does not, for k = 1, 2, 3?
+fn witness_holds(a: &Arena, f: Formula, w: &hint2::automata::dpa::buchi_type::Witness) -> bool {
+    eval::holds(a, f, &w.prefix, &w.cycle)
+        && (1..=3).all(|k| {
+            let mut c: Vec<u64> = (0..k).flat_map(|_| w.cycle.iter().copied()).collect();
+            c.extend(&w.spoiler);
+            !eval::holds(a, f, &w.prefix, &c)
+        })
+}
+
+/// The parity route over BDD labels (`symbolic::parity`: determinization
+/// over regions of letters, bisimulation, the Büchi-type test): on random
+/// formulas over 1–4 propositions the explicit route's verdict; where a
+/// DBA exists, the same language, and after merge-and-verify over the
+/// labels' atoms (`symbolic::merge`) the same language still, as many
+/// states as the explicit merge of the same automaton over every letter
+/// and never fewer than the explicit answer; where none does, the same
+/// class and a witness the evaluator confirms; past 16 propositions,
+/// lassos with both verdicts, and witnesses for a persistence and a
+/// reactivity formula.
+#[test]
+fn symbolic_parity_route_keeps_the_language() {
+    use hint2::automata::equiv::same_language;
+    use hint2::automata::symbolic::Symbolic;
+    use hint2::automata::symbolic::merge;
+    use hint2::automata::symbolic::parity::{Outcome, translate as parity};
+    use hint2::automata::translate::{Error, translate_symbolic};
+    use hint2::ltl::Class;
+    let mut rng = Rng(0x9A41_7700_D9A0_0014);
+    let (mut dbas, mut refused, mut larger, mut merges) = (0usize, 0usize, 0usize, 0usize);
+    let (mut determinized, mut same) = (0usize, 0usize);
+    for n in 0..1200 {
+        let mut a = Arena::new();
+        let k = 1 + n % 4;
+        let aps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("p{i}"))).collect();
+        let f = if n % 3 == 0 {
+            random_operand(&mut a, &mut rng, &aps)
+        } else {
+            random_formula(&mut a, &mut rng, &aps, 4)
+        };
+        let text = hint2::ltl::print::readable(&a, f);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default())
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        let g = normalize(&mut a, f);
+        let out = parity(&mut a, g, &ap_ids, 20_000).unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        let dpa = match out {
+            Outcome::Dba { dba, dpa_states } => {
+                let d = t
+                    .result
+                    .as_ref()
+                    .unwrap_or_else(|w| panic!("{text}: {w:?}"));
+                let before = dba.to_explicit();
+                assert!(same_language(&before, d), "{text}");
+                symbolic_lassos_agree(&a, f, &dba, &mut rng, k, 4, &text);
+                // Merge-and-verify over the labels' atoms: the explicit
+                // merge's answer on the same automaton over every letter.
+                let merged = merge::reduce(dba);
+                let explicit = hint2::automata::dba::merge::reduce(&before);
+                assert!(same_language(&merged.to_explicit(), d), "{text}: merged");
+                assert_eq!(merged.num_states(), explicit.num_states(), "{text}: merged");
+                merges += usize::from(merged.num_states() < before.num_states());
+                assert!(
+                    merged.num_states() >= d.num_states(),
+                    "{text}: fewer states"
+                );
+                larger += usize::from(merged.num_states() > d.num_states());
+                symbolic_lassos_agree(&a, f, &merged, &mut rng, k, 4, &text);
+                dbas += 1;
+                dpa_states
+            }
+            Outcome::NoDba {
+                class,
+                witness,
+                dpa_states,
+            } => {
+                assert!(t.result.is_err(), "{text}: the explicit route has a DBA");
+                assert_eq!(class, t.semantic_class, "{text}");
+                assert!(witness_holds(&a, f, &witness), "{text}: {witness:?}");
+                refused += 1;
+                dpa_states
+            }
+        };
+        if let Some(e) = t.dpa_states {
+            determinized += 1;
+            same += usize::from(dpa == e);
+        }
+    }
+    assert!(
+        dbas > 300 && refused > 30 && determinized > 30 && merges > 30,
+        "{dbas} DBAs ({merges} merged), {refused} refusals, {determinized} determinized"
+    );
+    eprintln!(
+        "{dbas} DBAs ({merges} smaller after merging, {larger} larger than the explicit \
+         route's), {refused} refusals; \
+         of {determinized} the explicit route determinized, {same} with as many parity states"
+    );
+    // Past 16 propositions.
+    let mut a = Arena::new();
+    let ps: Vec<Formula> = (0..17).map(|i| a.ap(&format!("a{i}"))).collect();
+    let all = a.and(ps[1..].to_vec());
+    let ap_ids: Vec<_> = (0..17u32).map(hint2::ltl::Ap).collect();
+    let opts = TranslateOptions::default();
+    // G (a0 -> F (a1 & X (a1 & … & a16))): its tableau is not deterministic.
+    let xall = a.next(all);
+    let both = a.and2(ps[1], xall);
+    let fb = a.finally(both);
+    let r = a.implies(ps[0], fb);
+    let f = a.globally(r);
+    let s = translate_symbolic(&mut a.clone(), f, &ap_ids, opts)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .expect("the parity route");
+    lassos_agree(
+        &a,
+        f,
+        s.as_ref(),
+        (300, 30),
+        "G (a0 -> F (a1 & X …))",
+        || {
+            // a1 … a16 mostly on, a0 now and then.
+            let mut word = |len: u64| -> Vec<u64> {
+                (0..rng.below(len))
+                    .map(|_| {
+                        let mut l = ((1u64 << 17) - 2) | u64::from(rng.below(3) == 0);
+                        for _ in 0..rng.below(2) {
+                            l &= !(2 << rng.below(16));
+                        }
+                        l
+                    })
+                    .collect()
+            };
+            (word(4), word(6))
+        },
+    );
+    // F G (a1 & … & a16), and its disjunction with G F a0.
+    let fg = {
+        let g = a.globally(all);
+        a.finally(g)
+    };
+    let gf0 = {
+        let f0 = a.finally(ps[0]);
+        a.globally(f0)
+    };
+    let reactive = a.or2(fg, gf0);
+    for (f, class) in [(fg, Class::Persistence), (reactive, Class::Reactivity)] {
+        let text = hint2::ltl::print::readable(&a, f);
+        match translate_symbolic(&mut a.clone(), f, &ap_ids, opts) {
+            Err(Error::NoDba { class: c, witness }) => {
+                assert_eq!(c, class, "{text}");
+                assert!(witness_holds(&a, f, &witness), "{text}: {witness:?}");
+            }
+            Err(e) => panic!("{text}: {e}"),
+            Ok(_) => panic!("{text}: a DBA"),
+        }
+    }
 }

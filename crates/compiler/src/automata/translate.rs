@@ -141,6 +141,10 @@ pub enum Error {
     /// ([`TranslateOptions::max_cubes`]): the automaton itself is that
     /// large, so no other route helps.
     TooManyCubes { cubes: u64, limit: usize },
+    /// No DBA exists (the symbolic parity route's verdict, past
+    /// [`MAX_APS`] propositions; the explicit route gives it as
+    /// [`Translation::result`]): the language's class and the witness.
+    NoDba { class: Class, witness: Witness },
 }
 
 impl std::fmt::Display for Error {
@@ -177,6 +181,11 @@ impl std::fmt::Display for Error {
                 "the automaton's edge labels would need more than {limit} cubes to print \
                  (reached {cubes}): counted one per edge within 16 propositions, a label's \
                  BDD paths past 16"
+            ),
+            Error::NoDba { class, .. } => write!(
+                f,
+                "this formula has no deterministic Büchi automaton: it is a {} property, not a recurrence",
+                class.name()
             ),
         }
     }
@@ -328,7 +337,7 @@ pub fn translate_over(
             })
         }
         Err(witness) => {
-            let class = if buchi_type::to_dtba(&dpa.complement()).is_ok() {
+            let class = if buchi_type::buchi_set(&buchi_type::Complement(&dpa)).is_ok() {
                 Class::Persistence
             } else {
                 Class::Reactivity
@@ -753,8 +762,9 @@ fn labels_error(nodes: usize) -> Error {
 /// conjunction of `G F ψ` over disjoint propositions (ψ propositional);
 /// past [`MAX_APS`] propositions also a `G F` conjunction over shared ones,
 /// any conjunction whose operands each read at most [`MAX_APS`], a formula
-/// whose reduced tableau is deterministic, and `G F ψ` of a guarantee
-/// ([`translate_symbolic_fallback`]); `None` otherwise (the explicit
+/// whose reduced tableau is deterministic, `G F ψ` of a guarantee, and
+/// the rest by determinization ([`translate_symbolic_fallback`]; a formula
+/// with no DBA is [`Error::NoDba`]); `None` otherwise (the explicit
 /// route decides). Within [`MAX_APS`] it is the automaton [`translate`]
 /// gives (for obligations the minimal WDBA, numbered the same way) without
 /// a table of 2^|aps| letters; past them, an automaton of the same language.
@@ -766,11 +776,8 @@ pub fn translate_symbolic(
 ) -> Result<Option<Box<dyn super::symbolic::Symbolic>>, Error> {
     use super::symbolic::wdba;
     if aps.len() > 64 {
-        // BDD variables are a letter's 64 bits; other formulas are the
-        // explicit route's to refuse.
-        if !arena.flags(f).obligation {
-            return Ok(None);
-        }
+        // BDD variables are a letter's 64 bits (the explicit route reads
+        // at most 16).
         return Err(Error::TooManyAps {
             count: aps.len(),
             limit: 64,
@@ -802,7 +809,11 @@ pub fn translate_symbolic(
 /// the explicit route over its own propositions, their generalized product
 /// over BDDs, Moore), or else the smaller of the DBAs of a deterministic
 /// reduced tableau ([`super::symbolic::degeneralize`]) and of `G F ψ` with
-/// ψ a guarantee ([`super::symbolic::gf_guarantee`]); `None` otherwise.
+/// ψ a guarantee ([`super::symbolic::gf_guarantee`]), or else, past
+/// [`MAX_APS`] propositions, the parity route's
+/// ([`super::symbolic::parity`]: determinization, Büchi-type test), whose
+/// verdict that no DBA exists is [`Error::NoDba`]; each merged and verified
+/// over its labels' atoms ([`super::symbolic::merge`]).
 /// The explicit route builds the same automata among its candidates and
 /// then merges states by merge-and-verify, so [`translate_symbolic`] takes
 /// this only past 16 propositions; within them it is what `hint2c inspect`
@@ -832,7 +843,7 @@ fn fallback(
     // first refusal is the one reported if none does.
     let mut refused = None;
     match super::symbolic::conjunction::translate(arena, g, aps, opts) {
-        Ok(Some(Ok(d))) => return Ok(Some(Box::new(d))),
+        Ok(Some(Ok(d))) => return Ok(Some(Box::new(super::symbolic::merge::reduce(d)))),
         Ok(Some(Err(e))) => refused = Some(refused_error(e, opts)),
         Ok(None) => {}
         Err(e) => refused = Some(e),
@@ -849,13 +860,30 @@ fn fallback(
     };
     let a = take(super::symbolic::degeneralize::translate(arena, g, aps, max));
     let b = take(super::symbolic::gf_guarantee::translate(arena, g, aps, max));
-    let d = match (a, b) {
+    let mut d = match (a, b) {
         (Some(a), Some(b)) if b.accepting.len() < a.accepting.len() => Some(b),
         (Some(a), _) => Some(a),
         (None, b) => b,
     };
+    // The rest: determinization to a parity automaton, and its verdict;
+    // only past the explicit route's reach (within it, that route has just
+    // run the same determinization over letters and refused).
+    if d.is_none() && aps.len() > MAX_APS {
+        use super::symbolic::parity::{self, Outcome};
+        match parity::translate(arena, g, aps, max) {
+            Ok(Outcome::Dba { dba, .. }) => d = Some(dba),
+            Ok(Outcome::NoDba { class, witness, .. }) => {
+                // Definitive: no route has a DBA to give.
+                return Err(Error::NoDba { class, witness });
+            }
+            Err(e) => {
+                refused.get_or_insert(refused_error(e, opts));
+            }
+        }
+    }
+    // As the explicit route ends: merge-and-verify (over the labels' atoms).
     match (d, refused) {
-        (Some(d), _) => Ok(Some(Box::new(d))),
+        (Some(d), _) => Ok(Some(Box::new(super::symbolic::merge::reduce(d)))),
         (None, Some(e)) => Err(e),
         (None, None) => Ok(None),
     }
@@ -871,6 +899,11 @@ fn refused_error(e: super::symbolic::wdba::Refused, opts: TranslateOptions) -> E
             states: e.states,
             limit: opts.max_states,
         },
+        Refused::Parity(e) => Error::TooLarge {
+            stage: "parity automaton",
+            states: e.states,
+            limit: opts.max_states,
+        },
         Refused::Product(e) => Error::TooLarge {
             stage: "product of the conjunction's parts",
             states: e.states,
@@ -883,6 +916,13 @@ fn refused_error(e: super::symbolic::wdba::Refused, opts: TranslateOptions) -> E
             amount: edges,
             limit: wdba::MAX_PRODUCT_EDGES,
             why: "each of its states has an edge per combination of its parts' edges",
+        },
+        Refused::Regions(regions) => Error::TooBig {
+            what: "parity automaton",
+            unit: "regions of letters in one macrostate",
+            amount: regions,
+            limit: super::symbolic::parity::MAX_REGIONS,
+            why: "each set of letters that enables the same edges at every state of a macrostate is stepped on its own",
         },
         Refused::Cubes(cubes) => Error::TooManyCubes {
             cubes,

@@ -141,7 +141,7 @@ pub fn symbolic_automaton(
 /// [`translate::translate_symbolic_fallback`] (a conjunction whose
 /// operands each read at most 16 propositions, their product over BDD
 /// labels; a deterministic reduced tableau, degeneralized; `G F` of a
-/// guarantee), for a
+/// guarantee; the rest determinized, or refused with a witness), for a
 /// formula the explicit route refused for its tables of 2^|AP| letters:
 /// `Ok(None)` when neither applies. Labels that would print as more than
 /// `opts.max_cubes` cubes are refused.
@@ -192,6 +192,9 @@ pub struct SymbolicRefusal {
 /// A translation limit as a diagnostic on the formula.
 pub fn translate_error(r: &Resolved, e: translate::Error) -> Box<Diagnostic> {
     let hint = match e {
+        translate::Error::NoDba { class, witness } => {
+            return Box::new(refusal(r, class, &witness));
+        }
         translate::Error::TooManyAps { .. } => {
             "compile against an env whose exclusion groups keep Σ_M small, split the spec, \
              or group propositions into fewer labels"

@@ -200,7 +200,7 @@ pub const CODES: &[Code] = &[
     (
         "E0202",
         "translation limit",
-        "The formula has more than 16 propositions (64 for `inspect --hoa/--dot` of a syntactic obligation, of `G F` conjunctions, of a conjunction whose operands each read at most 16, of a formula whose reduced tableau is deterministic, or of `G F` of a guarantee, translated with BDD labels), a stage of the translation would exceed --max-states states (the message names the stage), a memory bound (explicit letter sets, BDD nodes, product edges, the edges of one product state) is reached, or the printed labels would hold more than `inspect --max-cubes` cubes. Raise --max-states or --max-cubes, or simplify the spec.",
+        "The formula has more than 16 propositions (64 for `inspect --hoa/--dot` without an env, translated with BDD labels: within 16 propositions syntactic obligations and `G F` conjunctions, past them every formula), a stage of the translation would exceed --max-states states (the message names the stage), a memory bound (explicit letter sets, BDD nodes, product edges, the edges of one product state) is reached, or the printed labels would hold more than `inspect --max-cubes` cubes. Raise --max-states or --max-cubes, or simplify the spec.",
     ),
     (
         "E0301",

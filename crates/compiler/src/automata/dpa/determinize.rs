@@ -44,9 +44,27 @@ const TOP: u32 = u32::MAX;
 /// A macrostate: `place[k] = (nba state, brace or TOP)`, sorted by state;
 /// `parent[b]` is the parent brace of brace b (or TOP).
 #[derive(Clone, PartialEq, Eq, Hash, Debug)]
-struct Macro {
+pub(crate) struct Macro {
     place: Vec<(u32, u32)>,
     parent: Vec<u32>,
+}
+
+impl Macro {
+    /// The initial macrostate: the NBA's initial states at top level.
+    pub(crate) fn start(init: impl IntoIterator<Item = u32>) -> Macro {
+        let mut place: Vec<(u32, u32)> = init.into_iter().map(|q| (q, TOP)).collect();
+        place.sort_unstable();
+        place.dedup();
+        Macro {
+            place,
+            parent: Vec::new(),
+        }
+    }
+
+    /// The NBA states it holds, in increasing order.
+    pub(crate) fn states(&self) -> impl Iterator<Item = u32> + '_ {
+        self.place.iter().map(|&(q, _)| q)
+    }
 }
 
 /// Determinizes a transition-based Büchi automaton (acceptance = mark bit 0).
@@ -54,19 +72,17 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     let l = tba.num_letters();
     let k = tba.num_states() as u32 + 1;
     let no_event = 2 * k;
-    let mut start: Vec<(u32, u32)> = tba.init.iter().map(|&q| (q, TOP)).collect();
-    start.sort_unstable();
-    start.dedup();
-    let start = Macro {
-        place: start,
-        parent: Vec::new(),
-    };
+    let start = Macro::start(tba.init.iter().copied());
     let mut index: HashMap<Macro, u32> = HashMap::default();
     let mut states: Vec<Macro> = Vec::new();
     index.insert(start.clone(), 0);
     states.push(start);
     let (comp, _, accepting) = tba.accepting_sccs();
     let sccs = Sccs { comp, accepting };
+    let edge = |q: u32, i: u32| {
+        let e = &tba.edges[q as usize][i as usize];
+        (e.dst, e.marks & 1 == 1)
+    };
     // The classes table is states × letters; past 2^24 entries (64 MiB) the
     // letters are stepped one by one instead.
     let classes = (tba.num_states().saturating_mul(l) <= 1 << 24).then(|| letter_classes(tba));
@@ -113,7 +129,36 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
                 color.push(c);
                 continue;
             }
-            let (succ, c) = step(tba, &sccs, classes.as_ref(), &m, a, no_event, &mut scratch);
+            let (succ, c) = match &classes {
+                Some(lc) => {
+                    let on = |k: usize| {
+                        let q = m.place[k].0 as usize;
+                        lc.enabled[q][lc.classes[q][a as usize] as usize].as_slice()
+                    };
+                    step(edge, &sccs, &m, on, no_event, &mut scratch)
+                }
+                None => {
+                    // The edges letter a enables, tested one by one.
+                    let lists: Vec<Vec<u32>> = m
+                        .place
+                        .iter()
+                        .map(|&(q, _)| {
+                            let edges = &tba.edges[q as usize];
+                            (0..edges.len() as u32)
+                                .filter(|&i| edges[i as usize].letters.contains(a))
+                                .collect()
+                        })
+                        .collect();
+                    step(
+                        edge,
+                        &sccs,
+                        &m,
+                        |k| lists[k].as_slice(),
+                        no_event,
+                        &mut scratch,
+                    )
+                }
+            };
             let id = match index.get(&succ) {
                 Some(&id) => id,
                 None => {
@@ -224,45 +269,63 @@ fn wins(parent: &[u32], a: u32, b: u32) -> bool {
     x < y
 }
 
-/// SCC information of the input automaton.
-struct Sccs {
-    comp: Vec<u32>,
-    accepting: Vec<bool>,
+/// SCC information of the input automaton: each state's SCC, and
+/// whether each SCC can accept.
+pub(crate) struct Sccs {
+    pub comp: Vec<u32>,
+    pub accepting: Vec<bool>,
 }
 
 /// Buffers of [`step`], reused across its calls: `placed[q]` is NBA state
-/// q's brace in the successor (or [`UNPLACED`]), `touched` the states placed,
-/// `enabled` a state's edges on the letter when there are no letter classes.
+/// q's brace in the successor (or [`UNPLACED`]), `touched` the states placed.
 #[derive(Default)]
-struct Scratch {
+pub(crate) struct Scratch {
     placed: Vec<u32>,
     touched: Vec<u32>,
-    enabled: Vec<u32>,
 }
 
 /// Not (yet) placed in the successor macrostate.
 const UNPLACED: u32 = u32::MAX - 1;
 
-#[allow(clippy::too_many_arguments)]
-fn step(
-    tba: &Tgba,
+/// The successor of macrostate `m` and its color on a letter that enables,
+/// at the k-th state placed in `m`, the edges `on(k)` (indices into that
+/// state's edges); `edge(q, i)` is edge i of NBA state q: its destination
+/// and whether it accepts. The letter is read only through `on`, so the
+/// explicit route passes each letter's enabled edges and the symbolic one
+/// each region of letters that enable the same edges.
+pub(crate) fn step<'s>(
+    edge: impl Fn(u32, u32) -> (u32, bool),
     sccs: &Sccs,
-    classes: Option<&LetterClasses>,
     m: &Macro,
-    a: Letter,
+    on: impl Fn(usize) -> &'s [u32],
     no_event: u32,
     scratch: &mut Scratch,
 ) -> (Macro, u32) {
-    let old = m.parent.len() as u32;
     let mut parent = m.parent.clone();
     // 1. Branch and step. `placed[q] = brace`.
-    let Scratch {
-        placed,
-        touched,
-        enabled,
-    } = scratch;
-    placed.resize(tba.num_states(), UNPLACED);
+    let Scratch { placed, touched } = scratch;
+    // One entry per NBA state (each has its SCC).
+    placed.resize(sccs.comp.len(), UNPLACED);
     touched.clear();
+    for (k, &(q, b)) in m.place.iter().enumerate() {
+        branch(&edge, sccs, (q, b), on(k), &mut parent, placed, touched);
+    }
+    finish(m.parent.len() as u32, parent, placed, touched, no_event)
+}
+
+/// Phase 1 for one placed state (q at brace b) on the edges `on`: each
+/// successor placed (an older or deeper place wins), accepting edges into
+/// one new brace below b, edges leaving q's SCC into one new top-level
+/// brace (or at top level when that SCC cannot accept).
+fn branch(
+    edge: &impl Fn(u32, u32) -> (u32, bool),
+    sccs: &Sccs,
+    (q, b): (u32, u32),
+    on: &[u32],
+    parent: &mut Vec<u32>,
+    placed: &mut [u32],
+    touched: &mut Vec<u32>,
+) {
     let mut put = |q: u32, b: u32, parent: &[u32]| {
         let cur = placed[q as usize];
         if cur == UNPLACED {
@@ -272,47 +335,47 @@ fn step(
             placed[q as usize] = b;
         }
     };
-    for &(q, b) in &m.place {
-        let mut fresh: Option<u32> = None;
-        let mut fresh_top: Option<u32> = None;
-        let edges = &tba.edges[q as usize];
-        // The edges letter a enables at q: its class's list, or by testing each.
-        let on: &[u32] = match classes {
-            Some(lc) => &lc.enabled[q as usize][lc.classes[q as usize][a as usize] as usize],
-            None => {
-                enabled.clear();
-                enabled.extend(
-                    (0..edges.len() as u32).filter(|&i| edges[i as usize].letters.contains(a)),
-                );
-                enabled
-            }
-        };
-        for e in on.iter().map(|&i| &edges[i as usize]) {
-            let target_scc = sccs.comp[e.dst as usize];
-            if sccs.comp[q as usize] != target_scc {
-                // Leaving the SCC: the history of q's SCC does not matter for q'.
-                // It starts afresh, at top level, or in a new top-level brace if
-                // its SCC can accept.
-                if sccs.accepting[target_scc as usize] {
-                    let nb = *fresh_top.get_or_insert_with(|| {
-                        parent.push(TOP);
-                        (parent.len() - 1) as u32
-                    });
-                    put(e.dst, nb, &parent);
-                } else {
-                    put(e.dst, TOP, &parent);
-                }
-            } else if e.marks & 1 == 1 {
-                let nb = *fresh.get_or_insert_with(|| {
-                    parent.push(b);
+    let mut fresh: Option<u32> = None;
+    let mut fresh_top: Option<u32> = None;
+    for &i in on {
+        let (dst, accepting) = edge(q, i);
+        let target_scc = sccs.comp[dst as usize];
+        if sccs.comp[q as usize] != target_scc {
+            // Leaving the SCC: the history of q's SCC does not matter for q'.
+            // It starts afresh, at top level, or in a new top-level brace if
+            // its SCC can accept.
+            if sccs.accepting[target_scc as usize] {
+                let nb = *fresh_top.get_or_insert_with(|| {
+                    parent.push(TOP);
                     (parent.len() - 1) as u32
                 });
-                put(e.dst, nb, &parent);
+                put(dst, nb, parent);
             } else {
-                put(e.dst, b, &parent);
+                put(dst, TOP, parent);
             }
+        } else if accepting {
+            let nb = *fresh.get_or_insert_with(|| {
+                parent.push(b);
+                (parent.len() - 1) as u32
+            });
+            put(dst, nb, parent);
+        } else {
+            put(dst, b, parent);
         }
     }
+}
+
+/// Phases 2–5 on the branched successor (`placed` of the states in
+/// `touched`, braces `parent`, the first `old` of them the macrostate's):
+/// the successor macrostate and the transition's color. Leaves every
+/// entry of `placed` unplaced.
+fn finish(
+    old: u32,
+    parent: Vec<u32>,
+    placed: &mut [u32],
+    touched: &[u32],
+    no_event: u32,
+) -> (Macro, u32) {
     // 2. (Horizontal merge happened in `put`.) Count states at or below braces.
     let nb = parent.len();
     let mut direct = vec![0usize; nb];

@@ -34,15 +34,6 @@ impl Dpa {
         self.next.len() / self.letters.len().max(1)
     }
 
-    /// The same automaton with every color shifted by one: it accepts the
-    /// complement language.
-    pub fn complement(&self) -> Dpa {
-        Dpa {
-            color: self.color.iter().map(|c| c + 1).collect(),
-            ..self.clone()
-        }
-    }
-
     /// The quotient by the coarsest bisimulation that respects colors (merges
     /// states with the same colored behaviour); unreachable states removed.
     pub fn reduce(&self) -> Dpa {

@@ -198,6 +198,26 @@ impl Manager {
     }
 
     /// a ∧ ¬b.
+    /// The union of `fs`, joined pairwise (a balanced tree of
+    /// disjunctions: intermediate unions stay small).
+    pub fn or_all(&mut self, fs: &[Bdd]) -> Bdd {
+        let mut v = fs.to_vec();
+        while v.len() > 1 {
+            let next = v
+                .chunks(2)
+                .map(|c| {
+                    if c.len() == 2 {
+                        self.or(c[0], c[1])
+                    } else {
+                        c[0]
+                    }
+                })
+                .collect();
+            v = next;
+        }
+        v.first().copied().unwrap_or(Bdd::FALSE)
+    }
+
     pub fn and_not(&mut self, a: Bdd, b: Bdd) -> Bdd {
         self.apply(Op::AndNot, a, b)
     }

@@ -180,7 +180,11 @@ pub(super) type Dtba = Vec<Vec<(Bdd, u32, bool)>>;
 /// advances j past every consecutive set it carries and accepts when j
 /// wraps around (then skips again from 0). With at most one set, the
 /// tableau itself (with none, every edge accepts).
-fn transition_based(e: &simulation::Edges, k: u32, max_states: usize) -> Result<Dtba, Refused> {
+pub(super) fn transition_based(
+    e: &simulation::Edges,
+    k: u32,
+    max_states: usize,
+) -> Result<Dtba, Refused> {
     if k <= 1 {
         return Ok(e
             .iter()

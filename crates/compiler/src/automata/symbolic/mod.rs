@@ -13,7 +13,9 @@
 //! over disjoint propositions; [`conjunction`] the generalized product of a
 //! conjunction's operands, each translated by the explicit route over its
 //! own propositions; [`degeneralize`] the DBA of a deterministic reduced
-//! tableau; [`gf_guarantee`] `G F ψ` by the restarted minimal WDBA of `F ψ`. [`Symbolic`] is what the writers read of
+//! tableau; [`gf_guarantee`] `G F ψ` by the restarted minimal WDBA of `F ψ`;
+//! [`parity`] determinization to a parity automaton and its Büchi-type
+//! test, for the rest. [`Symbolic`] is what the writers read of
 //! either kind of automaton ([`SDba`] stored, [`product::Product`]
 //! enumerated).
 //!
@@ -28,6 +30,8 @@ pub mod bdd;
 pub mod conjunction;
 pub mod degeneralize;
 pub mod gf_guarantee;
+pub mod merge;
+pub mod parity;
 pub mod product;
 pub mod recurrence;
 pub mod simulation;

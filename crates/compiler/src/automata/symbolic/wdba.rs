@@ -57,6 +57,11 @@ use crate::ltl::{Ap, Arena, Formula, Node};
 pub enum Refused {
     Tableau(Limit),
     Powerset(TooLarge),
+    /// A parity automaton (`super::parity`) past the state limit.
+    Parity(TooLarge),
+    /// A macrostate of `super::parity` split into more than
+    /// [`super::parity::MAX_REGIONS`] regions of letters.
+    Regions(usize),
     /// A weak product of a conjunction's parts past the state limit.
     Product(TooLarge),
     Labels(usize),
