@@ -1313,3 +1313,58 @@ fn symbolic_parity_route_keeps_the_language() {
         }
     }
 }
+
+/// `TranslateOptions::wdba_det_max` (Spot's `wdba-det-max`): for a formula
+/// that is no syntactic obligation, the minimal WDBA is only a guess, and
+/// its powerset is abandoned past that many states more than the tableau.
+/// On random such formulas that the default translates by their WDBA, a
+/// bound of 0 leaves some of them to the recurrence routes, with the same
+/// language; syntactic obligations keep their WDBA whatever the bound.
+#[test]
+fn wdba_guesses_stop_at_wdba_det_max() {
+    use hint2::automata::equiv::same_language;
+    use hint2::automata::translate::Route;
+    let mut rng = Rng(0x3D8A_0000_0D47_0014);
+    let tight = TranslateOptions {
+        wdba_det_max: 0,
+        ..TranslateOptions::default()
+    };
+    let (mut guessed, mut moved, mut kept) = (0usize, 0usize, 0usize);
+    for n in 0..1500 {
+        let mut a = Arena::new();
+        let k = 1 + n % 3;
+        let aps: Vec<Formula> = (0..k).map(|i| a.ap(&format!("p{i}"))).collect();
+        let f = random_formula(&mut a, &mut rng, &aps, 4);
+        let text = hint2::ltl::print::readable(&a, f);
+        let ap_ids: Vec<_> = (0..k as u32).map(hint2::ltl::Ap).collect();
+        let t = translate(&mut a, f, &ap_ids, TranslateOptions::default()).unwrap();
+        if t.route != Route::Wdba {
+            continue;
+        }
+        let u = translate(&mut a, f, &ap_ids, tight).unwrap();
+        if a.flags(f).obligation {
+            assert_eq!(u.route, Route::Wdba, "{text}");
+            kept += 1;
+            continue;
+        }
+        guessed += 1;
+        if u.route != Route::Wdba {
+            moved += 1;
+            let (d, e) = (t.result.as_ref().unwrap(), u.result.as_ref().unwrap());
+            assert!(same_language(d, e), "{text}");
+        } else {
+            assert_eq!(
+                u.result.as_ref().unwrap(),
+                t.result.as_ref().unwrap(),
+                "{text}"
+            );
+        }
+    }
+    assert!(
+        moved > 10 && kept > 100,
+        "{moved} of {guessed} guesses moved, {kept} kept"
+    );
+    eprintln!(
+        "{moved} of {guessed} WDBA guesses left to other routes at 0; {kept} obligations kept"
+    );
+}

@@ -44,6 +44,10 @@ pub struct TranslateOptions {
     /// (`inspect --max-cubes`): one per edge within 16 propositions, a
     /// label's BDD paths past 16.
     pub max_cubes: usize,
+    /// How many states more than its tableau the powerset of a formula
+    /// that is no syntactic obligation may have when its minimal WDBA is
+    /// tried ([`WDBA_DET_MAX`] by default).
+    pub wdba_det_max: usize,
 }
 
 pub const DEFAULT_MAX_STATES: usize = 20_000;
@@ -66,6 +70,7 @@ impl Default for TranslateOptions {
             max_states: DEFAULT_MAX_STATES,
             split: true,
             max_cubes: DEFAULT_MAX_CUBES,
+            wdba_det_max: WDBA_DET_MAX,
         }
     }
 }
@@ -191,6 +196,22 @@ impl std::fmt::Display for Error {
     }
 }
 
+/// The default of [`TranslateOptions::wdba_det_max`], Spot's
+/// `wdba-det-max`: past that many states more than the tableau's, the
+/// powerset of a formula that is no syntactic obligation is abandoned (the
+/// formula is taken not to be an obligation worth a WDBA) and the
+/// recurrence routes follow. `G F ((a0 & X F b0) | … | (a4 & X F b4))`:
+/// 37 s to a powerset past 20,000 states before its 33-state DBA, 3.9 s
+/// with this bound.
+pub const WDBA_DET_MAX: usize = 4096;
+
+/// The most letter steps (powerset states × letters) the WDBA guess of
+/// [`WDBA_DET_MAX`] may take over explicit letters: within it for up to
+/// 1,024 letters (10 propositions), fewer extra states past them.
+/// `G F ((a0 & X F b0) | … | (a6 & X F b6))` (14 propositions): 6.8 s
+/// to its 129-state DBA with 4,096 extra states, 0.4 s with 256.
+pub const WDBA_GUESS_STEPS: usize = 1 << 22;
+
 /// Translates `f` over the atomic propositions `aps` (letter bit i = `aps[i]`),
 /// every valuation a letter.
 pub fn translate(
@@ -247,8 +268,18 @@ pub fn translate_over(
     tgba.simulation_reduce();
     let tgba_states = tgba.num_states();
 
-    // Obligations: the minimal weak DBA.
-    if let Ok(w) = minimal_wdba(&tgba, names.clone(), limit) {
+    // Obligations: the minimal weak DBA. For a formula that is no
+    // syntactic obligation it is a guess, tried with a powerset of at most
+    // `wdba_det_max` states more than the tableau's (Spot's `wdba-det-max`).
+    // Over explicit letters a powerset state costs a step per letter, so
+    // the guess also stops at WDBA_GUESS_STEPS of them.
+    let wdba_limit = if flags.obligation {
+        limit
+    } else {
+        let by_letters = WDBA_GUESS_STEPS / alphabet.len().max(1);
+        limit.min(tgba_states.saturating_add(opts.wdba_det_max.min(by_letters)))
+    };
+    if let Ok(w) = minimal_wdba(&tgba, names.clone(), wdba_limit) {
         let sound = flags.obligation || {
             let nf = arena.not(f);
             let ng = normalize(arena, nf);

@@ -17,7 +17,7 @@
 //! Invariant: state 0 is the initial state, before and after.
 //!
 //! Cost: a refinement round is O(|Q|² · |E|²) BDD differences, so tableaux
-//! over [`MAX_STATES`] states are only trimmed. Without this step the
+//! over [`MAX_STATES`] states or [`MAX_EDGES`] edges are only trimmed. Without this step the
 //! powerset of `(((p1 U p2) U p3) U p4) U p5` (16 states) took 13 ms instead
 //! of 2.
 
@@ -30,12 +30,21 @@ pub type Edges = Vec<Vec<(Bdd, u32, u64)>>;
 /// Larger tableaux are trimmed but not reduced by simulation.
 pub const MAX_STATES: usize = 1000;
 
+/// So are tableaux with more edges: a round compares every pair of
+/// states' edges, O(|E|²) label differences. `G F ((a0 & X F b0) | … |
+/// (a7 & X F b7))`'s tableau has 256 states and 47,858 edges (the bench
+/// formulas at most 116).
+pub const MAX_EDGES: usize = 4096;
+
 /// The reduced tableau (the same language from state 0); `all` is the set
 /// of every acceptance mark.
 pub fn reduce(m: &mut Manager, edges: Edges, all: u64) -> Edges {
     let mut e = trim(m, edges, 0, all);
     for round in 0..16 {
-        if e.len() > MAX_STATES || m.exhausted() {
+        if e.len() > MAX_STATES
+            || e.iter().map(Vec::len).sum::<usize>() > MAX_EDGES
+            || m.exhausted()
+        {
             break;
         }
         set_transient_marks(&mut e, if round % 2 == 0 { 0 } else { all });
