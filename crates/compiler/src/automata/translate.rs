@@ -205,12 +205,12 @@ impl std::fmt::Display for Error {
 /// with this bound.
 pub const WDBA_DET_MAX: usize = 4096;
 
-/// The most letter steps (powerset states × letters) the WDBA guess of
-/// [`WDBA_DET_MAX`] may take over explicit letters: within it for up to
-/// 1,024 letters (10 propositions), fewer extra states past them.
-/// `G F ((a0 & X F b0) | … | (a6 & X F b6))` (14 propositions): 6.8 s
-/// to its 129-state DBA with 4,096 extra states, 0.4 s with 256.
-pub const WDBA_GUESS_STEPS: usize = 1 << 22;
+/// The most letter steps (extra powerset states × letters) the WDBA guess
+/// of [`WDBA_DET_MAX`] may take over explicit letters: all 4,096 extra
+/// states up to 256 letters (8 propositions), fewer past them.
+/// `G F ((a0 & X F b0) | … | (a4 & X F b4))` (10 propositions): 3.9 s to
+/// its 33-state DBA with 4,096 extra states, 1,024 with this bound.
+pub const WDBA_GUESS_STEPS: usize = 1 << 20;
 
 /// Translates `f` over the atomic propositions `aps` (letter bit i = `aps[i]`),
 /// every valuation a letter.
