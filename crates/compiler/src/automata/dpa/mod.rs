@@ -45,30 +45,15 @@ impl Dpa {
                 .collect::<Vec<_>>()
         });
         // Refine: signature = (class, [(color, class of successor)]).
-        let mut class: Vec<u32> = vec![0; n];
-        let mut count = 1usize;
-        loop {
-            let mut ids: HashMap<Vec<u32>, u32> = HashMap::default();
-            let mut next_class = vec![0u32; n];
-            for q in 0..n {
-                if !reach[q] {
-                    continue;
-                }
-                let mut sig = vec![class[q]];
-                for i in 0..l {
-                    sig.push(self.color[q * l + i]);
-                    sig.push(class[self.next[q * l + i] as usize]);
-                }
-                let k = ids.len() as u32;
-                next_class[q] = *ids.entry(sig).or_insert(k);
+        let live: Vec<usize> = (0..n).filter(|&q| reach[q]).collect();
+        let (class, count) = super::graph::refine_partition(n, &live, |class, q| {
+            let mut sig = vec![class[q]];
+            for i in 0..l {
+                sig.push(self.color[q * l + i]);
+                sig.push(class[self.next[q * l + i] as usize]);
             }
-            let new_count = ids.len();
-            class = next_class;
-            if new_count == count {
-                break;
-            }
-            count = new_count;
-        }
+            sig
+        });
         let mut next = vec![0u32; count * l];
         let mut color = vec![0u32; count * l];
         for q in 0..n {

@@ -54,7 +54,7 @@ use super::wdba::{Refused, reduced_tableau};
 use crate::automata::dba::product::intern;
 use crate::automata::dpa::buchi_type::{self, Complement, Transitions, Witness};
 use crate::automata::dpa::determinize::{Macro, Sccs, Scratch, step};
-use crate::automata::graph::accepting_sccs;
+use crate::automata::graph::{accepting_sccs, refine_partition};
 use crate::ltl::{Ap, Arena, Class, Formula};
 
 /// The most regions of letters one macrostate is split into (each is
@@ -304,8 +304,6 @@ fn atoms_of(m: &mut Manager, es: &[(Bdd, u32, u64)]) -> Vec<(Bdd, Vec<u32>)> {
 /// (every state of `a` is reachable).
 fn reduce(m: &mut Manager, a: &SDpa) -> SDpa {
     let n = a.edges.len();
-    let mut class: Vec<u32> = vec![0; n];
-    let mut count = 1usize;
     // Per state, (color, class of the successor) → the union of labels.
     let merged = |m: &mut Manager, class: &[u32], q: usize| -> Vec<(u32, u32, Bdd)> {
         let mut out: Vec<(u32, u32, Bdd)> = Vec::new();
@@ -319,21 +317,10 @@ fn reduce(m: &mut Manager, a: &SDpa) -> SDpa {
         out.sort_unstable_by_key(|x| (x.0, x.1));
         out
     };
-    loop {
-        let mut ids: HashMap<Signature, u32> = HashMap::default();
-        let mut next_class = vec![0u32; n];
-        for q in 0..n {
-            let sig = (class[q], merged(m, &class, q));
-            let k = ids.len() as u32;
-            next_class[q] = *ids.entry(sig).or_insert(k);
-        }
-        let new_count = ids.len();
-        class = next_class;
-        if new_count == count {
-            break;
-        }
-        count = new_count;
-    }
+    let live: Vec<usize> = (0..n).collect();
+    let (class, count) = refine_partition(n, &live, |class, q| -> Signature {
+        (class[q], merged(m, class, q))
+    });
     // Classes are numbered by their first state, so state 0 stays initial.
     let mut edges: Vec<Vec<(Bdd, u32, u32)>> = vec![Vec::new(); count];
     let mut done = vec![false; count];
