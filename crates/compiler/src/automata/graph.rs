@@ -215,6 +215,36 @@ pub fn shortest_path<L: Copy>(
     None
 }
 
+/// Partition refinement to its fixpoint over the states `live` (of `n`):
+/// starting from one class, each round numbers the states by their
+/// signature `signature(class, q)` (which must include `class[q]`, so that
+/// classes only split), in order of first appearance, until the number of
+/// classes stops growing. Returns each state's class (0 for states not in
+/// `live`) and the number of classes. Cost: rounds × the signatures.
+pub fn refine_partition<S: std::hash::Hash + Eq>(
+    n: usize,
+    live: &[usize],
+    mut signature: impl FnMut(&[u32], usize) -> S,
+) -> (Vec<u32>, usize) {
+    let mut class: Vec<u32> = vec![0; n];
+    let mut count = 1usize;
+    loop {
+        let mut ids: rustc_hash::FxHashMap<S, u32> = rustc_hash::FxHashMap::default();
+        let mut next_class = vec![0u32; n];
+        for &q in live {
+            let sig = signature(&class, q);
+            let k = ids.len() as u32;
+            next_class[q] = *ids.entry(sig).or_insert(k);
+        }
+        let new_count = ids.len();
+        class = next_class;
+        if new_count == count {
+            return (class, count);
+        }
+        count = new_count;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,35 +326,5 @@ mod tests {
         assert_eq!(path(1, 3, &|_| true), Some(vec!['b', 'c']));
         assert_eq!(path(0, 0, &|_| true), Some(vec![]));
         assert_eq!(path(0, 4, &|_| true), None);
-    }
-}
-
-/// Partition refinement to its fixpoint over the states `live` (of `n`):
-/// starting from one class, each round numbers the states by their
-/// signature `signature(class, q)` (which must include `class[q]`, so that
-/// classes only split), in order of first appearance, until the number of
-/// classes stops growing. Returns each state's class (0 for states not in
-/// `live`) and the number of classes. Cost: rounds × the signatures.
-pub fn refine_partition<S: std::hash::Hash + Eq>(
-    n: usize,
-    live: &[usize],
-    mut signature: impl FnMut(&[u32], usize) -> S,
-) -> (Vec<u32>, usize) {
-    let mut class: Vec<u32> = vec![0; n];
-    let mut count = 1usize;
-    loop {
-        let mut ids: rustc_hash::FxHashMap<S, u32> = rustc_hash::FxHashMap::default();
-        let mut next_class = vec![0u32; n];
-        for &q in live {
-            let sig = signature(&class, q);
-            let k = ids.len() as u32;
-            next_class[q] = *ids.entry(sig).or_insert(k);
-        }
-        let new_count = ids.len();
-        class = next_class;
-        if new_count == count {
-            return (class, count);
-        }
-        count = new_count;
     }
 }
