@@ -62,6 +62,12 @@ use crate::ltl::{Ap, Arena, Class, Formula};
 /// groups are at most its 2^16 letters).
 pub const MAX_REGIONS: usize = 1 << 16;
 
+/// The most (atom, edge) refinements of all the Büchi automaton's states'
+/// atoms together (each a BDD conjunction and difference):
+/// `G F ((a0 & X F b0) | … | (a8 & X F b8))` has 512 states of about 100
+/// edges, whose atoms took 85 s before this bound (1.1 s to refuse now).
+pub const MAX_ATOM_WORK: usize = 1 << 18;
+
 /// What the parity route decides.
 pub enum Outcome {
     /// The DBA; `dpa_states` the reduced parity automaton's size.
@@ -176,7 +182,11 @@ fn determinize(
         (x.1, x.2 & 1 == 1)
     };
     let no_event = 2 * (n as u32 + 1);
-    let atoms: Vec<Vec<(Bdd, Vec<u32>)>> = tba.iter().map(|es| atoms_of(m, es)).collect();
+    let mut work = 0;
+    let atoms: Vec<Regions> = tba
+        .iter()
+        .map(|es| atoms_of(m, es, &mut work))
+        .collect::<Result<_, _>>()?;
     let mut index: HashMap<Macro, u32> = HashMap::default();
     let mut states: Vec<Macro> = Vec::new();
     let start = Macro::start((n > 0).then_some(0));
@@ -279,9 +289,16 @@ fn regions_of(
 /// The atoms of one state's edges: the nonempty sets of letters that
 /// enable exactly the listed edges (indices in order), covering every
 /// letter (the set enabling none included).
-fn atoms_of(m: &mut Manager, es: &[(Bdd, u32, u64)]) -> Vec<(Bdd, Vec<u32>)> {
+/// `work` counts the (atom, edge) pairs refined, for every state; past
+/// [`MAX_ATOM_WORK`] of them, or [`MAX_REGIONS`] atoms at one state (a
+/// region lies in one atom per state), the route refuses.
+fn atoms_of(m: &mut Manager, es: &[(Bdd, u32, u64)], work: &mut usize) -> Result<Regions, Refused> {
     let mut atoms: Vec<(Bdd, Vec<u32>)> = vec![(Bdd::TRUE, Vec::new())];
     for (i, &(l, _, _)) in es.iter().enumerate() {
+        *work += atoms.len();
+        if *work > MAX_ATOM_WORK {
+            return Err(Refused::Regions(atoms.len()));
+        }
         let mut next = Vec::with_capacity(atoms.len() * 2);
         for (a, on) in atoms {
             let inside = m.and(a, l);
@@ -296,8 +313,14 @@ fn atoms_of(m: &mut Manager, es: &[(Bdd, u32, u64)]) -> Vec<(Bdd, Vec<u32>)> {
             }
         }
         atoms = next;
+        if atoms.len() > MAX_REGIONS {
+            return Err(Refused::Regions(atoms.len()));
+        }
+        if m.exhausted() {
+            return Err(Refused::Labels(m.size()));
+        }
     }
-    atoms
+    Ok(atoms)
 }
 
 /// The quotient of `a` by the coarsest bisimulation that respects colors
