@@ -1138,22 +1138,26 @@ fn symbolic_gf_guarantee_keeps_the_language() {
         s.as_ref(),
         (300, 30),
         "G F (a0 & X F (a1 & … & a16))",
-        || {
-            // a1 … a16 mostly on, a0 now and then.
-            let mut word = |len: u64| -> Vec<u64> {
-                (0..rng.below(len))
-                    .map(|_| {
-                        let mut l = ((1u64 << 17) - 2) | u64::from(rng.below(3) == 0);
-                        for _ in 0..rng.below(3) {
-                            l &= !(2 << rng.below(16));
-                        }
-                        l
-                    })
-                    .collect()
-            };
-            (word(4), word(6))
-        },
+        || a0_now_and_then(&mut rng, 3),
     );
+}
+
+/// A lasso over a0 … a16 (prefix of up to 3 letters, cycle of up to 5)
+/// with a1 … a16 mostly on (fewer than `drops` of them off in a letter)
+/// and a0 on in a third of the letters.
+fn a0_now_and_then(rng: &mut Rng, drops: u64) -> (Vec<u64>, Vec<u64>) {
+    let mut word = |len: u64| -> Vec<u64> {
+        (0..rng.below(len))
+            .map(|_| {
+                let mut l = ((1u64 << 17) - 2) | u64::from(rng.below(3) == 0);
+                for _ in 0..rng.below(drops) {
+                    l &= !(2 << rng.below(16));
+                }
+                l
+            })
+            .collect()
+    };
+    (word(4), word(6))
 }
 
 /// Is `w` a witness that no DBA accepts the language of `f`: `u v^ω`
@@ -1275,21 +1279,7 @@ fn symbolic_parity_route_keeps_the_language() {
         s.as_ref(),
         (300, 30),
         "G (a0 -> F (a1 & X …))",
-        || {
-            // a1 … a16 mostly on, a0 now and then.
-            let mut word = |len: u64| -> Vec<u64> {
-                (0..rng.below(len))
-                    .map(|_| {
-                        let mut l = ((1u64 << 17) - 2) | u64::from(rng.below(3) == 0);
-                        for _ in 0..rng.below(2) {
-                            l &= !(2 << rng.below(16));
-                        }
-                        l
-                    })
-                    .collect()
-            };
-            (word(4), word(6))
-        },
+        || a0_now_and_then(&mut rng, 2),
     );
     // F G (a1 & … & a16), and its disjunction with G F a0.
     let fg = {

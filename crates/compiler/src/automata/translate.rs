@@ -955,6 +955,13 @@ fn refused_error(e: super::symbolic::wdba::Refused, opts: TranslateOptions) -> E
             limit: super::symbolic::parity::MAX_REGIONS,
             why: "each set of letters that enables the same edges at every state of a macrostate is stepped on its own",
         },
+        Refused::Atoms(refinements) => Error::TooBig {
+            what: "parity automaton",
+            unit: "refinements of its Büchi automaton's letter atoms",
+            amount: refinements,
+            limit: super::symbolic::parity::MAX_ATOM_WORK,
+            why: "each state's letters are split by every label of its edges",
+        },
         Refused::Cubes(cubes) => Error::TooManyCubes {
             cubes,
             limit: opts.max_cubes,

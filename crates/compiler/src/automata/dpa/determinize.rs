@@ -96,6 +96,7 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
     let mut refine: HashMap<(u32, u32), u32> = HashMap::default();
     let mut done: Vec<Option<(u32, u32)>> = Vec::new();
     let mut scratch = Scratch::default();
+    let mut lists: Vec<Vec<u32>> = Vec::new();
     while head < states.len() {
         let m = states[head].clone();
         head += 1;
@@ -138,17 +139,17 @@ pub fn determinize(tba: &Tgba, max_states: usize) -> Result<Dpa, TooLarge> {
                     step(edge, &sccs, &m, on, no_event, &mut scratch)
                 }
                 None => {
-                    // The edges letter a enables, tested one by one.
-                    let lists: Vec<Vec<u32>> = m
-                        .place
-                        .iter()
-                        .map(|&(q, _)| {
-                            let edges = &tba.edges[q as usize];
+                    // The edges letter a enables, tested one by one (into
+                    // buffers kept across letters).
+                    lists.resize_with(lists.len().max(m.place.len()), Vec::new);
+                    for (list, &(q, _)) in lists.iter_mut().zip(&m.place) {
+                        let edges = &tba.edges[q as usize];
+                        list.clear();
+                        list.extend(
                             (0..edges.len() as u32)
-                                .filter(|&i| edges[i as usize].letters.contains(a))
-                                .collect()
-                        })
-                        .collect();
+                                .filter(|&i| edges[i as usize].letters.contains(a)),
+                        );
+                    }
                     step(
                         edge,
                         &sccs,

@@ -197,7 +197,6 @@ impl Manager {
         self.apply(Op::Or, a, b)
     }
 
-    /// a ∧ ¬b.
     /// The union of `fs`, joined pairwise (a balanced tree of
     /// disjunctions: intermediate unions stay small).
     pub fn or_all(&mut self, fs: &[Bdd]) -> Bdd {
@@ -218,6 +217,46 @@ impl Manager {
         v.first().copied().unwrap_or(Bdd::FALSE)
     }
 
+    /// The atoms of `labels`: the nonempty sets of letters that lie inside
+    /// exactly the listed labels (their indices, in order), together
+    /// covering every letter. Refining one atom by one label spends one
+    /// unit of `budget`; when it would be overspent (the budget left is
+    /// less than the atoms, which are at most `max`) or past `max` atoms,
+    /// the refinement stops with `Err` (the atoms reached).
+    pub fn atoms(
+        &mut self,
+        labels: &[Bdd],
+        max: usize,
+        budget: &mut usize,
+    ) -> Result<Vec<(Bdd, Vec<u32>)>, usize> {
+        let mut atoms: Vec<(Bdd, Vec<u32>)> = vec![(Bdd::TRUE, Vec::new())];
+        for (i, &l) in labels.iter().enumerate() {
+            if *budget < atoms.len() {
+                return Err(atoms.len());
+            }
+            *budget -= atoms.len();
+            let mut next = Vec::with_capacity(atoms.len() * 2);
+            for (a, on) in atoms {
+                let inside = self.and(a, l);
+                let outside = self.and_not(a, l);
+                if inside != Bdd::FALSE {
+                    let mut with = on.clone();
+                    with.push(i as u32);
+                    next.push((inside, with));
+                }
+                if outside != Bdd::FALSE {
+                    next.push((outside, on));
+                }
+            }
+            atoms = next;
+            if atoms.len() > max {
+                return Err(atoms.len());
+            }
+        }
+        Ok(atoms)
+    }
+
+    /// a ∧ ¬b.
     pub fn and_not(&mut self, a: Bdd, b: Bdd) -> Bdd {
         self.apply(Op::AndNot, a, b)
     }
@@ -440,6 +479,40 @@ mod tests {
             });
         }
         pool
+    }
+
+    /// `Manager::atoms` against truth tables: each letter lies in exactly
+    /// one atom, whose list is the labels holding that letter; `max` and
+    /// the budget stop it.
+    #[test]
+    fn atoms_partition_the_letters_by_the_labels_holding_them() {
+        let mut rng = hint2_contract::rng::Rng::new(0xa7_0350);
+        for k in 1..=5u32 {
+            let mut m = Manager::new(k as usize);
+            let pool = random_pairs(&mut m, &mut rng, k);
+            let picked: Vec<(Bdd, LetterSet)> = (0..6)
+                .map(|_| pool[rng.below(pool.len())].clone())
+                .collect();
+            let labels: Vec<Bdd> = picked.iter().map(|p| p.0).collect();
+            let atoms = m
+                .atoms(&labels, usize::MAX, &mut usize::MAX.clone())
+                .unwrap();
+            for letter in 0..1u64 << k {
+                let holding: Vec<u32> = (0..picked.len() as u32)
+                    .filter(|&j| picked[j as usize].1.contains(letter))
+                    .collect();
+                let inside: Vec<_> = atoms.iter().filter(|a| m.contains(a.0, letter)).collect();
+                assert_eq!(inside.len(), 1, "k={k}: letter {letter} in one atom");
+                assert_eq!(inside[0].1, holding, "k={k}: letter {letter}");
+            }
+            if atoms.len() > 1 {
+                assert!(
+                    m.atoms(&labels, atoms.len() - 1, &mut usize::MAX.clone())
+                        .is_err()
+                );
+                assert!(m.atoms(&labels, usize::MAX, &mut 0).is_err());
+            }
+        }
     }
 
     #[test]

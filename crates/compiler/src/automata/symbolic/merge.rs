@@ -11,8 +11,9 @@
 //! `G (a0 -> F (a1 & X (a1 & … & a16)))`: the parity route's 10 states
 //! become 4 (a handful of atoms, whatever the number of propositions).
 //!
-//! Cost: the atoms (one BDD conjunction per atom and distinct label), the
-//! table |Q| × |atoms|, and the explicit merge. Skipped (the automaton is
+//! Cost: the atoms ([`super::bdd::Manager::atoms`]: one BDD conjunction
+//! per atom and distinct label), the table |Q| × |atoms|, and the explicit
+//! merge. Skipped (the automaton is
 //! returned as it is) when not one candidate could be checked within the
 //! explicit merge's budget ([`crate::automata::dba::merge::WORK_LIMIT`]
 //! product transitions, a check costing |Q|² × |atoms|).
@@ -27,34 +28,34 @@ use crate::automata::dba::merge::{self, WORK_LIMIT};
 /// itself when that finds nothing or its budget allows no check.
 pub fn reduce(mut d: SDba) -> SDba {
     let n = d.accepting.len();
-    let within = |atoms: usize| n.saturating_mul(n).saturating_mul(atoms) <= WORK_LIMIT / 2;
     let m = &mut d.manager;
     let mut labels: Vec<Bdd> = d.edges.iter().flatten().map(|e| e.0).collect();
     labels.sort_unstable();
     labels.dedup();
-    let mut atoms: Vec<Bdd> = vec![Bdd::TRUE];
-    for &l in &labels {
-        let mut next = Vec::with_capacity(atoms.len() * 2);
-        for a in atoms {
-            for x in [m.and(a, l), m.and_not(a, l)] {
-                if x != Bdd::FALSE {
-                    next.push(x);
-                }
-            }
-        }
-        atoms = next;
-        if !within(atoms.len()) || m.exhausted() {
-            return d;
+    // One check costs |Q|² × |atoms|, and the explicit merge needs room
+    // for two.
+    let max_atoms = WORK_LIMIT / 2 / n.saturating_mul(n).max(1);
+    let mut unbounded = usize::MAX;
+    let Ok(atoms) = m.atoms(&labels, max_atoms, &mut unbounded) else {
+        return d;
+    };
+    if m.exhausted() {
+        return d;
+    }
+    // An atom lies inside one label per state: the edges with each label.
+    let mut with_label: Vec<Vec<(usize, u32)>> = vec![Vec::new(); labels.len()];
+    for (q, es) in d.edges.iter().enumerate() {
+        for &(l, dst) in es {
+            let j = labels.binary_search(&l).expect("a collected label");
+            with_label[j].push((q, dst));
         }
     }
     let k = atoms.len();
     let mut next = vec![u32::MAX; n * k];
-    for (q, es) in d.edges.iter().enumerate() {
-        for &(l, dst) in es {
-            for (i, &a) in atoms.iter().enumerate() {
-                if m.intersects(a, l) {
-                    next[q * k + i] = dst;
-                }
+    for (i, (_, inside)) in atoms.iter().enumerate() {
+        for &j in inside {
+            for &(q, dst) in &with_label[j as usize] {
+                next[q * k + i] = dst;
             }
         }
     }
@@ -74,7 +75,7 @@ pub fn reduce(mut d: SDba) -> SDba {
     let edges: Vec<Vec<(Bdd, u32)>> = (0..r.num_states())
         .map(|q| {
             let mut out: Vec<(Bdd, u32)> = Vec::new();
-            for (i, &a) in atoms.iter().enumerate() {
+            for (i, &(a, _)) in atoms.iter().enumerate() {
                 let dst = r.next[q * k + i];
                 match out.iter_mut().find(|e| e.1 == dst) {
                     Some(e) => e.0 = m.or(e.0, a),

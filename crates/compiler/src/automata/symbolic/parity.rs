@@ -27,8 +27,8 @@
 //!
 //! [`crate::automata::translate::translate_symbolic`] takes this route past
 //! 16 propositions only, after the other symbolic routes; within them the
-//! explicit route's merge-and-verify finds fewer states
-//! (`lasso::symbolic_parity_route_keeps_the_language` checks the language,
+//! explicit route runs the same determinization over letters, then
+//! merge-and-verify (`lasso::symbolic_parity_route_keeps_the_language` checks the language,
 //! the class and the witness against the explicit route within 16, and
 //! lassos past them).
 //!
@@ -40,9 +40,10 @@
 //! one breadth-first), and brace order follows state order, so the parity
 //! automata's sizes can differ.
 //!
-//! Cost: per macrostate, one BDD conjunction per (region, atom) pair; the
-//! regions are at most the letters, and at most [`MAX_REGIONS`] per
-//! macrostate; macrostates at most `max_states`.
+//! Cost: the atoms, at most [`MAX_ATOM_WORK`] refinements in all; per
+//! macrostate, one BDD conjunction per (region, atom) pair, the regions at
+//! most the letters and at most [`MAX_REGIONS`]; macrostates at most
+//! `max_states`.
 
 use rustc_hash::FxHashMap as HashMap;
 
@@ -108,18 +109,14 @@ pub fn translate(
     let graph = Flat::new(&dpa);
     match buchi_type::buchi_set(&graph) {
         Ok(in_b) => {
-            let mut t: Dtba = Vec::with_capacity(dpa_states);
-            let mut next = 0;
-            for es in &dpa.edges {
-                t.push(
-                    es.iter()
-                        .map(|&(l, d, _)| {
-                            next += 1;
-                            (l, d, in_b[next - 1])
-                        })
-                        .collect(),
-                );
-            }
+            let t: Dtba = (0..dpa_states as u32)
+                .map(|q| {
+                    graph
+                        .out(q)
+                        .map(|t| (graph.label[t], graph.dst[t], in_b[t]))
+                        .collect()
+                })
+                .collect();
             let w = state_based(&mut m, &t, max_states)?;
             if m.exhausted() {
                 return Err(Refused::Labels(m.size()));
@@ -182,10 +179,10 @@ fn determinize(
         (x.1, x.2 & 1 == 1)
     };
     let no_event = 2 * (n as u32 + 1);
-    let mut work = 0;
+    let mut budget = MAX_ATOM_WORK;
     let atoms: Vec<Regions> = tba
         .iter()
-        .map(|es| atoms_of(m, es, &mut work))
+        .map(|es| atoms_of(m, es, &mut budget))
         .collect::<Result<_, _>>()?;
     let mut index: HashMap<Macro, u32> = HashMap::default();
     let mut states: Vec<Macro> = Vec::new();
@@ -286,39 +283,25 @@ fn regions_of(
     Ok(regions)
 }
 
-/// The atoms of one state's edges: the nonempty sets of letters that
-/// enable exactly the listed edges (indices in order), covering every
-/// letter (the set enabling none included).
-/// `work` counts the (atom, edge) pairs refined, for every state; past
-/// [`MAX_ATOM_WORK`] of them, or [`MAX_REGIONS`] atoms at one state (a
-/// region lies in one atom per state), the route refuses.
-fn atoms_of(m: &mut Manager, es: &[(Bdd, u32, u64)], work: &mut usize) -> Result<Regions, Refused> {
-    let mut atoms: Vec<(Bdd, Vec<u32>)> = vec![(Bdd::TRUE, Vec::new())];
-    for (i, &(l, _, _)) in es.iter().enumerate() {
-        *work += atoms.len();
-        if *work > MAX_ATOM_WORK {
-            return Err(Refused::Regions(atoms.len()));
+/// The atoms of one state's edges ([`Manager::atoms`] of their labels: a
+/// region lies in one atom per placed state). `budget` is shared by every
+/// state, [`MAX_ATOM_WORK`] refinements in all; at most [`MAX_REGIONS`]
+/// atoms at one state.
+fn atoms_of(
+    m: &mut Manager,
+    es: &[(Bdd, u32, u64)],
+    budget: &mut usize,
+) -> Result<Regions, Refused> {
+    let labels: Vec<Bdd> = es.iter().map(|e| e.0).collect();
+    let atoms = m.atoms(&labels, MAX_REGIONS, budget).map_err(|n| {
+        if n > MAX_REGIONS {
+            Refused::Regions(n)
+        } else {
+            Refused::Atoms(MAX_ATOM_WORK - *budget + n)
         }
-        let mut next = Vec::with_capacity(atoms.len() * 2);
-        for (a, on) in atoms {
-            let inside = m.and(a, l);
-            let outside = m.and_not(a, l);
-            if inside != Bdd::FALSE {
-                let mut on2 = on.clone();
-                on2.push(i as u32);
-                next.push((inside, on2));
-            }
-            if outside != Bdd::FALSE {
-                next.push((outside, on));
-            }
-        }
-        atoms = next;
-        if atoms.len() > MAX_REGIONS {
-            return Err(Refused::Regions(atoms.len()));
-        }
-        if m.exhausted() {
-            return Err(Refused::Labels(m.size()));
-        }
+    })?;
+    if m.exhausted() {
+        return Err(Refused::Labels(m.size()));
     }
     Ok(atoms)
 }

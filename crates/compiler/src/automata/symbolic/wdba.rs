@@ -60,8 +60,12 @@ pub enum Refused {
     /// A parity automaton (`super::parity`) past the state limit.
     Parity(TooLarge),
     /// A macrostate of `super::parity` split into more than
-    /// [`super::parity::MAX_REGIONS`] regions of letters.
+    /// [`super::parity::MAX_REGIONS`] regions of letters (or a state's
+    /// letters into as many atoms).
     Regions(usize),
+    /// The atoms of `super::parity`'s Büchi automaton past
+    /// [`super::parity::MAX_ATOM_WORK`] refinements.
+    Atoms(usize),
     /// A weak product of a conjunction's parts past the state limit.
     Product(TooLarge),
     Labels(usize),
